@@ -1,0 +1,47 @@
+# One entry point for set-up, the main job and the tests. Each target installs what is missing
+# (pip's cmake >= 3.26 for the vendored HDF5, the Python readers, h5dump) before calling cargo.
+
+SHELL := /bin/bash
+VENV ?= .venv
+PY := $(VENV)/bin/python
+export PATH := $(abspath $(VENV))/bin:$(PATH)
+CARGO ?= cargo
+# Until the sand job exists, the main job is the thesis UCS test (table 3.1).
+PIPELINE ?= pipelines/ucs_granite.yaml
+
+.PHONY: all setup setup-build setup-test build run test bench clean
+
+all: build
+
+$(VENV)/.build-ok:
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet 'cmake>=3.26'
+	touch $@
+
+$(VENV)/.test-ok: $(VENV)/.build-ok requirements-test.txt
+	$(PY) -m pip install --quiet -r requirements-test.txt
+	@command -v h5dump >/dev/null 2>&1 || { \
+	  (apt-get update -qq && apt-get install -y -qq hdf5-tools) >/dev/null 2>&1 || \
+	  echo "warning: could not install h5dump (apt hdf5-tools); its round-trip test will fail"; }
+	touch $@
+
+setup-build: $(VENV)/.build-ok
+setup-test: $(VENV)/.test-ok
+
+build: setup-build
+	$(CARGO) build --release
+
+# The main job, on the pipeline's embedded defaults.
+run: build
+	$(CARGO) run --release --quiet -- run $(PIPELINE)
+
+test: setup-test
+	$(CARGO) build --release
+	DEMPIPE_PYTHON=$(abspath $(PY)) $(CARGO) test --release
+
+bench: build
+	$(CARGO) bench
+
+clean:
+	$(CARGO) clean

@@ -1,0 +1,30 @@
+# Uniaxial compression of Kurokamijima granite (thesis chapter 3, table 3.1, fig 2.6a).
+name: ucs_granite
+seed: 1
+specimen:
+  shape: rectangle
+  width: 100 mm
+  height: 200 mm
+  rmin: 0.5 mm
+  rmax: 1.0 mm
+material:
+  density: 2620 kg/m3
+  young_modulus: 87 GPa      # Ep
+  stiffness_ratio: 0.54      # alpha = ks/kn
+  shear_strength: 235 MPa    # tau_c
+  tensile_strength: 26 MPa   # sigma_c
+  friction: 0.3              # tan(phi_p)
+  poisson_ratio: 0.3         # nu_p
+platen:
+  young_modulus: 200 GPa
+  poisson_ratio: 0.3
+  friction: 0.5
+scene: ucs
+loading:
+  velocity: 0.1 m/s          # top platen, axial strain rate 0.5 /s
+  stop_below_peak: 0.6
+  max_strain: 0.01
+record:
+  series_every: 200
+  frame_every: 20000
+  checkpoint_every: 100000

@@ -1,0 +1,580 @@
+//! HDF5 archives: `pack.h5` (the packing) and `run.h5` (static particle data, frames appended and
+//! flushed as they are recorded, bonds with `broken_step`, results, final checkpoint), plus the
+//! checkpoint file that `run --resume` continues from.
+
+use super::{check_version, ArchiveError, Provenance, SCHEMA_VERSION};
+use crate::pack::Packing;
+use hdf5::types::VarLenUnicode;
+use hdf5::{File, Group, H5Type, Location};
+use ndarray::{Array2, Array3};
+use std::path::{Path, PathBuf};
+
+type R<T> = Result<T, ArchiveError>;
+
+fn vlu(s: &str) -> VarLenUnicode {
+    // Only NUL bytes are refused; pipeline text never carries them.
+    s.replace('\0', " ").parse().unwrap_or_default()
+}
+
+pub fn str_attr(loc: &Location, name: &str, value: &str) -> hdf5::Result<()> {
+    loc.new_attr::<VarLenUnicode>()
+        .create(name)?
+        .write_scalar(&vlu(value))
+}
+
+pub fn num_attr<T: H5Type + Copy>(loc: &Location, name: &str, value: T) -> hdf5::Result<()> {
+    loc.new_attr::<T>().create(name)?.write_scalar(&value)
+}
+
+fn read_str_attr(loc: &Location, name: &str) -> hdf5::Result<String> {
+    Ok(loc
+        .attr(name)?
+        .read_scalar::<VarLenUnicode>()?
+        .as_str()
+        .to_string())
+}
+
+fn annotate(ds: &hdf5::Dataset, units: &str, description: &str) -> hdf5::Result<()> {
+    str_attr(ds, "units", units)?;
+    str_attr(ds, "description", description)
+}
+
+fn write_provenance(file: &File, p: &Provenance) -> hdf5::Result<()> {
+    str_attr(file, "schema", p.schema)?;
+    str_attr(file, "schema_version", SCHEMA_VERSION)?;
+    str_attr(file, "dempipe_version", super::DEMPIPE_VERSION)?;
+    str_attr(file, "pipeline_yaml", &p.pipeline_yaml)?;
+    str_attr(file, "pipeline_sha256", &p.pipeline_sha256)?;
+    num_attr(file, "seed", p.seed)?;
+    str_attr(file, "created_utc", &p.created_utc)?;
+    str_attr(file, "inputs_sha256", &p.inputs_json())?;
+    str_attr(file, "config_sha256", &p.config_sha256)
+}
+
+fn vec1<T: H5Type>(g: &Group, name: &str, data: &[T], units: &str, desc: &str) -> hdf5::Result<()> {
+    let ds = g.new_dataset_builder().with_data(data).create(name)?;
+    annotate(&ds, units, desc)
+}
+
+fn vec2(g: &Group, name: &str, data: &[[f64; 2]], units: &str, desc: &str) -> hdf5::Result<()> {
+    let flat: Vec<f64> = data.iter().flat_map(|x| [x[0], x[1]]).collect();
+    let arr = Array2::from_shape_vec((data.len(), 2), flat).expect("shape");
+    let ds = g.new_dataset_builder().with_data(&arr).create(name)?;
+    annotate(&ds, units, desc)
+}
+
+fn read_vec2(g: &Group, name: &str) -> hdf5::Result<Vec<[f64; 2]>> {
+    let a: Array2<f64> = g.dataset(name)?.read_2d()?;
+    Ok(a.rows().into_iter().map(|r| [r[0], r[1]]).collect())
+}
+
+/// Specimen description stored with the packing.
+#[derive(Debug, Clone)]
+pub struct SpecimenInfo {
+    pub shape: String,
+    pub width: f64,
+    pub height: f64,
+    pub rmin: f64,
+    pub rmax: f64,
+}
+
+/// Write `pack.h5` atomically.
+pub fn write_pack(path: &Path, pack: &Packing, spec: &SpecimenInfo, prov: &Provenance) -> R<()> {
+    super::write_atomic(path, |tmp| {
+        let e = ArchiveError::h5(path);
+        let f = File::create(tmp).map_err(&e)?;
+        write_provenance(&f, prov).map_err(&e)?;
+        let g = f.create_group("particles").map_err(&e)?;
+        vec1(&g, "radius", &pack.radius, "m", "Particle radius").map_err(&e)?;
+        vec1(
+            &g,
+            "group",
+            &pack.group,
+            "1",
+            "0 interior, 1 boundary, 2 borehole lining",
+        )
+        .map_err(&e)?;
+        vec2(&g, "position", &pack.position, "m", "Particle centre").map_err(&e)?;
+        let b = f.create_group("bonds").map_err(&e)?;
+        let bi: Vec<u32> = pack.bonds.iter().map(|p| p[0]).collect();
+        let bj: Vec<u32> = pack.bonds.iter().map(|p| p[1]).collect();
+        vec1(&b, "i", &bi, "1", "First particle of a touching pair").map_err(&e)?;
+        vec1(&b, "j", &bj, "1", "Second particle of a touching pair").map_err(&e)?;
+        let s = f.create_group("specimen").map_err(&e)?;
+        str_attr(&s, "shape", &spec.shape).map_err(&e)?;
+        num_attr(&s, "width", spec.width).map_err(&e)?;
+        num_attr(&s, "height", spec.height).map_err(&e)?;
+        num_attr(&s, "porosity", pack.porosity).map_err(&e)?;
+        num_attr(&s, "rmin", spec.rmin).map_err(&e)?;
+        num_attr(&s, "rmax", spec.rmax).map_err(&e)?;
+        num_attr(&s, "n", pack.radius.len() as u64).map_err(&e)?;
+        num_attr(&s, "mean_coordination", pack.mean_coordination).map_err(&e)?;
+        f.flush().map_err(&e)?;
+        Ok(())
+    })
+}
+
+/// Open an archive file and check its schema and version.
+pub fn open_checked(path: &Path, schema: &str) -> R<File> {
+    let e = ArchiveError::h5(path);
+    let f = File::open(path).map_err(&e)?;
+    let found = read_str_attr(&f, "schema").map_err(&e)?;
+    if found != schema {
+        return Err(ArchiveError::Format {
+            path: path.into(),
+            message: format!("is a '{found}' file, expected '{schema}'"),
+        });
+    }
+    check_version(path, &read_str_attr(&f, "schema_version").map_err(&e)?)?;
+    Ok(f)
+}
+
+/// Read `pack.h5`: the packing and the config hash it was made with.
+pub fn read_pack(path: &Path) -> R<(Packing, String)> {
+    let f = open_checked(path, "dempipe.pack")?;
+    let e = ArchiveError::h5(path);
+    let g = f.group("particles").map_err(&e)?;
+    let radius: Vec<f64> = g.dataset("radius").and_then(|d| d.read_raw()).map_err(&e)?;
+    let group: Vec<u8> = g.dataset("group").and_then(|d| d.read_raw()).map_err(&e)?;
+    let position = read_vec2(&g, "position").map_err(&e)?;
+    let b = f.group("bonds").map_err(&e)?;
+    let bi: Vec<u32> = b.dataset("i").and_then(|d| d.read_raw()).map_err(&e)?;
+    let bj: Vec<u32> = b.dataset("j").and_then(|d| d.read_raw()).map_err(&e)?;
+    let s = f.group("specimen").map_err(&e)?;
+    let porosity: f64 = s
+        .attr("porosity")
+        .and_then(|a| a.read_scalar())
+        .map_err(&e)?;
+    let mean_coordination: f64 = s
+        .attr("mean_coordination")
+        .and_then(|a| a.read_scalar())
+        .map_err(&e)?;
+    let config = read_str_attr(&f, "config_sha256").map_err(&e)?;
+    let n = radius.len();
+    let mut count = vec![0u32; n];
+    for (&i, &j) in bi.iter().zip(&bj) {
+        count[i as usize] += 1;
+        count[j as usize] += 1;
+    }
+    let pack = Packing {
+        radius,
+        position,
+        group,
+        bonds: bi.iter().zip(&bj).map(|(&i, &j)| [i, j]).collect(),
+        porosity,
+        mean_coordination,
+        min_coordination: count.iter().copied().min().unwrap_or(0),
+    };
+    Ok((pack, config))
+}
+
+/// Read one string attribute of a file's root (for staleness checks and inspect).
+pub fn root_attr(path: &Path, name: &str) -> R<String> {
+    let f = File::open(path).map_err(ArchiveError::h5(path))?;
+    read_str_attr(&f, name).map_err(ArchiveError::h5(path))
+}
+
+/// `run.h5`, open for appending frames.
+pub struct RunFile {
+    pub path: PathBuf,
+    file: File,
+    n: usize,
+    frames: usize,
+    velocities: bool,
+}
+
+impl RunFile {
+    /// Create `run.h5` (to be renamed into place by the caller when the run ends).
+    pub fn create(
+        path: &Path,
+        prov: &Provenance,
+        p: &crate::state::Particles,
+        frames: bool,
+        velocities: bool,
+    ) -> R<RunFile> {
+        let e = ArchiveError::h5(path);
+        let file = File::create(path).map_err(&e)?;
+        write_provenance(&file, prov).map_err(&e)?;
+        let g = file.create_group("particles").map_err(&e)?;
+        let ids: Vec<u32> = p.id.iter().map(|i| i.0).collect();
+        vec1(&g, "id", &ids, "1", "Stable particle id (index in pack.h5)").map_err(&e)?;
+        vec1(&g, "radius", &p.radius, "m", "Particle radius").map_err(&e)?;
+        vec1(
+            &g,
+            "mass",
+            &p.mass,
+            "kg",
+            "Particle mass per metre of thickness",
+        )
+        .map_err(&e)?;
+        vec1(
+            &g,
+            "group",
+            &p.group,
+            "1",
+            "0 interior, 1 boundary, 2 lining, 3 bottom grip, 4 top grip",
+        )
+        .map_err(&e)?;
+        let n = p.len();
+        if frames {
+            let fr = file.create_group("frames").map_err(&e)?;
+            let chunk_f = (1usize << 16).div_ceil(n.max(1)).clamp(1, 64);
+            let mk1 = |name: &str, units: &str, desc: &str, is_u64: bool| -> hdf5::Result<()> {
+                let ds = if is_u64 {
+                    fr.new_dataset::<u64>()
+                        .chunk((64,))
+                        .shape((0..,))
+                        .create(name)?
+                } else {
+                    fr.new_dataset::<f64>()
+                        .chunk((64,))
+                        .shape((0..,))
+                        .create(name)?
+                };
+                annotate(&ds, units, desc)
+            };
+            mk1("step", "1", "Step of the frame", true).map_err(&e)?;
+            mk1("time", "s", "Simulated time of the frame", false).map_err(&e)?;
+            let mk = |name: &str, cols: usize, units: &str, desc: &str| -> hdf5::Result<()> {
+                let ds = if cols == 0 {
+                    fr.new_dataset::<f64>()
+                        .chunk((chunk_f, n))
+                        .shape((0.., n))
+                        .deflate(4)
+                        .create(name)?
+                } else {
+                    fr.new_dataset::<f64>()
+                        .chunk((chunk_f, n, cols))
+                        .shape((0.., n, cols))
+                        .deflate(4)
+                        .create(name)?
+                };
+                annotate(&ds, units, desc)
+            };
+            mk("position", 2, "m", "Particle centres").map_err(&e)?;
+            mk("rotation", 0, "rad", "Particle rotation angle").map_err(&e)?;
+            if velocities {
+                mk("velocity", 2, "m/s", "Particle velocity (half step)").map_err(&e)?;
+                mk(
+                    "angular_velocity",
+                    0,
+                    "rad/s",
+                    "Particle angular velocity (half step)",
+                )
+                .map_err(&e)?;
+            }
+        }
+        file.flush().map_err(&e)?;
+        Ok(RunFile {
+            path: path.into(),
+            file,
+            n,
+            frames: 0,
+            velocities,
+        })
+    }
+
+    /// Reopen an interrupted run's file and drop frames after the checkpoint step.
+    pub fn reopen(path: &Path, upto_step: u64, velocities: bool) -> R<RunFile> {
+        let e = ArchiveError::h5(path);
+        let file = File::open_rw(path).map_err(&e)?;
+        let n = file.dataset("particles/radius").map_err(&e)?.size();
+        let mut frames = 0;
+        if let Ok(fr) = file.group("frames") {
+            let steps: Vec<u64> = fr.dataset("step").and_then(|d| d.read_raw()).map_err(&e)?;
+            frames = steps.iter().take_while(|&&s| s <= upto_step).count();
+            fr.dataset("step")
+                .and_then(|d| d.resize((frames,)))
+                .map_err(&e)?;
+            fr.dataset("time")
+                .and_then(|d| d.resize((frames,)))
+                .map_err(&e)?;
+            fr.dataset("position")
+                .and_then(|d| d.resize((frames, n, 2)))
+                .map_err(&e)?;
+            fr.dataset("rotation")
+                .and_then(|d| d.resize((frames, n)))
+                .map_err(&e)?;
+            if velocities {
+                fr.dataset("velocity")
+                    .and_then(|d| d.resize((frames, n, 2)))
+                    .map_err(&e)?;
+                fr.dataset("angular_velocity")
+                    .and_then(|d| d.resize((frames, n)))
+                    .map_err(&e)?;
+            }
+        }
+        Ok(RunFile {
+            path: path.into(),
+            file,
+            n,
+            frames,
+            velocities,
+        })
+    }
+
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Append one frame and flush it to disk.
+    pub fn append_frame(&mut self, step: u64, time: f64, p: &crate::state::Particles) -> R<()> {
+        let e = ArchiveError::h5(&self.path);
+        let fr = self.file.group("frames").map_err(&e)?;
+        let f = self.frames;
+        let n = self.n;
+        let put1 = |name: &str| -> hdf5::Result<hdf5::Dataset> {
+            let ds = fr.dataset(name)?;
+            ds.resize((f + 1,))?;
+            Ok(ds)
+        };
+        put1("step")
+            .and_then(|d| d.write_slice(&[step], f..f + 1))
+            .map_err(&e)?;
+        put1("time")
+            .and_then(|d| d.write_slice(&[time], f..f + 1))
+            .map_err(&e)?;
+        let put3 = |name: &str, data: &[[f64; 2]]| -> hdf5::Result<()> {
+            let ds = fr.dataset(name)?;
+            ds.resize((f + 1, n, 2))?;
+            let flat: Vec<f64> = data.iter().flat_map(|x| [x[0], x[1]]).collect();
+            let a = Array3::from_shape_vec((1, n, 2), flat).expect("shape");
+            ds.write_slice(&a, (f..f + 1, .., ..))
+        };
+        let put2 = |name: &str, data: &[f64]| -> hdf5::Result<()> {
+            let ds = fr.dataset(name)?;
+            ds.resize((f + 1, n))?;
+            let a = Array2::from_shape_vec((1, n), data.to_vec()).expect("shape");
+            ds.write_slice(&a, (f..f + 1, ..))
+        };
+        put3("position", &p.pos).map_err(&e)?;
+        put2("rotation", &p.rot).map_err(&e)?;
+        if self.velocities {
+            put3("velocity", &p.vel).map_err(&e)?;
+            put2("angular_velocity", &p.omega).map_err(&e)?;
+        }
+        self.frames += 1;
+        self.file.flush().map_err(&e)
+    }
+
+    /// Bonds with the step each broke at (-1 = intact).
+    pub fn write_bonds(&self, bonds: &crate::state::Bonds) -> R<()> {
+        let e = ArchiveError::h5(&self.path);
+        if let Ok(g) = self.file.group("bonds") {
+            drop(g);
+            self.file.unlink("bonds").map_err(&e)?;
+        }
+        let g = self.file.create_group("bonds").map_err(&e)?;
+        vec1(
+            &g,
+            "i",
+            &bonds.i,
+            "1",
+            "First particle of the bond (storage index = id)",
+        )
+        .map_err(&e)?;
+        vec1(&g, "j", &bonds.j, "1", "Second particle of the bond").map_err(&e)?;
+        let broken: Vec<i64> = bonds.state.iter().map(|s| s.broken_step).collect();
+        vec1(
+            &g,
+            "broken_step",
+            &broken,
+            "1",
+            "Step at which the bond broke, -1 if intact",
+        )
+        .map_err(&e)?;
+        Ok(())
+    }
+
+    /// Scalar results as attributes of `/results` (numbers and strings).
+    pub fn write_results(&self, nums: &[(&str, f64)], strs: &[(&str, String)]) -> R<()> {
+        let e = ArchiveError::h5(&self.path);
+        if self.file.group("results").is_ok() {
+            self.file.unlink("results").map_err(&e)?;
+        }
+        let g = self.file.create_group("results").map_err(&e)?;
+        for (k, v) in nums {
+            num_attr(&g, k, *v).map_err(&e)?;
+        }
+        for (k, v) in strs {
+            str_attr(&g, k, v).map_err(&e)?;
+        }
+        Ok(())
+    }
+
+    pub fn write_checkpoint(&self, cp: &Checkpoint) -> R<()> {
+        let e = ArchiveError::h5(&self.path);
+        if self.file.group("checkpoint").is_ok() {
+            self.file.unlink("checkpoint").map_err(&e)?;
+        }
+        let g = self.file.create_group("checkpoint").map_err(&e)?;
+        cp.write(&g).map_err(&e)?;
+        self.file.flush().map_err(&e)
+    }
+
+    pub fn flush(&self) -> R<()> {
+        self.file.flush().map_err(ArchiveError::h5(&self.path))
+    }
+}
+
+/// Everything needed to continue a run bit for bit: the state at the start of `step`.
+#[derive(Debug, Clone, Default)]
+pub struct Checkpoint {
+    pub step: u64,
+    pub dt: f64,
+    pub pos: Vec<[f64; 2]>,
+    pub vel: Vec<[f64; 2]>,
+    pub rot: Vec<f64>,
+    pub omega: Vec<f64>,
+    /// Bond fn, fs, moment, broken_step.
+    pub bond_f: Vec<[f64; 3]>,
+    pub bond_broken: Vec<i64>,
+    /// Contact pairs and history (fn, fs, kn, slip energy, slip x, slip y) and slip start.
+    pub contact_ij: Vec<[u32; 2]>,
+    pub contact_h: Vec<[f64; 6]>,
+    pub contact_slip: Vec<i64>,
+    /// Per wall: point, velocity, work, candidates with history.
+    pub wall_point: Vec<[f64; 2]>,
+    pub wall_work: Vec<f64>,
+    pub wall_cand: Vec<Vec<u32>>,
+    pub wall_h: Vec<Vec<[f64; 6]>>,
+    pub wall_slip: Vec<Vec<i64>>,
+    /// Neighbour list reference state.
+    pub ref_pos: Vec<[f64; 2]>,
+    pub ref_wall: Vec<[f64; 2]>,
+    pub neighbor_builds: u64,
+    /// Scalars: energy initial, wall work, grip work, peak, peak step, counts.
+    pub scalars: Vec<f64>,
+    pub counts: Vec<u64>,
+    /// Recorded series (row-major, `series_cols` wide) and events so far.
+    pub series: Vec<f64>,
+    pub series_cols: usize,
+    pub events: Vec<[f64; 10]>,
+    pub frames: u64,
+}
+
+fn put<T: H5Type>(g: &Group, name: &str, data: &[T]) -> hdf5::Result<()> {
+    g.new_dataset_builder()
+        .with_data(data)
+        .create(name)
+        .map(|_| ())
+}
+
+fn put_rows<const K: usize>(g: &Group, name: &str, rows: &[[f64; K]]) -> hdf5::Result<()> {
+    let flat: Vec<f64> = rows.iter().flat_map(|r| r.iter().copied()).collect();
+    let a = Array2::from_shape_vec((rows.len(), K), flat).expect("shape");
+    g.new_dataset_builder()
+        .with_data(&a)
+        .create(name)
+        .map(|_| ())
+}
+
+fn get<T: H5Type>(g: &Group, name: &str) -> hdf5::Result<Vec<T>> {
+    g.dataset(name)?.read_raw()
+}
+
+fn get_rows<const K: usize>(g: &Group, name: &str) -> hdf5::Result<Vec<[f64; K]>> {
+    let flat: Vec<f64> = g.dataset(name)?.read_raw()?;
+    Ok(flat
+        .chunks_exact(K)
+        .map(|c| c.try_into().expect("row"))
+        .collect())
+}
+
+impl Checkpoint {
+    fn write(&self, g: &Group) -> hdf5::Result<()> {
+        num_attr(g, "step", self.step)?;
+        num_attr(g, "dt", self.dt)?;
+        num_attr(g, "neighbor_builds", self.neighbor_builds)?;
+        num_attr(g, "series_cols", self.series_cols as u64)?;
+        num_attr(g, "frames", self.frames)?;
+        put_rows(
+            g,
+            "pos",
+            &self.pos.iter().map(|x| [x[0], x[1]]).collect::<Vec<_>>(),
+        )?;
+        put_rows(
+            g,
+            "vel",
+            &self.vel.iter().map(|x| [x[0], x[1]]).collect::<Vec<_>>(),
+        )?;
+        put(g, "rot", &self.rot)?;
+        put(g, "omega", &self.omega)?;
+        put_rows(g, "bond_f", &self.bond_f)?;
+        put(g, "bond_broken", &self.bond_broken)?;
+        let ij: Vec<u32> = self.contact_ij.iter().flat_map(|p| [p[0], p[1]]).collect();
+        put(g, "contact_ij", &ij)?;
+        put_rows(g, "contact_h", &self.contact_h)?;
+        put(g, "contact_slip", &self.contact_slip)?;
+        put_rows(g, "wall_point", &self.wall_point)?;
+        put(g, "wall_work", &self.wall_work)?;
+        for (w, cand) in self.wall_cand.iter().enumerate() {
+            put(g, &format!("wall{w}_cand"), cand)?;
+            put_rows(g, &format!("wall{w}_h"), &self.wall_h[w])?;
+            put(g, &format!("wall{w}_slip"), &self.wall_slip[w])?;
+        }
+        put_rows(g, "ref_pos", &self.ref_pos)?;
+        put_rows(g, "ref_wall", &self.ref_wall)?;
+        put(g, "scalars", &self.scalars)?;
+        put(g, "counts", &self.counts)?;
+        put(g, "series", &self.series)?;
+        put_rows(g, "events", &self.events)?;
+        Ok(())
+    }
+
+    fn read(g: &Group) -> hdf5::Result<Checkpoint> {
+        let nwalls = g.dataset("wall_work")?.size();
+        let ij: Vec<u32> = get(g, "contact_ij")?;
+        let mut cp = Checkpoint {
+            step: g.attr("step")?.read_scalar()?,
+            dt: g.attr("dt")?.read_scalar()?,
+            neighbor_builds: g.attr("neighbor_builds")?.read_scalar()?,
+            series_cols: g.attr("series_cols")?.read_scalar::<u64>()? as usize,
+            frames: g.attr("frames")?.read_scalar()?,
+            pos: get_rows::<2>(g, "pos")?,
+            vel: get_rows::<2>(g, "vel")?,
+            rot: get(g, "rot")?,
+            omega: get(g, "omega")?,
+            bond_f: get_rows(g, "bond_f")?,
+            bond_broken: get(g, "bond_broken")?,
+            contact_ij: ij.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+            contact_h: get_rows(g, "contact_h")?,
+            contact_slip: get(g, "contact_slip")?,
+            wall_point: get_rows(g, "wall_point")?,
+            wall_work: get(g, "wall_work")?,
+            ref_pos: get_rows(g, "ref_pos")?,
+            ref_wall: get_rows(g, "ref_wall")?,
+            scalars: get(g, "scalars")?,
+            counts: get(g, "counts")?,
+            series: get(g, "series")?,
+            events: get_rows(g, "events")?,
+            ..Default::default()
+        };
+        for w in 0..nwalls {
+            cp.wall_cand.push(get(g, &format!("wall{w}_cand"))?);
+            cp.wall_h.push(get_rows(g, &format!("wall{w}_h"))?);
+            cp.wall_slip.push(get(g, &format!("wall{w}_slip"))?);
+        }
+        Ok(cp)
+    }
+}
+
+/// Write a stand-alone checkpoint file atomically.
+pub fn write_checkpoint_file(path: &Path, cp: &Checkpoint, prov: &Provenance) -> R<()> {
+    super::write_atomic(path, |tmp| {
+        let e = ArchiveError::h5(path);
+        let f = File::create(tmp).map_err(&e)?;
+        write_provenance(&f, prov).map_err(&e)?;
+        let g = f.create_group("checkpoint").map_err(&e)?;
+        cp.write(&g).map_err(&e)?;
+        f.flush().map_err(&e)
+    })
+}
+
+/// Read a checkpoint from a checkpoint file or from `run.h5`.
+pub fn read_checkpoint(path: &Path, schema: &str) -> R<Checkpoint> {
+    let f = open_checked(path, schema)?;
+    let e = ArchiveError::h5(path);
+    let g = f.group("checkpoint").map_err(&e)?;
+    Checkpoint::read(&g).map_err(&e)
+}

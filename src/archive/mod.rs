@@ -1,0 +1,142 @@
+//! Archives (DESIGN section 7, schema version 1): provenance shared by every file, version checks,
+//! atomic file replacement, and the HDF5, Parquet and MCAP writers and readers. Sits at the end of
+//! the flow (record -> **archive**); analyses read only what is here.
+
+pub mod h5;
+pub mod mcap_stream;
+pub mod tables;
+
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Archive schema version written by this build.
+pub const SCHEMA_VERSION: &str = "1.0.0";
+pub const SCHEMA_MAJOR: u64 = 1;
+pub const DEMPIPE_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+#[derive(Debug, thiserror::Error)]
+pub enum ArchiveError {
+    #[error("{path}: {source}")]
+    Hdf5 { path: PathBuf, source: hdf5::Error },
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Format { path: PathBuf, message: String },
+    #[error("{path}: schema_version {found} has major version {major}; this dempipe reads major version {SCHEMA_MAJOR} only")]
+    Version {
+        path: PathBuf,
+        found: String,
+        major: u64,
+    },
+}
+
+impl ArchiveError {
+    pub fn h5(path: &Path) -> impl Fn(hdf5::Error) -> ArchiveError + '_ {
+        move |source| ArchiveError::Hdf5 {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+    pub fn io(path: &Path) -> impl Fn(std::io::Error) -> ArchiveError + '_ {
+        move |source| ArchiveError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
+/// Check a `schema_version` string against the major version this build reads.
+pub fn check_version(path: &Path, found: &str) -> Result<(), ArchiveError> {
+    let major = found.split('.').next().and_then(|m| m.parse::<u64>().ok());
+    match major {
+        Some(SCHEMA_MAJOR) => Ok(()),
+        Some(major) => Err(ArchiveError::Version {
+            path: path.to_path_buf(),
+            found: found.into(),
+            major,
+        }),
+        None => Err(ArchiveError::Format {
+            path: path.to_path_buf(),
+            message: format!("schema_version '{found}' is not a semantic version"),
+        }),
+    }
+}
+
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    let d = Sha256::digest(bytes);
+    d.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+pub fn file_sha256(path: &Path) -> Result<String, ArchiveError> {
+    let bytes = std::fs::read(path).map_err(ArchiveError::io(path))?;
+    Ok(sha256_hex(&bytes))
+}
+
+/// What every archive file records about how it was made.
+#[derive(Debug, Clone)]
+pub struct Provenance {
+    pub schema: &'static str,
+    pub pipeline_yaml: String,
+    pub pipeline_sha256: String,
+    pub seed: u64,
+    pub created_utc: String,
+    /// SHA-256 of the config section(s) this stage depends on, plus the schema version.
+    pub config_sha256: String,
+    /// name -> SHA-256 of input archives.
+    pub inputs: BTreeMap<String, String>,
+}
+
+impl Provenance {
+    pub fn new(schema: &'static str, yaml: &str, seed: u64, config_text: &str) -> Provenance {
+        Provenance {
+            schema,
+            pipeline_yaml: yaml.to_string(),
+            pipeline_sha256: sha256_hex(yaml.as_bytes()),
+            seed,
+            created_utc: now_utc(),
+            config_sha256: sha256_hex(
+                format!("{config_text}\nschema_version={SCHEMA_VERSION}").as_bytes(),
+            ),
+            inputs: BTreeMap::new(),
+        }
+    }
+    pub fn inputs_json(&self) -> String {
+        serde_json::to_string(&self.inputs).unwrap_or_else(|_| "{}".into())
+    }
+    pub fn with_schema(&self, schema: &'static str) -> Provenance {
+        Provenance {
+            schema,
+            ..self.clone()
+        }
+    }
+}
+
+pub fn now_utc() -> String {
+    let now = time::OffsetDateTime::now_utc();
+    now.format(&time::format_description::well_known::Rfc3339)
+        .unwrap_or_else(|_| "1970-01-01T00:00:00Z".into())
+}
+
+/// Write a file through a temporary sibling and a rename, so readers never see half a file.
+pub fn write_atomic<F>(path: &Path, write: F) -> Result<(), ArchiveError>
+where
+    F: FnOnce(&Path) -> Result<(), ArchiveError>,
+{
+    let tmp = tmp_path(path);
+    let _ = std::fs::remove_file(&tmp);
+    write(&tmp)?;
+    std::fs::rename(&tmp, path).map_err(ArchiveError::io(path))
+}
+
+pub fn tmp_path(path: &Path) -> PathBuf {
+    let mut name = path
+        .file_name()
+        .map(|s| s.to_os_string())
+        .unwrap_or_default();
+    name.push(".tmp");
+    path.with_file_name(name)
+}

@@ -1,0 +1,148 @@
+//! Parquet event and series tables: units in each field's metadata, provenance in the file's
+//! key-value metadata (where Polars and pyarrow both see it). Written atomically.
+
+use super::{ArchiveError, Provenance, SCHEMA_VERSION};
+use crate::physics::Event;
+use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
+use arrow_schema::{DataType, Field, Schema};
+use parquet::arrow::ArrowWriter;
+use parquet::basic::{Compression, ZstdLevel};
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
+
+fn field(name: &str, dt: DataType, nullable: bool, units: &str) -> Field {
+    Field::new(name, dt, nullable)
+        .with_metadata(HashMap::from([("units".to_string(), units.to_string())]))
+}
+
+fn write_batch(path: &Path, batch: RecordBatch, prov: &Provenance) -> Result<(), ArchiveError> {
+    let kv = vec![
+        KeyValue::new("schema".into(), prov.schema.to_string()),
+        KeyValue::new("schema_version".into(), SCHEMA_VERSION.to_string()),
+        KeyValue::new("dempipe_version".into(), super::DEMPIPE_VERSION.to_string()),
+        KeyValue::new("pipeline_sha256".into(), prov.pipeline_sha256.clone()),
+        KeyValue::new("seed".into(), prov.seed.to_string()),
+        KeyValue::new("created_utc".into(), prov.created_utc.clone()),
+    ];
+    let props = WriterProperties::builder()
+        .set_compression(Compression::ZSTD(ZstdLevel::default()))
+        .set_key_value_metadata(Some(kv))
+        .build();
+    super::write_atomic(path, |tmp| {
+        let fmt = |m: String| ArchiveError::Format {
+            path: path.into(),
+            message: m,
+        };
+        let file = std::fs::File::create(tmp).map_err(ArchiveError::io(path))?;
+        let mut w = ArrowWriter::try_new(file, batch.schema(), Some(props))
+            .map_err(|e| fmt(e.to_string()))?;
+        w.write(&batch).map_err(|e| fmt(e.to_string()))?;
+        w.close().map_err(|e| fmt(e.to_string()))?;
+        Ok(())
+    })
+}
+
+/// `events.parquet`: one row per crack or slip, ordered by step (then kind, i, j).
+pub fn write_events(
+    path: &Path,
+    events: &[Event],
+    dt: f64,
+    prov: &Provenance,
+) -> Result<(), ArchiveError> {
+    let mut ev: Vec<&Event> = events.iter().collect();
+    ev.sort_by(|a, b| (a.step, a.kind, a.i, a.j).cmp(&(b.step, b.kind, b.i, b.j)));
+    let schema = Arc::new(Schema::new(vec![
+        field("step", DataType::UInt64, false, "1"),
+        field("time", DataType::Float64, false, "s"),
+        field("kind", DataType::Utf8, false, "1"),
+        field("x", DataType::Float64, false, "m"),
+        field("y", DataType::Float64, false, "m"),
+        field("energy_j", DataType::Float64, false, "J/m"),
+        field("magnitude", DataType::Float64, false, "1"),
+        field("i", DataType::UInt32, false, "1"),
+        field("j", DataType::UInt32, true, "1"),
+        field("sigma_pa", DataType::Float64, false, "Pa"),
+        field("tau_pa", DataType::Float64, false, "Pa"),
+        field("angle_rad", DataType::Float64, false, "rad"),
+    ]));
+    let f = |g: &dyn Fn(&Event) -> f64| -> ArrayRef {
+        Arc::new(Float64Array::from_iter_values(ev.iter().map(|e| g(e))))
+    };
+    // A slip that released nothing measurable still gets a finite magnitude.
+    let magnitude = |e: &Event| e.energy.max(f64::MIN_POSITIVE).log10();
+    let cols: Vec<ArrayRef> = vec![
+        Arc::new(UInt64Array::from_iter_values(ev.iter().map(|e| e.step))),
+        f(&|e| e.step as f64 * dt),
+        Arc::new(StringArray::from_iter_values(
+            ev.iter().map(|e| e.kind.name()),
+        )),
+        f(&|e| e.x),
+        f(&|e| e.y),
+        f(&|e| e.energy),
+        f(&magnitude),
+        Arc::new(UInt32Array::from_iter_values(ev.iter().map(|e| e.i))),
+        Arc::new(UInt32Array::from(
+            ev.iter().map(|e| e.j).collect::<Vec<_>>(),
+        )),
+        f(&|e| e.sigma),
+        f(&|e| e.tau),
+        f(&|e| e.angle),
+    ];
+    let batch = RecordBatch::try_new(schema, cols).map_err(|e| ArchiveError::Format {
+        path: path.into(),
+        message: e.to_string(),
+    })?;
+    write_batch(path, batch, &prov.with_schema("dempipe.events"))
+}
+
+/// A series column: name, units, and whether it is a count (written as u64).
+#[derive(Debug, Clone)]
+pub struct Column {
+    pub name: &'static str,
+    pub units: &'static str,
+    pub count: bool,
+}
+
+/// `series.parquet`: `step`, `time`, then the scene's columns, one row per record interval.
+pub fn write_series(
+    path: &Path,
+    cols: &[Column],
+    rows: &[Vec<f64>],
+    steps: &[u64],
+    dt: f64,
+    prov: &Provenance,
+) -> Result<(), ArchiveError> {
+    let mut fields = vec![
+        field("step", DataType::UInt64, false, "1"),
+        field("time", DataType::Float64, false, "s"),
+    ];
+    let mut arrays: Vec<ArrayRef> = vec![
+        Arc::new(UInt64Array::from_iter_values(steps.iter().copied())),
+        Arc::new(Float64Array::from_iter_values(
+            steps.iter().map(|&s| s as f64 * dt),
+        )),
+    ];
+    for (c, col) in cols.iter().enumerate() {
+        if col.count {
+            fields.push(field(col.name, DataType::UInt64, false, col.units));
+            arrays.push(Arc::new(UInt64Array::from_iter_values(
+                rows.iter().map(|r| r[c] as u64),
+            )));
+        } else {
+            fields.push(field(col.name, DataType::Float64, false, col.units));
+            arrays.push(Arc::new(Float64Array::from_iter_values(
+                rows.iter().map(|r| r[c]),
+            )));
+        }
+    }
+    let batch = RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays).map_err(|e| {
+        ArchiveError::Format {
+            path: path.into(),
+            message: e.to_string(),
+        }
+    })?;
+    write_batch(path, batch, &prov.with_schema("dempipe.series"))
+}

@@ -1,0 +1,98 @@
+//! Command line: `dempipe pack | run | inspect | validate`. Parses arguments, resolves the stages
+//! to build, reports results and errors; no physics here.
+
+mod inspect;
+mod stages;
+
+use clap::{Parser, Subcommand};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "dempipe",
+    version,
+    about = "2D DEM for rock and sand fracturing, with versioned archives"
+)]
+pub struct Cli {
+    /// Worker threads (default: all cores). Results are identical for any count.
+    #[arg(long, global = true)]
+    pub threads: Option<usize>,
+    /// Output root (default: the pipeline's `output`, else `out`).
+    #[arg(long, global = true)]
+    pub out: Option<PathBuf>,
+    /// No progress bar, only errors and the final summary line.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    /// Show the progress bar even when stderr is not a terminal.
+    #[arg(long, global = true)]
+    pub progress: bool,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Pack the specimen: writes <out>/<name>/pack.h5 (skipped when fresh).
+    Pack {
+        pipeline: PathBuf,
+        /// Rebuild even when pack.h5 is fresh.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Run the scene (packing first when pack.h5 is missing or stale).
+    Run {
+        pipeline: PathBuf,
+        /// Rebuild the packing even when fresh.
+        #[arg(long)]
+        force: bool,
+        /// Continue an interrupted run from its last checkpoint.
+        #[arg(long)]
+        resume: bool,
+    },
+    /// Print what an archive (a run directory or one .h5/.parquet file) holds.
+    Inspect { path: PathBuf },
+    /// Check a pipeline and report every problem with its key path and line.
+    Validate { pipelines: Vec<PathBuf> },
+}
+
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build_global()
+        {
+            eprintln!("error: cannot set up {n} threads: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    let progress = !cli.quiet && (cli.progress || std::io::stderr().is_terminal());
+    let result = match &cli.command {
+        Command::Pack { pipeline, force } => {
+            stages::pack_cmd(pipeline, cli.out.as_deref(), *force, cli.quiet)
+        }
+        Command::Run {
+            pipeline,
+            force,
+            resume,
+        } => stages::run_cmd(
+            pipeline,
+            cli.out.as_deref(),
+            *force,
+            *resume,
+            cli.quiet,
+            progress,
+        ),
+        Command::Inspect { path } => inspect::inspect(path),
+        Command::Validate { pipelines } => stages::validate_cmd(pipelines),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}

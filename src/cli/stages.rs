@@ -1,0 +1,214 @@
+//! The staged commands: `pack` and `run` (which builds a missing or stale pack first), `validate`.
+//! Staleness: a stage is fresh when its archive records the SHA-256 of the config it depends on
+//! (plus the schema version) and that equals the current pipeline's.
+
+use crate::archive::h5::{self, SpecimenInfo};
+use crate::archive::{self, Provenance};
+use crate::config::{self, Pipeline, ShapeKind};
+use crate::pack::{self, PackParams, Shape};
+use crate::record::{self, RunOptions, RunPaths};
+use crate::scene::Scene;
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+
+fn load(path: &Path, out: Option<&Path>) -> Result<Pipeline> {
+    match config::load(path) {
+        Ok(mut p) => {
+            if let Some(o) = out {
+                p.output = o.to_path_buf();
+            }
+            Ok(p)
+        }
+        Err(errors) => {
+            let list: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
+            bail!(
+                "invalid pipeline ({} problem{}):\n  {}",
+                list.len(),
+                if list.len() == 1 { "" } else { "s" },
+                list.join("\n  ")
+            )
+        }
+    }
+}
+
+pub fn validate_cmd(paths: &[PathBuf]) -> Result<()> {
+    let mut bad = 0;
+    for p in paths {
+        match config::load(p) {
+            Ok(pl) => println!(
+                "{}: ok (scene {}, name {})",
+                p.display(),
+                pl.scene.name(),
+                pl.name
+            ),
+            Err(errors) => {
+                bad += 1;
+                for e in errors {
+                    println!("{e}");
+                }
+            }
+        }
+    }
+    if bad > 0 {
+        bail!("{bad} of {} pipelines invalid", paths.len());
+    }
+    Ok(())
+}
+
+fn pack_params(pl: &Pipeline) -> PackParams {
+    let s = &pl.specimen;
+    let shape = match s.shape {
+        ShapeKind::Rectangle => Shape::Rectangle {
+            width: s.width,
+            height: s.height,
+        },
+        ShapeKind::Disc => Shape::Disc {
+            diameter: s.diameter,
+        },
+        ShapeKind::Borehole => Shape::RectangleWithBorehole {
+            width: s.width,
+            height: s.height,
+            borehole_radius: s.borehole_radius,
+            lining_radius: s.lining_radius,
+            centre: [0.5 * s.width, 0.5 * s.height],
+        },
+    };
+    PackParams {
+        shape,
+        rmin: s.rmin,
+        rmax: s.rmax,
+        seed: pl.seed,
+        touch_tolerance: s.touch_tolerance,
+    }
+}
+
+fn pack_provenance(pl: &Pipeline) -> Provenance {
+    Provenance::new(
+        "dempipe.pack",
+        &pl.source_text,
+        pl.seed,
+        &pl.pack_config_text(),
+    )
+}
+
+/// Build pack.h5 unless it is fresh; returns its path.
+fn ensure_pack(pl: &Pipeline, force: bool, quiet: bool) -> Result<PathBuf> {
+    let dir = pl.run_dir();
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let path = dir.join("pack.h5");
+    let prov = pack_provenance(pl);
+    if !force && path.exists() {
+        match h5::root_attr(&path, "config_sha256") {
+            Ok(h) if h == prov.config_sha256 => {
+                if !quiet {
+                    eprintln!("pack: {} is up to date", path.display());
+                }
+                return Ok(path);
+            }
+            _ => {
+                if !quiet {
+                    eprintln!("pack: {} is stale, rebuilding", path.display());
+                }
+            }
+        }
+    }
+    let t = std::time::Instant::now();
+    let packing = pack::pack(&pack_params(pl))
+        .with_context(|| format!("{}: specimen", pl.source_path.display()))?;
+    let s = &pl.specimen;
+    let (w, h) = if s.shape == ShapeKind::Disc {
+        (s.diameter, s.diameter)
+    } else {
+        (s.width, s.height)
+    };
+    let shape = match s.shape {
+        ShapeKind::Rectangle => "rectangle",
+        ShapeKind::Disc => "disc",
+        ShapeKind::Borehole => "borehole",
+    };
+    let info = SpecimenInfo {
+        shape: shape.into(),
+        width: w,
+        height: h,
+        rmin: s.rmin,
+        rmax: s.rmax,
+    };
+    h5::write_pack(&path, &packing, &info, &prov)?;
+    if !quiet {
+        eprintln!(
+            "pack: {} particles, {} bonds, porosity {:.2}%, coordination {:.2} (min {}) in {:.2} s -> {}",
+            packing.radius.len(),
+            packing.bonds.len(),
+            100.0 * packing.porosity,
+            packing.mean_coordination,
+            packing.min_coordination,
+            t.elapsed().as_secs_f64(),
+            path.display()
+        );
+    }
+    Ok(path)
+}
+
+pub fn pack_cmd(pipeline: &Path, out: Option<&Path>, force: bool, quiet: bool) -> Result<()> {
+    let pl = load(pipeline, out)?;
+    ensure_pack(&pl, force, quiet)?;
+    Ok(())
+}
+
+pub fn run_cmd(
+    pipeline: &Path,
+    out: Option<&Path>,
+    force: bool,
+    resume: bool,
+    quiet: bool,
+    progress: bool,
+) -> Result<()> {
+    let pl = load(pipeline, out)?;
+    let pack_path = ensure_pack(&pl, force, quiet)?;
+    let (packing, _) = h5::read_pack(&pack_path)?;
+    let mut scene = Scene::build(&pl, &packing)
+        .with_context(|| format!("{}: building the scene", pipeline.display()))?;
+    let mut prov = Provenance::new(
+        "dempipe.run",
+        &pl.source_text,
+        pl.seed,
+        &pl.run_config_text(),
+    );
+    prov.inputs
+        .insert("pack.h5".into(), archive::file_sha256(&pack_path)?);
+    let paths = RunPaths::new(&pl.run_dir());
+    if resume && !paths.checkpoint.exists() {
+        bail!("{}: no checkpoint to resume from (the run finished or never reached its first checkpoint)", paths.checkpoint.display());
+    }
+    if !quiet {
+        eprintln!(
+            "run: scene {}, {} particles, {} bonds, dt = {:.3e} s ({:.2} of critical)",
+            pl.scene.name(),
+            scene.particles.len(),
+            scene.bonds.as_ref().map_or(0, |b| b.len()),
+            scene.dt,
+            scene.dt / scene.dt_critical
+        );
+    }
+    let summary = record::run(
+        &pl,
+        &mut scene,
+        &prov,
+        &paths,
+        &RunOptions { progress, resume },
+    )?;
+    let mut line = format!(
+        "run: {} steps in {:.1} s ({})",
+        summary.steps, summary.wall_seconds, summary.stop_reason
+    );
+    for (k, v) in &summary.numbers {
+        if k.ends_with("_pa") || k.starts_with("poisson") {
+            line.push_str(&format!("; {k} = {v:.4e}"));
+        }
+    }
+    println!("{line}");
+    if !quiet {
+        eprintln!("run: archives in {}", paths.dir.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,17 @@
+//! dempipe: the 2D Distinct Element Method for rock and sand fracturing, with versioned archives.
+//!
+//! Modules in the order data flows through them:
+//! cli -> config -> pack -> scene -> state / neighbor / physics -> protocol -> integrate -> record
+//! -> archive.
+
+pub mod archive;
+pub mod cli;
+pub mod config;
+pub mod integrate;
+pub mod neighbor;
+pub mod pack;
+pub mod physics;
+pub mod protocol;
+pub mod record;
+pub mod scene;
+pub mod state;

@@ -1,0 +1,379 @@
+//! Constructive particle packing of a rock specimen (thesis section 2.4.1, fig 2.7; borehole
+//! lining after fig 5.8).
+//!
+//! Place in the pipeline: config -> scene -> **pack**. This module is pure geometry: it takes a
+//! specimen shape and a radius range and returns particle centres, radii, groups and the touching
+//! pairs that become bonds. It imports nothing else from the crate.
+//!
+//! Procedure:
+//! 1. boundary particles: for a rectangle, four corner particles touching both adjacent edges,
+//!    then a row along each edge, every particle touching the edge and its predecessor, the last
+//!    one sized to touch the next corner too; for a disc, a ring touching the rim; for a borehole,
+//!    additionally a ring of equal particles lining the borehole wall;
+//! 2. fill: an advancing front puts each new particle, with a fresh uniform radius, tangent to two
+//!    particles already laid at the lowest open pocket, shrinking it where it would hit a third,
+//!    until no particle of radius rmin fits anywhere;
+//! 3. contact repair: a particle left with fewer than three touching neighbours is resized and
+//!    moved, keeping its contacts, until it touches a third (thesis: "the radius of the particle is
+//!    modified and/or the position of the particle changed").
+//!
+//! Portability: all decisions use `+ - * /` and `sqrt` only, and a ChaCha8 stream, so one seed
+//! gives the bit-identical packing on every platform.
+
+mod assembly;
+mod boundary;
+mod fill;
+mod geom;
+pub mod lattice;
+mod repair;
+#[cfg(test)]
+mod tests;
+
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+
+use assembly::Assembly;
+#[cfg(test)]
+use geom::dist;
+use geom::Tangent;
+
+/// Specimen outline.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// Rectangle [0,width] x [0,height] [m].
+    Rectangle { width: f64, height: f64 },
+    /// Disc of the given diameter [m], centred at (diameter/2, diameter/2) (Brazilian test).
+    Disc { diameter: f64 },
+    /// Rectangle with a central circular borehole of radius `borehole_radius` [m], its wall lined by a
+    /// ring of equal particles of radius `lining_radius` [m] (thesis fig 5.8), centred at `centre` [m].
+    RectangleWithBorehole {
+        width: f64,
+        height: f64,
+        borehole_radius: f64,
+        lining_radius: f64,
+        centre: [f64; 2],
+    },
+}
+
+/// What to pack.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PackParams {
+    pub shape: Shape,
+    /// Smallest / largest particle radius [m]; radii drawn uniform in [rmin, rmax].
+    pub rmin: f64,
+    pub rmax: f64,
+    pub seed: u64,
+    /// Gap below which two particles count as touching and get a bond, relative to rmin. Default 1e-6.
+    pub touch_tolerance: f64,
+}
+
+impl PackParams {
+    /// Parameters with the default touch tolerance (1e-6 of rmin).
+    pub fn new(shape: Shape, rmin: f64, rmax: f64, seed: u64) -> Self {
+        PackParams {
+            shape,
+            rmin,
+            rmax,
+            seed,
+            touch_tolerance: 1e-6,
+        }
+    }
+}
+
+/// A packed specimen.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Packing {
+    /// Particle radii [m].
+    pub radius: Vec<f64>,
+    /// Particle centres [m].
+    pub position: Vec<[f64; 2]>,
+    /// 0 = interior, 1 = boundary (edge/corner particle laid first), 2 = borehole lining ring.
+    pub group: Vec<u8>,
+    /// Touching pairs (i < j), sorted by (i, j): these become bonds.
+    pub bonds: Vec<[u32; 2]>,
+    /// Void fraction of the specimen area, 0..1.
+    pub porosity: f64,
+    /// Mean number of touching neighbours.
+    pub mean_coordination: f64,
+    /// Smallest number of touching neighbours of any particle.
+    pub min_coordination: u32,
+}
+
+/// Why a specimen could not be packed.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum PackError {
+    #[error(
+        "invalid particle radii: rmin = {rmin} m, rmax = {rmax} m (need finite 0 < rmin <= rmax)"
+    )]
+    InvalidRadii { rmin: f64, rmax: f64 },
+    #[error("invalid touch tolerance {0} (need a finite value >= 0, relative to rmin)")]
+    InvalidTolerance(f64),
+    #[error("invalid specimen {what}: {value} m (need a finite positive value)")]
+    InvalidDimension { what: &'static str, value: f64 },
+    #[error(
+        "specimen {what} of {size} m is too small for rmax = {rmax} m (need at least {need} m)"
+    )]
+    ShapeTooSmall {
+        what: &'static str,
+        size: f64,
+        rmax: f64,
+        need: f64,
+    },
+    #[error(
+        "borehole (radius {borehole_radius} m with lining particles of radius {lining_radius} m at \
+         ({cx}, {cy}) m) is not inside the specimen with room for a boundary row and the fill \
+         (needs {need} m clearance from every edge)"
+    )]
+    BoreholeNotInside {
+        borehole_radius: f64,
+        lining_radius: f64,
+        cx: f64,
+        cy: f64,
+        need: f64,
+    },
+    #[error("borehole lining radius {lining_radius} m gives fewer than 3 particles around a borehole of radius {borehole_radius} m")]
+    LiningTooCoarse {
+        borehole_radius: f64,
+        lining_radius: f64,
+    },
+    #[error(
+        "cannot close the boundary row along the {side} with radii in [{rmin}, {rmax}] m; widen the \
+         radius range or change the specimen size slightly"
+    )]
+    BoundaryClosure {
+        side: &'static str,
+        rmin: f64,
+        rmax: f64,
+    },
+}
+
+/// Radius source: ChaCha8 stream mapped portably to uniform [rmin, rmax].
+pub(crate) struct Draw {
+    rng: ChaCha8Rng,
+    rmin: f64,
+    rmax: f64,
+}
+
+impl Draw {
+    fn new(seed: u64, rmin: f64, rmax: f64) -> Self {
+        Draw {
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            rmin,
+            rmax,
+        }
+    }
+
+    /// Uniform in [0, 1) from the top 53 bits: exact on every platform.
+    fn unit(&mut self) -> f64 {
+        (self.rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// A fresh radius, uniform in [rmin, rmax] [m].
+    pub(crate) fn radius(&mut self) -> f64 {
+        self.rmin + (self.rmax - self.rmin) * self.unit()
+    }
+}
+
+fn check_dimension(what: &'static str, value: f64) -> Result<(), PackError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(PackError::InvalidDimension { what, value })
+    }
+}
+
+/// Smallest specimen side accepted, in units of rmax: room for boundary rows on both sides and a
+/// few particles between them.
+const MIN_SIDE_IN_RMAX: f64 = 10.0;
+
+fn check_side(what: &'static str, size: f64, rmax: f64) -> Result<(), PackError> {
+    let need = MIN_SIDE_IN_RMAX * rmax;
+    if size < need {
+        return Err(PackError::ShapeTooSmall {
+            what,
+            size,
+            rmax,
+            need,
+        });
+    }
+    Ok(())
+}
+
+/// Straight specimen edges of a `width` x `height` rectangle as inward-facing lines.
+fn rectangle_walls(width: f64, height: f64) -> Vec<Tangent> {
+    vec![
+        Tangent::Line {
+            n: [0.0, 1.0],
+            d: 0.0,
+        },
+        Tangent::Line {
+            n: [-1.0, 0.0],
+            d: -width,
+        },
+        Tangent::Line {
+            n: [0.0, -1.0],
+            d: -height,
+        },
+        Tangent::Line {
+            n: [1.0, 0.0],
+            d: 0.0,
+        },
+    ]
+}
+
+/// Packs the specimen described by `params`.
+pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
+    let (rmin, rmax) = (params.rmin, params.rmax);
+    if !(rmin.is_finite() && rmax.is_finite() && rmin > 0.0 && rmax >= rmin) {
+        return Err(PackError::InvalidRadii { rmin, rmax });
+    }
+    let tol = params.touch_tolerance;
+    if !(tol.is_finite() && tol >= 0.0) {
+        return Err(PackError::InvalidTolerance(tol));
+    }
+    let touch_gap = tol * rmin;
+    // Overlap allowed between boundary particles laid exactly touching (rounding only).
+    let row_tol = 1e-11 * rmin;
+    let mut draw = Draw::new(params.seed, rmin, rmax);
+
+    let closure = |side: &'static str| PackError::BoundaryClosure { side, rmin, rmax };
+
+    let (mut asm, specimen_area) = match params.shape {
+        Shape::Rectangle { width, height } => {
+            check_dimension("width", width)?;
+            check_dimension("height", height)?;
+            check_side("width", width, rmax)?;
+            check_side("height", height, rmax)?;
+            let mut asm = Assembly::new(
+                [0.0, 0.0],
+                [width, height],
+                rectangle_walls(width, height),
+                rmin,
+                rmax,
+                touch_gap,
+            );
+            let rows = boundary::rectangle_rows(width, height, &mut draw, rmin, rmax, row_tol)
+                .map_err(closure)?;
+            for (p, r) in rows {
+                asm.add(p, r, 1);
+            }
+            (asm, width * height)
+        }
+        Shape::Disc { diameter } => {
+            check_dimension("diameter", diameter)?;
+            check_side("diameter", diameter, rmax)?;
+            let rim = 0.5 * diameter;
+            let c = [rim, rim];
+            let walls = vec![Tangent::Circle {
+                c,
+                rho: rim,
+                sigma: -1.0,
+            }];
+            let mut asm = Assembly::new(
+                [0.0, 0.0],
+                [diameter, diameter],
+                walls,
+                rmin,
+                rmax,
+                touch_gap,
+            );
+            let ring = boundary::rim_ring(c, rim, &mut draw, rmin, rmax, row_tol)
+                .map_err(|_| closure("rim"))?;
+            for (p, r) in ring {
+                asm.add(p, r, 1);
+            }
+            (asm, std::f64::consts::PI * rim * rim)
+        }
+        Shape::RectangleWithBorehole {
+            width,
+            height,
+            borehole_radius,
+            lining_radius,
+            centre,
+        } => {
+            check_dimension("width", width)?;
+            check_dimension("height", height)?;
+            check_dimension("borehole radius", borehole_radius)?;
+            check_dimension("lining radius", lining_radius)?;
+            check_side("width", width, rmax)?;
+            check_side("height", height, rmax)?;
+            // Lining ring plus a boundary row plus room for fill between them, on every side.
+            let need = borehole_radius + 2.0 * lining_radius + 4.0 * rmax;
+            let [cx, cy] = centre;
+            let clear = cx.min(cy).min(width - cx).min(height - cy);
+            if !(cx.is_finite() && cy.is_finite()) || clear < need {
+                return Err(PackError::BoreholeNotInside {
+                    borehole_radius,
+                    lining_radius,
+                    cx,
+                    cy,
+                    need,
+                });
+            }
+            let (lining, r_lining) = boundary::lining_ring(centre, borehole_radius, lining_radius)
+                .ok_or(PackError::LiningTooCoarse {
+                    borehole_radius,
+                    lining_radius,
+                })?;
+            let mut walls = rectangle_walls(width, height);
+            walls.push(Tangent::particle(centre, borehole_radius));
+            let mut asm = Assembly::new([0.0, 0.0], [width, height], walls, rmin, rmax, touch_gap);
+            let rows = boundary::rectangle_rows(width, height, &mut draw, rmin, rmax, row_tol)
+                .map_err(closure)?;
+            for (p, r) in rows {
+                asm.add(p, r, 1);
+            }
+            for p in lining {
+                asm.add(p, r_lining, 2);
+            }
+            let area = width * height - std::f64::consts::PI * borehole_radius * borehole_radius;
+            (asm, area)
+        }
+    };
+
+    let mut front = fill::Front::new();
+    for n in 0..asm.len() as u32 {
+        fill::open_pockets(&asm, &mut front, n, true);
+    }
+    fill::fill(&mut asm, &mut front, &mut draw);
+    repair::ensure_three_contacts(&mut asm, &mut front, &mut draw);
+
+    Ok(finish(asm, specimen_area))
+}
+
+/// Bonds and statistics of the finished assembly.
+fn finish(asm: Assembly, specimen_area: f64) -> Packing {
+    let n = asm.len();
+    let mut bonds: Vec<[u32; 2]> = Vec::new();
+    let mut count = vec![0u32; n];
+    let mut contacts = Vec::new();
+    for i in 0..n as u32 {
+        asm.contacts(i, &mut contacts);
+        for &j in contacts.iter().filter(|&&j| j > i) {
+            bonds.push([i, j]);
+            count[i as usize] += 1;
+            count[j as usize] += 1;
+        }
+    }
+    let solid: f64 = asm.rad.iter().map(|r| std::f64::consts::PI * r * r).sum();
+    let mean_coordination = if n == 0 {
+        0.0
+    } else {
+        2.0 * bonds.len() as f64 / n as f64
+    };
+    Packing {
+        min_coordination: count.iter().copied().min().unwrap_or(0),
+        mean_coordination,
+        porosity: 1.0 - solid / specimen_area,
+        bonds,
+        radius: asm.rad,
+        position: asm.pos,
+        group: asm.group,
+    }
+}
+
+/// Clearance between particles `i` and `j` of a packing [m] (negative = overlap).
+#[cfg(test)]
+pub(crate) fn pair_gap(p: &Packing, i: usize, j: usize) -> f64 {
+    dist(p.position[i], p.position[j]) - p.radius[i] - p.radius[j]
+}

@@ -1,0 +1,601 @@
+//! Interaction forces: rock bonds, unbonded particle contacts and particle-wall contacts, with their
+//! dashpots, and the crack and slip events they produce. Sits between state/neighbor (inputs) and
+//! integrate (which calls [`Forces::compute`] each step); knows nothing of archives or protocols.
+//!
+//! Determinism: every interaction writes its force into its own slot of a buffer (in parallel),
+//! then each particle sums its slots in a fixed order (CSR incidence lists). No atomics, no order
+//! that depends on the thread count.
+
+pub mod bond;
+pub mod contact;
+
+use crate::state::{Bonds, ContactHistory, Contacts, Particles, Walls};
+use bond::{BondOutcome, BondParams, CrackMode};
+use contact::{coulomb, Hertz, NormalLaw};
+use rayon::prelude::*;
+
+/// Interactions per parallel work item; fixed so results do not depend on the thread count.
+pub const CHUNK: usize = 1024;
+
+/// Source mechanism of an acoustic-emission event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum EventKind {
+    Tensile = 0,
+    Shear = 1,
+    Slip = 2,
+}
+
+impl EventKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            EventKind::Tensile => "tensile",
+            EventKind::Shear => "shear",
+            EventKind::Slip => "slip",
+        }
+    }
+}
+
+/// A crack (bond breakage) or a slip episode at a contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    /// Step of the breakage, or of the start of the slip episode.
+    pub step: u64,
+    pub kind: EventKind,
+    /// Location [m]: the contact point.
+    pub x: f64,
+    pub y: f64,
+    /// Released strain energy [J/m] (eq 2.14 for cracks, eq 3.1 summed over the episode for slips).
+    pub energy: f64,
+    /// Particle ids; `j = None` for a slip against a wall.
+    pub i: u32,
+    pub j: Option<u32>,
+    /// Bond normal and shear stress at breakage [Pa] (compression positive); 0 for slips.
+    pub sigma: f64,
+    pub tau: f64,
+    /// Orientation of the crack (perpendicular to the line of centres) [rad], in (-pi/2, pi/2].
+    pub angle: f64,
+}
+
+/// How unbonded particles touch.
+#[derive(Debug, Clone, Copy)]
+pub enum ContactModel {
+    /// Hertz cylinders (eqs 2.17-2.22): material Ep, nu_p; ks = kn / (2 (1 + nu_p)).
+    Hertz { young: f64, poisson: f64 },
+    /// Linear springs kn [N/m], ks = ratio kn.
+    Linear { kn: f64, ks_ratio: f64 },
+}
+
+/// Parameters every contact kernel needs.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactParams {
+    pub model: ContactModel,
+    /// Particle friction tan(phi_p).
+    pub friction: f64,
+    /// Multiplier of the thesis dashpots (eqs 2.23-2.24).
+    pub damping: f64,
+    /// Overlap limit as a fraction of the smaller radius; beyond it the run stops.
+    pub max_overlap: f64,
+}
+
+impl ContactParams {
+    #[inline]
+    pub fn pair_law(&self, ri: f64, rj: f64) -> (NormalLaw, f64) {
+        match self.model {
+            ContactModel::Hertz { young, poisson } => (
+                NormalLaw::Hertz(Hertz::cylinders(young, poisson, ri, rj)),
+                0.5 / (1.0 + poisson),
+            ),
+            ContactModel::Linear { kn, ks_ratio } => (NormalLaw::Linear(kn), ks_ratio),
+        }
+    }
+    #[inline]
+    pub fn wall_law(&self, compliance: f64, r: f64) -> (NormalLaw, f64) {
+        match self.model {
+            ContactModel::Hertz { poisson, .. } => (
+                NormalLaw::Hertz(Hertz::cylinder_on_plate(compliance, r)),
+                0.5 / (1.0 + poisson),
+            ),
+            ContactModel::Linear { kn, ks_ratio } => (NormalLaw::Linear(kn), ks_ratio),
+        }
+    }
+}
+
+/// Incidence lists: for each particle, the interaction slots it takes part in, encoded
+/// `slot << 1 | side` (side 0 = the pair's i, 1 = its j), in ascending slot order.
+#[derive(Debug, Clone, Default)]
+pub struct Incidence {
+    pub offset: Vec<u32>,
+    pub entry: Vec<u32>,
+}
+
+impl Incidence {
+    pub fn build(n: usize, i: &[u32], j: &[u32]) -> Incidence {
+        let mut count = vec![0u32; n + 1];
+        for (&a, &b) in i.iter().zip(j) {
+            count[a as usize + 1] += 1;
+            count[b as usize + 1] += 1;
+        }
+        for k in 0..n {
+            count[k + 1] += count[k];
+        }
+        let mut fill = count.clone();
+        let mut entry = vec![0u32; 2 * i.len()];
+        for (s, (&a, &b)) in i.iter().zip(j).enumerate() {
+            entry[fill[a as usize] as usize] = (s as u32) << 1;
+            fill[a as usize] += 1;
+            entry[fill[b as usize] as usize] = ((s as u32) << 1) | 1;
+            fill[b as usize] += 1;
+        }
+        Incidence {
+            offset: count,
+            entry,
+        }
+    }
+}
+
+/// Scratch buffers and incidence of the force computation; reused every step.
+#[derive(Debug, Default)]
+pub struct Forces {
+    pub bond_buf: Vec<[f64; 4]>,
+    pub contact_buf: Vec<[f64; 4]>,
+    pub bond_inc: Incidence,
+    pub contact_inc: Incidence,
+    /// Events of the current step, in deterministic order.
+    pub events: Vec<Event>,
+    /// First fatal problem seen by a kernel (extreme overlap), with the step.
+    pub fault: Option<String>,
+    chunk_events: Vec<Vec<Event>>,
+    chunk_faults: Vec<Option<String>>,
+    /// Number of bonds that broke this step.
+    pub broke: usize,
+}
+
+/// Read-only kinematics shared by the kernels.
+struct Kin<'a> {
+    pos: &'a [[f64; 2]],
+    vel: &'a [[f64; 2]],
+    omega: &'a [f64],
+    radius: &'a [f64],
+    mass: &'a [f64],
+    id: &'a [crate::state::ParticleId],
+}
+
+fn crack_angle(n: [f64; 2]) -> f64 {
+    // The crack runs along the tangent (-ny, nx); fold into (-pi/2, pi/2].
+    let mut a = n[0].atan2(-n[1]);
+    if a <= -std::f64::consts::FRAC_PI_2 {
+        a += std::f64::consts::PI;
+    } else if a > std::f64::consts::FRAC_PI_2 {
+        a -= std::f64::consts::PI;
+    }
+    a
+}
+
+impl Forces {
+    /// Set up incidence for the static bond list.
+    pub fn set_bonds(&mut self, n: usize, bonds: &Bonds) {
+        self.bond_inc = Incidence::build(n, &bonds.i, &bonds.j);
+        self.bond_buf = vec![[0.0; 4]; bonds.len()];
+    }
+
+    /// After a neighbour rebuild.
+    pub fn set_contacts(&mut self, n: usize, contacts: &Contacts) {
+        self.contact_inc = Incidence::build(n, &contacts.i, &contacts.j);
+        self.contact_buf.resize(contacts.len(), [0.0; 4]);
+    }
+
+    /// Compute all interaction forces at the current positions (half-step velocities), store them
+    /// in `particles.force/torque`, the walls' reactions in `walls`, and this step's events.
+    #[allow(clippy::too_many_arguments)]
+    pub fn compute(
+        &mut self,
+        particles: &mut Particles,
+        bonds: Option<&mut Bonds>,
+        bond_params: &BondParams,
+        contacts: &mut Contacts,
+        walls: &mut Walls,
+        cp: &ContactParams,
+        dt: f64,
+        step: u64,
+    ) {
+        self.events.clear();
+        self.broke = 0;
+        let kin = Kin {
+            pos: &particles.pos,
+            vel: &particles.vel,
+            omega: &particles.omega,
+            radius: &particles.radius,
+            mass: &particles.mass,
+            id: &particles.id,
+        };
+        let bonds_ref: Option<&Bonds> = match bonds {
+            Some(b) => {
+                self.bond_pass(&kin, b, bond_params, dt, step);
+                Some(&*b)
+            }
+            None => None,
+        };
+        self.contact_pass(&kin, bonds_ref, contacts, cp, dt, step);
+        // Gather per particle in a fixed order: bonds, then contacts.
+        let (bb, cb) = (&self.bond_buf, &self.contact_buf);
+        let (binc, cinc) = (&self.bond_inc, &self.contact_inc);
+        let has_bonds = bonds_ref.is_some();
+        particles
+            .force
+            .par_iter_mut()
+            .zip(particles.torque.par_iter_mut())
+            .enumerate()
+            .with_min_len(CHUNK)
+            .for_each(|(p, (f, t))| {
+                let mut acc = [0.0f64; 3];
+                if has_bonds {
+                    gather(&mut acc, binc, bb, p);
+                }
+                gather(&mut acc, cinc, cb, p);
+                *f = [acc[0], acc[1]];
+                *t = acc[2];
+            });
+        let kin = Kin {
+            pos: &particles.pos,
+            vel: &particles.vel,
+            omega: &particles.omega,
+            radius: &particles.radius,
+            mass: &particles.mass,
+            id: &particles.id,
+        };
+        let mut wall_out: Vec<(usize, [f64; 3])> = Vec::new();
+        wall_pass(
+            &kin,
+            walls,
+            cp,
+            dt,
+            step,
+            &mut self.events,
+            &mut self.fault,
+            &mut wall_out,
+        );
+        for (p, f) in wall_out {
+            particles.force[p][0] += f[0];
+            particles.force[p][1] += f[1];
+            particles.torque[p] += f[2];
+        }
+    }
+
+    fn bond_pass(&mut self, kin: &Kin, b: &mut Bonds, bp: &BondParams, dt: f64, step: u64) {
+        let nchunks = b.len().div_ceil(CHUNK);
+        self.chunk_events.resize_with(nchunks, Vec::new);
+        // The state is moved out while the static arrays are read, then put back.
+        let mut state = std::mem::take(&mut b.state);
+        let bonds_static: &Bonds = b;
+        self.bond_buf
+            .par_chunks_mut(CHUNK)
+            .zip(state.par_chunks_mut(CHUNK))
+            .zip(self.chunk_events.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, ((buf, st), ev))| {
+                ev.clear();
+                for (o, (out, s)) in buf.iter_mut().zip(st.iter_mut()).enumerate() {
+                    let k = c * CHUNK + o;
+                    let (i, j) = (bonds_static.i[k] as usize, bonds_static.j[k] as usize);
+                    match bond::step_bond(
+                        bonds_static,
+                        k,
+                        s,
+                        kin.pos[i],
+                        kin.pos[j],
+                        kin.vel[i],
+                        kin.vel[j],
+                        kin.omega[i],
+                        kin.omega[j],
+                        kin.radius[i],
+                        dt,
+                        step,
+                        bp,
+                    ) {
+                        BondOutcome::Force(f) => *out = f,
+                        BondOutcome::Inactive => *out = [0.0; 4],
+                        BondOutcome::Broke {
+                            sigma,
+                            tau,
+                            energy,
+                            point,
+                            normal,
+                        } => {
+                            *out = [0.0; 4];
+                            let kind = match bond::classify(sigma, tau) {
+                                CrackMode::Tensile => EventKind::Tensile,
+                                CrackMode::Shear => EventKind::Shear,
+                            };
+                            ev.push(Event {
+                                step,
+                                kind,
+                                x: point[0],
+                                y: point[1],
+                                energy,
+                                i: kin.id[i].0,
+                                j: Some(kin.id[j].0),
+                                sigma,
+                                tau,
+                                angle: crack_angle(normal),
+                            });
+                        }
+                    }
+                }
+            });
+        b.state = state;
+        for ev in &self.chunk_events {
+            self.broke += ev.len();
+            self.events.extend_from_slice(ev);
+        }
+    }
+
+    fn contact_pass(
+        &mut self,
+        kin: &Kin,
+        bonds: Option<&Bonds>,
+        contacts: &mut Contacts,
+        cp: &ContactParams,
+        dt: f64,
+        step: u64,
+    ) {
+        let nchunks = contacts.len().div_ceil(CHUNK);
+        self.chunk_events.resize_with(nchunks, Vec::new);
+        self.chunk_faults.resize(nchunks, None);
+        let (ci, cj, cbond) = (&contacts.i, &contacts.j, &contacts.bond);
+        self.contact_buf
+            .par_chunks_mut(CHUNK)
+            .zip(contacts.hist.par_chunks_mut(CHUNK))
+            .zip(self.chunk_events.par_iter_mut())
+            .zip(self.chunk_faults.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, (((buf, hist), ev), fault))| {
+                ev.clear();
+                *fault = None;
+                for (o, (out, h)) in buf.iter_mut().zip(hist.iter_mut()).enumerate() {
+                    let k = c * CHUNK + o;
+                    let bk = cbond[k];
+                    if bk != u32::MAX {
+                        if let Some(b) = bonds {
+                            if b.intact(bk as usize) {
+                                *out = [0.0; 4];
+                                continue;
+                            }
+                        }
+                    }
+                    let (i, j) = (ci[k] as usize, cj[k] as usize);
+                    *out = pair_contact(kin, i, j, h, cp, dt, step, ev, fault);
+                }
+            });
+        for ev in &self.chunk_events[..nchunks] {
+            self.events.extend_from_slice(ev);
+        }
+        if self.fault.is_none() {
+            self.fault = self.chunk_faults[..nchunks]
+                .iter()
+                .flatten()
+                .next()
+                .cloned();
+        }
+    }
+}
+
+#[inline]
+fn gather(acc: &mut [f64; 3], inc: &Incidence, buf: &[[f64; 4]], p: usize) {
+    if inc.offset.is_empty() {
+        return;
+    }
+    let (a, b) = (inc.offset[p] as usize, inc.offset[p + 1] as usize);
+    for &e in &inc.entry[a..b] {
+        let s = &buf[(e >> 1) as usize];
+        if e & 1 == 0 {
+            acc[0] += s[0];
+            acc[1] += s[1];
+            acc[2] += s[2];
+        } else {
+            acc[0] -= s[0];
+            acc[1] -= s[1];
+            acc[2] += s[3];
+        }
+    }
+}
+
+/// Close a slip episode: log it as one event with the energy it released.
+#[inline]
+fn end_slip(h: &mut ContactHistory, i: u32, j: Option<u32>, ev: &mut Vec<Event>) {
+    if h.slip_start >= 0 {
+        ev.push(Event {
+            step: h.slip_start as u64,
+            kind: EventKind::Slip,
+            x: h.slip_x,
+            y: h.slip_y,
+            energy: h.slip_energy,
+            i,
+            j,
+            sigma: 0.0,
+            tau: 0.0,
+            angle: 0.0,
+        });
+        h.slip_start = -1;
+        h.slip_energy = 0.0;
+    }
+}
+
+/// One unbonded particle pair: Hertz (or linear) normal force, Coulomb-capped shear spring with arm
+/// r (eq 2.16), dashpots (eqs 2.23-2.24). Returns force on i and torques on i and j.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn pair_contact(
+    kin: &Kin,
+    i: usize,
+    j: usize,
+    h: &mut ContactHistory,
+    cp: &ContactParams,
+    dt: f64,
+    step: u64,
+    ev: &mut Vec<Event>,
+    fault: &mut Option<String>,
+) -> [f64; 4] {
+    let (xi, xj) = (kin.pos[i], kin.pos[j]);
+    let (ri, rj) = (kin.radius[i], kin.radius[j]);
+    let dx = xj[0] - xi[0];
+    let dy = xj[1] - xi[1];
+    let d2 = dx * dx + dy * dy;
+    let reach = ri + rj;
+    if d2 >= reach * reach {
+        if h.fn_ != 0.0 || h.fs != 0.0 || h.slip_start >= 0 {
+            end_slip(h, kin.id[i].0, Some(kin.id[j].0), ev);
+            *h = ContactHistory::NEW;
+        }
+        return [0.0; 4];
+    }
+    let dist = d2.sqrt();
+    let overlap = reach - dist;
+    let n = [dx / dist, dy / dist];
+    let t = [-n[1], n[0]];
+    let (law, s_ratio) = cp.pair_law(ri, rj);
+    if overlap > cp.max_overlap * ri.min(rj) {
+        fault.get_or_insert_with(|| {
+            format!(
+                "overlap {overlap:.3e} m between particles {} and {} exceeds {} of the smaller radius",
+                kin.id[i].0, kin.id[j].0, cp.max_overlap
+            )
+        });
+    }
+    let fe = match law.force(overlap, h.fn_) {
+        Some(f) => f,
+        None => {
+            fault.get_or_insert_with(|| {
+                format!(
+                    "overlap {overlap:.3e} m between particles {} and {} is beyond the Hertz law's range",
+                    kin.id[i].0, kin.id[j].0
+                )
+            });
+            0.0
+        }
+    };
+    let kn = if overlap > 0.0 { fe / overlap } else { 0.0 };
+    let ks = s_ratio * kn;
+    let dv = [kin.vel[j][0] - kin.vel[i][0], kin.vel[j][1] - kin.vel[i][1]];
+    let vn = dv[0] * n[0] + dv[1] * n[1];
+    let vt = dv[0] * t[0] + dv[1] * t[1] - (ri * kin.omega[i] + rj * kin.omega[j]);
+    let fs_trial = h.fs + ks * vt * dt;
+    let fs = if cp.friction > 0.0 {
+        let (fs, released) = coulomb(fs_trial, fe, cp.friction, ks);
+        if released > 0.0 {
+            if h.slip_start < 0 {
+                h.slip_start = step as i64;
+                let s = ri * dist / reach;
+                h.slip_x = xi[0] + n[0] * s;
+                h.slip_y = xi[1] + n[1] * s;
+                h.slip_energy = 0.0;
+            }
+            h.slip_energy += released;
+        } else {
+            end_slip(h, kin.id[i].0, Some(kin.id[j].0), ev);
+        }
+        fs
+    } else {
+        0.0
+    };
+    h.fn_ = fe;
+    h.fs = fs;
+    h.kn = kn;
+    let mij = 2.0 * kin.mass[i] * kin.mass[j] / (kin.mass[i] + kin.mass[j]);
+    let cn = cp.damping * 2.0 * (mij * kn).sqrt();
+    let fnt = (fe - cn * vn).max(0.0);
+    let fst = if cp.friction > 0.0 {
+        fs + cn * s_ratio.sqrt() * vt
+    } else {
+        0.0
+    };
+    let f = [-fnt * n[0] + fst * t[0], -fnt * n[1] + fst * t[1]];
+    [f[0], f[1], ri * fst, rj * fst]
+}
+
+/// Particle-wall contacts (eqs 2.19-2.20 for Hertz), serially: walls touch few particles.
+/// Appends (particle, [fx, fy, torque]) to `out` and sets each wall's reaction.
+#[allow(clippy::too_many_arguments)]
+fn wall_pass(
+    kin: &Kin,
+    walls: &mut Walls,
+    cp: &ContactParams,
+    dt: f64,
+    step: u64,
+    events: &mut Vec<Event>,
+    fault: &mut Option<String>,
+    out: &mut Vec<(usize, [f64; 3])>,
+) {
+    let compliance = walls.compliance;
+    for w in walls.list.iter_mut() {
+        w.force = [0.0; 2];
+        let nw = w.normal;
+        let tw = [-nw[1], nw[0]];
+        for (c, h) in w.cand.iter().zip(w.hist.iter_mut()) {
+            let p = *c as usize;
+            let x = kin.pos[p];
+            let r = kin.radius[p];
+            let rel = [x[0] - w.point[0], x[1] - w.point[1]];
+            let dn = rel[0] * nw[0] + rel[1] * nw[1];
+            let st = rel[0] * tw[0] + rel[1] * tw[1];
+            let overlap = r - dn;
+            if overlap <= 0.0 || st < w.extent[0] || st > w.extent[1] {
+                if h.fn_ != 0.0 || h.fs != 0.0 || h.slip_start >= 0 {
+                    end_slip(h, kin.id[p].0, None, events);
+                    *h = ContactHistory::NEW;
+                }
+                continue;
+            }
+            if overlap > cp.max_overlap * r {
+                fault.get_or_insert_with(|| {
+                    format!(
+                        "overlap {overlap:.3e} m of particle {} with wall '{}' exceeds {} of its radius",
+                        kin.id[p].0, w.name, cp.max_overlap
+                    )
+                });
+            }
+            let (law, s_ratio) = cp.wall_law(compliance, r);
+            let fe = law.force(overlap, h.fn_).unwrap_or_else(|| {
+                fault.get_or_insert_with(|| {
+                    format!(
+                        "overlap of particle {} with wall '{}' is beyond the Hertz law's range",
+                        kin.id[p].0, w.name
+                    )
+                });
+                0.0
+            });
+            let kn = fe / overlap;
+            let dv = [kin.vel[p][0] - w.velocity[0], kin.vel[p][1] - w.velocity[1]];
+            let vn = dv[0] * nw[0] + dv[1] * nw[1];
+            let m = kin.mass[p];
+            // A rigid wall has infinite mass: m_ij = 2 m (limit of eq 2.8).
+            let cn = cp.damping * 2.0 * (2.0 * m * kn).sqrt();
+            let fnt = (fe - cn * vn).max(0.0);
+            let mut fst = 0.0;
+            if w.friction > 0.0 {
+                let ks = s_ratio * kn;
+                let vt = dv[0] * tw[0] + dv[1] * tw[1] - kin.omega[p] * r;
+                let (fs, released) = coulomb(h.fs + ks * vt * dt, fe, w.friction, ks);
+                if released > 0.0 {
+                    if h.slip_start < 0 {
+                        h.slip_start = step as i64;
+                        h.slip_x = x[0] - nw[0] * r;
+                        h.slip_y = x[1] - nw[1] * r;
+                        h.slip_energy = 0.0;
+                    }
+                    h.slip_energy += released;
+                } else {
+                    end_slip(h, kin.id[p].0, None, events);
+                }
+                h.fs = fs;
+                fst = fs + cn * s_ratio.sqrt() * vt;
+            }
+            h.fn_ = fe;
+            h.kn = kn;
+            // Normal pushes into the specimen; friction opposes the particle's sliding.
+            let f = [fnt * nw[0] - fst * tw[0], fnt * nw[1] - fst * tw[1]];
+            w.force[0] -= f[0];
+            w.force[1] -= f[1];
+            out.push((p, [f[0], f[1], r * fst]));
+        }
+    }
+}

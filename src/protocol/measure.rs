@@ -1,0 +1,76 @@
+//! Macroscopic properties from a test's stress-strain record: UCS, tensile strength, and E and nu
+//! by the ISRM secant method (origin to 50% of the peak), converted from the 2D apparent values to
+//! plane strain (thesis 2.3.1).
+
+/// Result of evaluating a loading record.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Elastic {
+    /// Apparent 2D values sigma/eps1 [Pa] and -eps2/eps1.
+    pub young_2d: f64,
+    pub poisson_2d: f64,
+    /// Plane strain: nu = nu'/(1+nu'), E = E'(1-nu^2).
+    pub young: f64,
+    pub poisson: f64,
+}
+
+pub const ELASTIC_METHOD: &str =
+    "ISRM secant from the origin to 50% of the peak stress, plane strain";
+
+/// Peak stress [Pa] and its index in the record.
+pub fn peak(stress: &[f64]) -> Option<(f64, usize)> {
+    let mut best: Option<(f64, usize)> = None;
+    for (k, &s) in stress.iter().enumerate() {
+        if best.is_none_or(|(b, _)| s > b) {
+            best = Some((s, k));
+        }
+    }
+    best
+}
+
+/// Secant moduli at 50% of the peak on the rising branch (linear interpolation between rows).
+pub fn secant_elastic(stress: &[f64], axial: &[f64], radial: &[f64]) -> Option<Elastic> {
+    let (pk, kp) = peak(stress)?;
+    if pk <= 0.0 {
+        return None;
+    }
+    let target = 0.5 * pk;
+    let k = (1..=kp).find(|&k| stress[k] >= target)?;
+    let (s0, s1) = (stress[k - 1], stress[k]);
+    let w = if s1 > s0 {
+        (target - s0) / (s1 - s0)
+    } else {
+        1.0
+    };
+    let e1 = axial[k - 1] + w * (axial[k] - axial[k - 1]);
+    let e2 = radial[k - 1] + w * (radial[k] - radial[k - 1]);
+    if e1 <= 0.0 {
+        return None;
+    }
+    let young_2d = target / e1;
+    let poisson_2d = -e2 / e1;
+    let poisson = poisson_2d / (1.0 + poisson_2d);
+    Some(Elastic {
+        young_2d,
+        poisson_2d,
+        young: young_2d * (1.0 - poisson * poisson),
+        poisson,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn secant_on_linear_record_recovers_plane_strain_constants() {
+        // Plane strain with E = 70 GPa, nu = 0.25: E' = E/(1-nu^2), nu' = nu/(1-nu).
+        let (e, nu) = (70e9, 0.25);
+        let (e2d, nu2d) = (e / (1.0 - nu * nu), nu / (1.0 - nu));
+        let axial: Vec<f64> = (0..100).map(|k| k as f64 * 1e-5).collect();
+        let stress: Vec<f64> = axial.iter().map(|a| e2d * a).collect();
+        let radial: Vec<f64> = axial.iter().map(|a| -nu2d * a).collect();
+        let el = secant_elastic(&stress, &axial, &radial).unwrap();
+        assert!((el.young - e).abs() / e < 1e-12);
+        assert!((el.poisson - nu).abs() < 1e-12);
+    }
+}

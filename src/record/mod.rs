@@ -1,0 +1,640 @@
+//! Recorders and the run loop: steps the scene, takes a series row every `series_every` steps,
+//! a frame every `frame_every`, a checkpoint every `checkpoint_every`, runs the stability guard,
+//! and leaves every archive readable whatever happens (flushes before reporting an error).
+//! Sits between integrate (which it drives) and archive (which it writes).
+
+use crate::archive::h5::{Checkpoint, RunFile};
+use crate::archive::mcap_stream::McapStream;
+use crate::archive::tables::{self, Column};
+use crate::archive::{ArchiveError, Provenance};
+use crate::config::{Pipeline, SceneKind};
+use crate::integrate::{self, Blowup};
+use crate::physics::{Event, EventKind};
+use crate::protocol::measure;
+use crate::scene::Scene;
+use crate::state::ContactHistory;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Archive(#[from] ArchiveError),
+    #[error("{0} (archives flushed up to this point)")]
+    Blowup(Blowup),
+    #[error("checkpoint does not fit this pipeline: {0}")]
+    Resume(String),
+}
+
+impl From<Blowup> for RunError {
+    fn from(b: Blowup) -> RunError {
+        RunError::Blowup(b)
+    }
+}
+
+/// The scene's series columns (after `step` and `time`).
+pub fn series_columns(kind: SceneKind) -> Vec<Column> {
+    let c = |name, units, count| Column { name, units, count };
+    let mut v = Vec::new();
+    match kind {
+        SceneKind::Ucs => {
+            v.push(c("axial_stress_pa", "Pa", false));
+            v.push(c("axial_strain", "1", false));
+            v.push(c("radial_strain", "1", false));
+            v.push(c("volumetric_strain", "1", false));
+            v.push(c("platen_strain", "1", false));
+            v.push(c("platen_force_n_per_m", "N/m", false));
+        }
+        SceneKind::Tension => {
+            v.push(c("tensile_stress_pa", "Pa", false));
+            v.push(c("axial_strain", "1", false));
+            v.push(c("radial_strain", "1", false));
+            v.push(c("grip_strain", "1", false));
+            v.push(c("grip_force_n_per_m", "N/m", false));
+        }
+        SceneKind::Brazilian => {
+            v.push(c("indirect_tensile_stress_pa", "Pa", false));
+            v.push(c("platen_strain", "1", false));
+            v.push(c("platen_force_n_per_m", "N/m", false));
+        }
+        SceneKind::Relax => {}
+    }
+    v.push(c("kinetic_energy_j", "J/m", false));
+    v.push(c("cracks_tensile", "1", true));
+    v.push(c("cracks_shear", "1", true));
+    v.push(c("slips", "1", true));
+    v
+}
+
+fn series_row(s: &Scene, r: &crate::protocol::Reading) -> Vec<f64> {
+    let mut v = Vec::with_capacity(10);
+    match s.kind {
+        SceneKind::Ucs => {
+            // Plane-strain volumetric strain from the two in-plane strains (compression positive).
+            v.extend([
+                r.stress,
+                r.axial_strain,
+                r.radial_strain,
+                r.axial_strain + r.radial_strain,
+                r.platen_strain,
+                r.load,
+            ]);
+        }
+        SceneKind::Tension => v.extend([
+            r.stress,
+            r.axial_strain,
+            r.radial_strain,
+            r.platen_strain,
+            r.load,
+        ]),
+        SceneKind::Brazilian => v.extend([r.stress, r.platen_strain, r.load]),
+        SceneKind::Relax => {}
+    }
+    v.push(s.particles.kinetic_energy());
+    v.extend([
+        s.cracks_tensile as f64,
+        s.cracks_shear as f64,
+        s.slips as f64,
+    ]);
+    v
+}
+
+/// Where the archives of a run go.
+#[derive(Debug, Clone)]
+pub struct RunPaths {
+    pub dir: PathBuf,
+    pub run_h5: PathBuf,
+    pub checkpoint: PathBuf,
+    pub events: PathBuf,
+    pub series: PathBuf,
+    pub mcap: PathBuf,
+}
+
+impl RunPaths {
+    pub fn new(dir: &Path) -> RunPaths {
+        RunPaths {
+            dir: dir.into(),
+            run_h5: dir.join("run.h5"),
+            checkpoint: dir.join("checkpoint.h5"),
+            events: dir.join("events.parquet"),
+            series: dir.join("series.parquet"),
+            mcap: dir.join("run.mcap"),
+        }
+    }
+}
+
+/// Key results of a finished run.
+#[derive(Debug, Clone, Default)]
+pub struct Summary {
+    pub steps: u64,
+    pub dt: f64,
+    pub stop_reason: String,
+    pub numbers: Vec<(&'static str, f64)>,
+    pub texts: Vec<(&'static str, String)>,
+    pub wall_seconds: f64,
+}
+
+/// Recorded data kept in memory (the tables are rewritten whole at checkpoints and at the end).
+struct Log {
+    steps: Vec<u64>,
+    rows: Vec<Vec<f64>>,
+    events: Vec<Event>,
+}
+
+/// Options of one `run` invocation.
+pub struct RunOptions {
+    pub progress: bool,
+    pub resume: bool,
+}
+
+/// Run a scene to its end, writing all archives into `paths.dir`.
+pub fn run(
+    pl: &Pipeline,
+    scene: &mut Scene,
+    prov: &Provenance,
+    paths: &RunPaths,
+    opts: &RunOptions,
+) -> Result<Summary, RunError> {
+    let started = std::time::Instant::now();
+    let rec = &pl.record;
+    let cols = series_columns(scene.kind);
+    let mut log = Log {
+        steps: Vec::new(),
+        rows: Vec::new(),
+        events: Vec::new(),
+    };
+    let mut file;
+    if opts.resume {
+        let cp = crate::archive::h5::read_checkpoint(&paths.checkpoint, "dempipe.run")?;
+        restore(scene, &cp, &mut log, cols.len())?;
+        file = RunFile::reopen(&paths.run_h5, cp.step, rec.velocities)?;
+        if file.frames() as u64 != cp.frames {
+            return Err(RunError::Resume(format!(
+                "run.h5 holds {} frames up to the checkpoint, expected {}",
+                file.frames(),
+                cp.frames
+            )));
+        }
+    } else {
+        let _ = std::fs::remove_file(&paths.checkpoint);
+        file = RunFile::create(
+            &paths.run_h5,
+            prov,
+            &scene.particles,
+            rec.frames,
+            rec.velocities,
+        )?;
+    }
+    // The MCAP stream cannot be appended to: a resumed run writes it afresh from the resume point.
+    let mut mcap = if rec.mcap {
+        Some(McapStream::create(&paths.mcap)?)
+    } else {
+        None
+    };
+    let bounds = guard_bounds(scene);
+    let max_steps = pl.loading.max_steps;
+    let expected = expected_steps(pl, scene).min(max_steps);
+    let bar = progress_bar(opts.progress, expected, scene.step);
+    let names: Vec<&str> = cols.iter().map(|c| c.name).collect();
+    let mut stop_reason = String::new();
+    let outcome: Result<(), RunError> = (|| {
+        if !opts.resume {
+            record_row(scene, &mut log, &mut mcap, &names)?;
+            if rec.frames {
+                file.append_frame(scene.step, scene.time, &scene.particles)?;
+            }
+            if let Some(m) = &mut mcap {
+                m.particles(
+                    scene.step,
+                    scene.time,
+                    &scene.particles.pos,
+                    &scene.particles.radius,
+                )?;
+            }
+        }
+        while scene.step < max_steps {
+            scene.protocol.apply_kinematics(&mut scene.particles);
+            let out = integrate::step(scene)?;
+            if !out.events.is_empty() {
+                log.events.extend_from_slice(out.events);
+                if let Some(m) = &mut mcap {
+                    let broke: Vec<[u32; 2]> = out
+                        .events
+                        .iter()
+                        .filter(|e| e.kind != EventKind::Slip)
+                        .map(|e| [e.i, e.j.unwrap_or(u32::MAX)])
+                        .collect();
+                    if !broke.is_empty() {
+                        m.broken_bonds(scene.step, scene.time, &broke)?;
+                    }
+                }
+            }
+            let step = scene.step;
+            if step % pl.numerics.guard_every == 0 {
+                integrate::guard(scene, bounds)?;
+            }
+            if step % rec.series_every == 0 {
+                let reading = record_row(scene, &mut log, &mut mcap, &names)?;
+                if let Some(why) = scene.protocol.update(&reading, step) {
+                    stop_reason = why;
+                }
+                bar.set_position(step.min(expected));
+                bar.set_message(format!(
+                    "stress {:.2} MPa  cracks {}  slips {}",
+                    reading.stress / 1e6,
+                    scene.cracks_tensile + scene.cracks_shear,
+                    scene.slips
+                ));
+            }
+            if rec.frames && step % rec.frame_every == 0 {
+                file.append_frame(step, scene.time, &scene.particles)?;
+                if let Some(m) = &mut mcap {
+                    m.particles(
+                        step,
+                        scene.time,
+                        &scene.particles.pos,
+                        &scene.particles.radius,
+                    )?;
+                }
+            }
+            if step % rec.checkpoint_every == 0 && stop_reason.is_empty() {
+                let cp = capture(scene, &log, cols.len(), file.frames() as u64);
+                crate::archive::h5::write_checkpoint_file(&paths.checkpoint, &cp, prov)?;
+                write_tables(paths, &cols, &log, scene.dt, prov)?;
+            }
+            if !stop_reason.is_empty() {
+                break;
+            }
+        }
+        if stop_reason.is_empty() {
+            stop_reason = format!("reached loading.max_steps = {max_steps}");
+        }
+        Ok(())
+    })();
+    bar.finish_and_clear();
+    // Whatever happened, leave readable archives behind.
+    if let Some(b) = &scene.bonds {
+        file.write_bonds(b)?;
+    }
+    write_tables(paths, &cols, &log, scene.dt, prov)?;
+    let summary = summarize(
+        pl,
+        scene,
+        &log,
+        &cols,
+        &stop_reason,
+        started.elapsed().as_secs_f64(),
+    );
+    file.write_results(&summary.numbers, &summary.texts)?;
+    if let Some(m) = mcap {
+        m.finish()?;
+    }
+    match outcome {
+        Ok(()) => {
+            let cp = capture(scene, &log, cols.len(), file.frames() as u64);
+            file.write_checkpoint(&cp)?;
+            file.flush()?;
+            let _ = std::fs::remove_file(&paths.checkpoint);
+            Ok(summary)
+        }
+        Err(e) => {
+            file.flush()?;
+            Err(e)
+        }
+    }
+}
+
+fn record_row(
+    scene: &Scene,
+    log: &mut Log,
+    mcap: &mut Option<McapStream>,
+    names: &[&str],
+) -> Result<crate::protocol::Reading, RunError> {
+    let reading = scene
+        .protocol
+        .read(&scene.particles, &scene.walls, scene.time);
+    let row = series_row(scene, &reading);
+    if let Some(m) = mcap {
+        m.scalars(scene.step, scene.time, names, &row)?;
+    }
+    log.steps.push(scene.step);
+    log.rows.push(row);
+    Ok(reading)
+}
+
+fn write_tables(
+    paths: &RunPaths,
+    cols: &[Column],
+    log: &Log,
+    dt: f64,
+    prov: &Provenance,
+) -> Result<(), ArchiveError> {
+    tables::write_events(&paths.events, &log.events, dt, prov)?;
+    tables::write_series(&paths.series, cols, &log.rows, &log.steps, dt, prov)
+}
+
+/// Particles far outside the specimen mean the run went wrong.
+fn guard_bounds(s: &Scene) -> ([f64; 2], [f64; 2]) {
+    let p = &s.particles;
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for x in &p.pos {
+        for a in 0..2 {
+            lo[a] = lo[a].min(x[a]);
+            hi[a] = hi[a].max(x[a]);
+        }
+    }
+    let size = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    ([lo[0] - size, lo[1] - size], [hi[0] + size, hi[1] + size])
+}
+
+/// Steps until the strain limit, for the progress bar.
+fn expected_steps(pl: &Pipeline, s: &Scene) -> u64 {
+    let v = pl.loading.velocity;
+    if v > 0.0 && s.kind != SceneKind::Relax {
+        ((pl.loading.max_strain * s.protocol.height / v) / s.dt).ceil() as u64
+    } else {
+        pl.loading.max_steps
+    }
+}
+
+fn progress_bar(enabled: bool, total: u64, at: u64) -> ProgressBar {
+    if !enabled {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(4));
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] step {pos}/{len} ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar.set_position(at);
+    bar
+}
+
+fn summarize(
+    pl: &Pipeline,
+    s: &Scene,
+    log: &Log,
+    cols: &[Column],
+    why: &str,
+    wall: f64,
+) -> Summary {
+    let col = |name: &str| -> Vec<f64> {
+        match cols.iter().position(|c| c.name == name) {
+            Some(k) => log.rows.iter().map(|r| r[k]).collect(),
+            None => Vec::new(),
+        }
+    };
+    let mut numbers: Vec<(&'static str, f64)> = vec![
+        ("dt_s", s.dt),
+        ("dt_critical_s", s.dt_critical),
+        ("steps", s.step as f64),
+        ("particles", s.particles.len() as f64),
+        ("bonds", s.bonds.as_ref().map_or(0, |b| b.len()) as f64),
+        ("cracks_tensile", s.cracks_tensile as f64),
+        ("cracks_shear", s.cracks_shear as f64),
+        ("slips", s.slips as f64),
+        ("wall_seconds", wall),
+        ("loading_velocity_m_per_s", pl.loading.velocity),
+    ];
+    let mut texts = vec![
+        ("stop_reason", why.to_string()),
+        ("scene", s.kind.name().to_string()),
+    ];
+    match s.kind {
+        SceneKind::Ucs => {
+            let stress = col("axial_stress_pa");
+            if let Some((pk, _)) = measure::peak(&stress) {
+                numbers.push(("ucs_pa", pk));
+            }
+            if let Some(el) =
+                measure::secant_elastic(&stress, &col("axial_strain"), &col("radial_strain"))
+            {
+                numbers.push(("young_modulus_pa", el.young));
+                numbers.push(("poisson_ratio", el.poisson));
+                numbers.push(("young_modulus_2d_pa", el.young_2d));
+                numbers.push(("poisson_ratio_2d", el.poisson_2d));
+            }
+            texts.push(("elastic_method", measure::ELASTIC_METHOD.to_string()));
+        }
+        SceneKind::Tension => {
+            if let Some((pk, _)) = measure::peak(&col("tensile_stress_pa")) {
+                numbers.push(("tensile_strength_pa", pk));
+            }
+        }
+        SceneKind::Brazilian => {
+            if let Some((pk, _)) = measure::peak(&col("indirect_tensile_stress_pa")) {
+                numbers.push(("brazilian_strength_pa", pk));
+            }
+        }
+        SceneKind::Relax => {}
+    }
+    Summary {
+        steps: s.step,
+        dt: s.dt,
+        stop_reason: why.to_string(),
+        numbers,
+        texts,
+        wall_seconds: wall,
+    }
+}
+
+fn hist_row(h: &ContactHistory) -> [f64; 6] {
+    [h.fn_, h.fs, h.kn, h.slip_energy, h.slip_x, h.slip_y]
+}
+
+fn hist_from(r: &[f64; 6], slip: i64) -> ContactHistory {
+    ContactHistory {
+        fn_: r[0],
+        fs: r[1],
+        kn: r[2],
+        slip_energy: r[3],
+        slip_x: r[4],
+        slip_y: r[5],
+        slip_start: slip,
+    }
+}
+
+fn event_row(e: &Event) -> [f64; 10] {
+    [
+        e.step as f64,
+        e.kind as u8 as f64,
+        e.x,
+        e.y,
+        e.energy,
+        e.i as f64,
+        e.j.map_or(-1.0, |j| j as f64),
+        e.sigma,
+        e.tau,
+        e.angle,
+    ]
+}
+
+fn event_from(r: &[f64; 10]) -> Event {
+    let kind = match r[1] as u8 {
+        0 => EventKind::Tensile,
+        1 => EventKind::Shear,
+        _ => EventKind::Slip,
+    };
+    Event {
+        step: r[0] as u64,
+        kind,
+        x: r[2],
+        y: r[3],
+        energy: r[4],
+        i: r[5] as u32,
+        j: if r[6] < 0.0 { None } else { Some(r[6] as u32) },
+        sigma: r[7],
+        tau: r[8],
+        angle: r[9],
+    }
+}
+
+/// The state at the start of the next step.
+fn capture(s: &Scene, log: &Log, ncols: usize, frames: u64) -> Checkpoint {
+    let p = &s.particles;
+    let (bond_f, bond_broken) = match &s.bonds {
+        Some(b) => (
+            b.state
+                .iter()
+                .map(|st| [st.fn_, st.fs, st.moment])
+                .collect(),
+            b.state.iter().map(|st| st.broken_step).collect(),
+        ),
+        None => (Vec::new(), Vec::new()),
+    };
+    let (ref_pos, ref_wall) = s.neighbors.reference();
+    let mut series = Vec::with_capacity(log.rows.len() * (ncols + 1));
+    for (st, r) in log.steps.iter().zip(&log.rows) {
+        series.push(*st as f64);
+        series.extend_from_slice(r);
+    }
+    Checkpoint {
+        step: s.step,
+        dt: s.dt,
+        pos: p.pos.clone(),
+        vel: p.vel.clone(),
+        rot: p.rot.clone(),
+        omega: p.omega.clone(),
+        bond_f,
+        bond_broken,
+        contact_ij: s
+            .contacts
+            .i
+            .iter()
+            .zip(&s.contacts.j)
+            .map(|(&i, &j)| [i, j])
+            .collect(),
+        contact_h: s.contacts.hist.iter().map(hist_row).collect(),
+        contact_slip: s.contacts.hist.iter().map(|h| h.slip_start).collect(),
+        wall_point: s.walls.list.iter().map(|w| w.point).collect(),
+        wall_work: s.walls.list.iter().map(|w| w.work).collect(),
+        wall_cand: s.walls.list.iter().map(|w| w.cand.clone()).collect(),
+        wall_h: s
+            .walls
+            .list
+            .iter()
+            .map(|w| w.hist.iter().map(hist_row).collect())
+            .collect(),
+        wall_slip: s
+            .walls
+            .list
+            .iter()
+            .map(|w| w.hist.iter().map(|h| h.slip_start).collect())
+            .collect(),
+        ref_pos: ref_pos.to_vec(),
+        ref_wall: ref_wall.to_vec(),
+        neighbor_builds: s.neighbors.builds,
+        scalars: vec![
+            s.energy.initial,
+            s.energy.wall_work,
+            s.protocol.grip_work,
+            s.protocol.peak,
+            s.protocol.peak_step as f64,
+            s.time,
+        ],
+        counts: vec![s.cracks_tensile, s.cracks_shear, s.slips],
+        series,
+        series_cols: ncols + 1,
+        events: log.events.iter().map(event_row).collect(),
+        frames,
+    }
+}
+
+fn restore(s: &mut Scene, cp: &Checkpoint, log: &mut Log, ncols: usize) -> Result<(), RunError> {
+    let n = s.particles.len();
+    if cp.pos.len() != n || cp.series_cols != ncols + 1 || cp.wall_point.len() != s.walls.list.len()
+    {
+        return Err(RunError::Resume(format!(
+            "checkpoint has {} particles, {} series columns and {} walls; the scene has {n}, {} and {}",
+            cp.pos.len(),
+            cp.series_cols,
+            cp.wall_point.len(),
+            ncols + 1,
+            s.walls.list.len()
+        )));
+    }
+    if cp.dt.to_bits() != s.dt.to_bits() {
+        return Err(RunError::Resume(format!(
+            "checkpoint time step {:e} s differs from the scene's {:e} s",
+            cp.dt, s.dt
+        )));
+    }
+    let p = &mut s.particles;
+    p.pos.clone_from(&cp.pos);
+    p.vel.clone_from(&cp.vel);
+    p.rot.clone_from(&cp.rot);
+    p.omega.clone_from(&cp.omega);
+    if let Some(b) = &mut s.bonds {
+        for (k, st) in b.state.iter_mut().enumerate() {
+            st.fn_ = cp.bond_f[k][0];
+            st.fs = cp.bond_f[k][1];
+            st.moment = cp.bond_f[k][2];
+            st.broken_step = cp.bond_broken[k];
+        }
+    }
+    s.contacts.i = cp.contact_ij.iter().map(|p| p[0]).collect();
+    s.contacts.j = cp.contact_ij.iter().map(|p| p[1]).collect();
+    s.contacts.bond = cp
+        .contact_ij
+        .iter()
+        .map(|p| s.neighbors.bond_of(p[0], p[1]))
+        .collect();
+    s.contacts.hist = cp
+        .contact_h
+        .iter()
+        .zip(&cp.contact_slip)
+        .map(|(h, &sl)| hist_from(h, sl))
+        .collect();
+    for (w, wall) in s.walls.list.iter_mut().enumerate() {
+        wall.point = cp.wall_point[w];
+        wall.work = cp.wall_work[w];
+        wall.cand.clone_from(&cp.wall_cand[w]);
+        wall.hist = cp.wall_h[w]
+            .iter()
+            .zip(&cp.wall_slip[w])
+            .map(|(h, &sl)| hist_from(h, sl))
+            .collect();
+    }
+    s.neighbors
+        .set_reference(&cp.ref_pos, &cp.ref_wall, cp.neighbor_builds);
+    s.forces.set_contacts(n, &s.contacts);
+    s.energy.initial = cp.scalars[0];
+    s.energy.wall_work = cp.scalars[1];
+    s.protocol.grip_work = cp.scalars[2];
+    s.protocol.peak = cp.scalars[3];
+    s.protocol.peak_step = cp.scalars[4] as u64;
+    s.step = cp.step;
+    s.time = cp.scalars[5];
+    s.cracks_tensile = cp.counts[0];
+    s.cracks_shear = cp.counts[1];
+    s.slips = cp.counts[2];
+    for row in cp.series.chunks_exact(cp.series_cols) {
+        log.steps.push(row[0] as u64);
+        log.rows.push(row[1..].to_vec());
+    }
+    log.events = cp.events.iter().map(event_from).collect();
+    Ok(())
+}

@@ -1,0 +1,269 @@
+//! End to end through the binary: bad pipelines, pack -> run -> inspect, archives checked against
+//! `schemas/` by the real Python readers, thread-count determinism and resume.
+
+mod common;
+use common::*;
+use std::path::Path;
+use std::process::Command;
+
+#[test]
+fn bad_pipelines_give_their_expected_messages() {
+    let dir = repo().join("tests/pipelines/bad");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let expect = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# expect: "))
+            .expect("first line '# expect: ...'");
+        let out = Command::new(bin())
+            .arg("validate")
+            .arg(&path)
+            .output()
+            .unwrap();
+        let all = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(out.status.code(), Some(1), "{}: {all}", path.display());
+        assert!(!all.contains("panicked"), "{}: {all}", path.display());
+        assert!(
+            all.contains(expect),
+            "{}: expected '{expect}' in:\n{all}",
+            path.display()
+        );
+        n += 1;
+    }
+    assert!(n >= 8);
+}
+
+#[test]
+fn shipped_pipelines_validate() {
+    for entry in std::fs::read_dir(repo().join("pipelines")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "yaml") {
+            let out = Command::new(bin())
+                .arg("validate")
+                .arg(&path)
+                .output()
+                .unwrap();
+            assert!(
+                out.status.success(),
+                "{}: {}",
+                path.display(),
+                String::from_utf8_lossy(&out.stdout)
+            );
+        }
+    }
+}
+
+const TINY: &str = "name: tiny
+seed: 3
+specimen:
+  width: 16 mm
+  height: 32 mm
+  rmin: 0.5 mm
+  rmax: 1.0 mm
+scene: ucs
+loading:
+  velocity: 0.5 m/s
+  max_steps: 3000
+record:
+  series_every: 100
+  frame_every: 500
+  checkpoint_every: 1000
+  mcap: true
+";
+
+fn run_tiny(dir: &Path, yaml: &str, threads: usize) -> std::process::Output {
+    let p = dir.join("tiny.yaml");
+    std::fs::write(&p, yaml).unwrap();
+    Command::new(bin())
+        .args(["--quiet", "--threads", &threads.to_string(), "--out"])
+        .arg(dir.join("out"))
+        .arg("run")
+        .arg(&p)
+        .output()
+        .unwrap()
+}
+
+fn check_archive(run_dir: &Path) {
+    let out = Command::new(python())
+        .arg(repo().join("tests/python/check_archive.py"))
+        .arg(run_dir)
+        .args(["--dry", "--h5dump", "--mcap"])
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "archive check failed:\n{text}");
+    assert!(text.contains(" 0 failed"), "{text}");
+}
+
+#[test]
+fn pack_run_inspect_and_archives_match_the_schema() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run_tiny(tmp.path(), TINY, 2);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let run_dir = tmp.path().join("out/tiny");
+    for f in [
+        "pack.h5",
+        "run.h5",
+        "events.parquet",
+        "series.parquet",
+        "run.mcap",
+    ] {
+        assert!(run_dir.join(f).exists(), "{f} missing");
+    }
+    assert!(
+        !run_dir.join("checkpoint.h5").exists(),
+        "a finished run keeps no checkpoint file"
+    );
+    check_archive(&run_dir);
+    let insp = Command::new(bin())
+        .arg("inspect")
+        .arg(&run_dir)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&insp.stdout);
+    assert!(insp.status.success());
+    for needle in [
+        "/frames/position",
+        "schema_version = 1.0.0",
+        "/results/",
+        "ucs_pa",
+        "elastic_method",
+    ] {
+        assert!(text.contains(needle), "inspect lacks {needle}:\n{text}");
+    }
+    assert!(!text.contains("/flow"), "a dry scene writes no /flow");
+    // A second run reuses the fresh packing.
+    let p = tmp.path().join("tiny.yaml");
+    let again = Command::new(bin())
+        .args(["--out"])
+        .arg(tmp.path().join("out"))
+        .arg("run")
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&again.stderr).contains("is up to date"));
+    // Changing the specimen makes it stale.
+    std::fs::write(&p, TINY.replace("seed: 3", "seed: 4")).unwrap();
+    let stale = Command::new(bin())
+        .args(["--out"])
+        .arg(tmp.path().join("out"))
+        .arg("pack")
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(
+        String::from_utf8_lossy(&stale.stderr).contains("stale"),
+        "{}",
+        String::from_utf8_lossy(&stale.stderr)
+    );
+}
+
+/// Everything but provenance timestamps, via the real readers.
+fn fingerprint(run_dir: &Path) -> String {
+    let script = r#"
+import sys, hashlib, h5py, pyarrow.parquet as pq
+d = sys.argv[1]
+h = hashlib.sha256()
+with h5py.File(d + '/run.h5') as f:
+    def visit(name, obj):
+        if isinstance(obj, h5py.Dataset) and not name.startswith('results'):
+            h.update(name.encode()); h.update(obj[()].tobytes())
+    f.visititems(visit)
+for t in ('events', 'series'):
+    tab = pq.read_table(f'{d}/{t}.parquet')
+    for c in tab.column_names:
+        h.update(c.encode()); h.update(repr(tab.column(c).to_pylist()).encode())
+print(h.hexdigest())
+"#;
+    let out = Command::new(python())
+        .arg("-c")
+        .arg(script)
+        .arg(run_dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).trim().to_string()
+}
+
+#[test]
+fn one_and_two_threads_give_bit_identical_archives() {
+    let a = tempfile::tempdir().unwrap();
+    let b = tempfile::tempdir().unwrap();
+    assert!(run_tiny(a.path(), TINY, 1).status.success());
+    assert!(run_tiny(b.path(), TINY, 2).status.success());
+    assert_eq!(
+        fingerprint(&a.path().join("out/tiny")),
+        fingerprint(&b.path().join("out/tiny"))
+    );
+}
+
+#[test]
+fn resumed_run_equals_uninterrupted_run() {
+    let yaml = TINY
+        .replace("max_steps: 3000", "max_steps: 60000")
+        .replace("checkpoint_every: 1000", "checkpoint_every: 2000")
+        .replace("velocity: 0.5 m/s", "velocity: 0.05 m/s")
+        .replace("  mcap: true\n", "");
+    let full = tempfile::tempdir().unwrap();
+    assert!(run_tiny(full.path(), &yaml, 2).status.success());
+    // Interrupt a second run hard once it has written a checkpoint, then resume it.
+    let cut = tempfile::tempdir().unwrap();
+    let p = cut.path().join("tiny.yaml");
+    std::fs::write(&p, &yaml).unwrap();
+    let mut child = Command::new(bin())
+        .args(["--quiet", "--out"])
+        .arg(cut.path().join("out"))
+        .arg("run")
+        .arg(&p)
+        .spawn()
+        .unwrap();
+    let cp = cut.path().join("out/tiny/checkpoint.h5");
+    let t0 = std::time::Instant::now();
+    while !cp.exists() && t0.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    assert!(
+        !status.success(),
+        "the run finished before it could be interrupted"
+    );
+    assert!(cp.exists());
+    let out = Command::new(bin())
+        .args(["--quiet", "--out"])
+        .arg(cut.path().join("out"))
+        .arg("run")
+        .arg(&p)
+        .arg("--resume")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        fingerprint(&full.path().join("out/tiny")),
+        fingerprint(&cut.path().join("out/tiny"))
+    );
+}

@@ -1,0 +1,311 @@
+//! Physics against analytic solutions: two-particle spring periods, bond strength and crack
+//! classification, energy conservation, the stable time step and the guard.
+
+mod common;
+use common::*;
+use dempipe::integrate;
+use dempipe::pack::lattice;
+use dempipe::physics::EventKind;
+use dempipe::scene::Scene;
+
+const DRY: &str = "scene: relax\nnumerics:\n  damping: 0\n";
+
+/// Mean period of upward zero crossings of a sampled signal.
+fn period(t: &[f64], s: &[f64]) -> f64 {
+    let mut cross = Vec::new();
+    for k in 1..s.len() {
+        if s[k - 1] < 0.0 && s[k] >= 0.0 {
+            let w = -s[k - 1] / (s[k] - s[k - 1]);
+            cross.push(t[k - 1] + w * (t[k] - t[k - 1]));
+        }
+    }
+    assert!(cross.len() >= 5, "only {} crossings", cross.len());
+    (cross[cross.len() - 1] - cross[0]) / (cross.len() - 1) as f64
+}
+
+/// Run with a small step so the leapfrog's own frequency error ((w dt)^2/24) stays far below 0.5%.
+fn oscillate(set: impl Fn(&mut Scene), probe: impl Fn(&Scene) -> f64) -> (f64, Scene) {
+    let r = 1e-3;
+    let pack = two_discs(r);
+    let s0 = scene(DRY, &pack);
+    let dt = s0.dt_critical / 40.0;
+    let mut s = scene(&format!("{DRY}  dt: {dt:e}\n"), &pack);
+    set(&mut s);
+    let (mut t, mut v) = (Vec::new(), Vec::new());
+    for _ in 0..20000 {
+        integrate::step(&mut s).unwrap();
+        t.push(s.time);
+        v.push(probe(&s));
+    }
+    (period(&t, &v), s)
+}
+
+#[test]
+fn two_bonded_discs_axial_mode_matches_analytic_frequency() {
+    let (p, s) = oscillate(
+        |s| {
+            s.particles.vel[0] = [-1e-4, 0.0];
+            s.particles.vel[1] = [1e-4, 0.0];
+        },
+        |s| s.bonds.as_ref().unwrap().state[0].fn_,
+    );
+    let b = s.bonds.as_ref().unwrap();
+    let m = s.particles.mass[0];
+    // Reduced mass m/2: omega^2 = 2 kn / m.
+    let expect = 2.0 * std::f64::consts::PI / (2.0 * b.kn[0] / m).sqrt();
+    assert!(
+        (p - expect).abs() / expect < 5e-3,
+        "period {p:e} vs {expect:e}"
+    );
+}
+
+#[test]
+fn two_bonded_discs_shear_rotation_mode_matches_analytic_frequency() {
+    // The mode orthogonal to rigid rotation: opposite transverse velocities, equal spins.
+    let (p, s) = oscillate(
+        |s| {
+            let m = s.particles.mass[0];
+            let i = 1.0 / s.particles.inv_inertia[0];
+            let l = 2.0 * s.particles.radius[0];
+            let u = 1e-4;
+            s.particles.vel[0] = [0.0, u];
+            s.particles.vel[1] = [0.0, -u];
+            s.particles.omega[0] = u * m * l / (2.0 * i);
+            s.particles.omega[1] = u * m * l / (2.0 * i);
+        },
+        |s| s.bonds.as_ref().unwrap().state[0].fs,
+    );
+    let b = s.bonds.as_ref().unwrap();
+    let m = s.particles.mass[0];
+    let i = 1.0 / s.particles.inv_inertia[0];
+    let l = b.length[0];
+    let w2 = b.ks[0] * (2.0 / m + l * l / (2.0 * i));
+    let expect = 2.0 * std::f64::consts::PI / w2.sqrt();
+    assert!(
+        (p - expect).abs() / expect < 5e-3,
+        "period {p:e} vs {expect:e}"
+    );
+}
+
+#[test]
+fn two_bonded_discs_counter_rotation_mode_matches_analytic_frequency() {
+    let (p, s) = oscillate(
+        |s| {
+            s.particles.omega[0] = -0.1;
+            s.particles.omega[1] = 0.1;
+        },
+        |s| s.bonds.as_ref().unwrap().state[0].moment,
+    );
+    let b = s.bonds.as_ref().unwrap();
+    let i = 1.0 / s.particles.inv_inertia[0];
+    let expect = 2.0 * std::f64::consts::PI / (2.0 * b.kr[0] / i).sqrt();
+    assert!(
+        (p - expect).abs() / expect < 5e-3,
+        "period {p:e} vs {expect:e}"
+    );
+}
+
+/// Pull or shear a bond with kinematic particles until it breaks.
+fn break_bond(v: [f64; 2]) -> dempipe::physics::Event {
+    let pack = two_discs(1e-3);
+    let mut s = scene("scene: relax\n", &pack);
+    s.particles.kinematic = vec![true, true];
+    s.particles.vel[1] = v;
+    for _ in 0..2_000_000 {
+        let out = integrate::step(&mut s).unwrap();
+        if let Some(e) = out.events.first() {
+            return *e;
+        }
+    }
+    panic!("bond never broke");
+}
+
+#[test]
+fn bond_breaks_at_tensile_strength_and_is_tensile() {
+    let e = break_bond([0.01, 0.0]);
+    let sc = 26e6;
+    assert_eq!(e.kind, EventKind::Tensile);
+    assert!(-e.sigma >= sc, "broke below strength: {}", e.sigma);
+    // One step of stretch at most past the strength.
+    let pack = two_discs(1e-3);
+    let s = scene("scene: relax\n", &pack);
+    let b = s.bonds.as_ref().unwrap();
+    let step_stress = b.kn[0] * 0.01 * s.dt / b.diameter[0];
+    assert!(
+        -e.sigma - sc <= step_stress * 1.0001,
+        "overshoot {}",
+        -e.sigma - sc
+    );
+    assert!(e.tau.abs() < 1e-6 * sc);
+    assert!((e.energy - (e.sigma * 2e-3).powi(2) / (2.0 * b.kn[0])).abs() / e.energy < 1e-9);
+}
+
+#[test]
+fn bond_breaks_at_shear_strength_and_is_shear() {
+    let e = break_bond([0.0, 0.05]);
+    assert_eq!(e.kind, EventKind::Shear);
+    assert!(
+        e.tau.abs() >= 235e6 && e.tau.abs() < 235e6 * 1.001,
+        "tau {}",
+        e.tau
+    );
+}
+
+/// Total energy at integer steps: elastic energy at x_n with the mean of the half-step velocities.
+fn energy_at_steps(s: &mut Scene, steps: usize, every: usize) -> Vec<f64> {
+    let mut out = Vec::new();
+    for k in 0..steps {
+        let before = s.particles.vel.clone();
+        let wb = s.particles.omega.clone();
+        integrate::step(s).unwrap();
+        if k % every == 0 {
+            let p = &s.particles;
+            let mut ke = 0.0;
+            for q in 0..p.len() {
+                let v = [
+                    (before[q][0] + p.vel[q][0]) / 2.0,
+                    (before[q][1] + p.vel[q][1]) / 2.0,
+                ];
+                let w = (wb[q] + p.omega[q]) / 2.0;
+                ke +=
+                    0.5 * p.mass[q] * (v[0] * v[0] + v[1] * v[1]) + 0.5 * w * w / p.inv_inertia[q];
+            }
+            out.push(ke + s.bonds.as_ref().unwrap().strain_energy());
+        }
+    }
+    out
+}
+
+fn agitated_lattice(yaml: &str) -> Scene {
+    let pack = lattice::hexagonal(10, 10, 0.5e-3);
+    let mut s = scene(yaml, &pack);
+    let mut rng = Lcg(7);
+    for q in 0..s.particles.len() {
+        s.particles.vel[q] = [1e-3 * rng.next(), 1e-3 * rng.next()];
+        s.particles.omega[q] = 1.0 * rng.next();
+    }
+    s.energy.initial = s.total_energy();
+    s
+}
+
+#[test]
+fn undamped_bonded_assembly_conserves_energy() {
+    // Undamped, the critical step is three times the damped one; at half of it the integer-step
+    // energy estimate is accurate enough to see a drift of 1e-4 (at 0.8 it reads 2e-4, at 0.2 3e-6).
+    let safety = 0.4;
+    let mut s = agitated_lattice(&format!("{DRY}  safety: {safety}\n"));
+    let e = energy_at_steps(&mut s, 100_000, 10);
+    let w = 500;
+    let first: f64 = e[..w].iter().sum::<f64>() / w as f64;
+    let last: f64 = e[e.len() - w..].iter().sum::<f64>() / w as f64;
+    let drift = (last - first).abs() / first;
+    assert!(drift < 1e-4, "energy drift {drift:e}");
+    assert_eq!(s.cracks_tensile + s.cracks_shear, 0);
+}
+
+#[test]
+fn stable_at_computed_dt_and_guard_fires_at_four_times() {
+    let mut ok = agitated_lattice(DRY);
+    for k in 0..20_000 {
+        integrate::step(&mut ok).unwrap();
+        if k % 100 == 0 {
+            integrate::guard(&ok, ([-1.0, -1.0], [1.0, 1.0])).unwrap();
+        }
+    }
+    let four = format!("{DRY}  safety: {}\n", 4.0 * 0.8);
+    let mut bad = agitated_lattice(&four);
+    let mut fired = None;
+    for k in 0..20_000 {
+        if let Err(e) = integrate::step(&mut bad) {
+            fired = Some(e.to_string());
+            break;
+        }
+        if k % 100 == 0 {
+            if let Err(e) = integrate::guard(&bad, ([-1.0, -1.0], [1.0, 1.0])) {
+                fired = Some(e.to_string());
+                break;
+            }
+        }
+    }
+    let msg = fired.expect("the guard did not fire at 4x the stable time step");
+    assert!(
+        msg.contains("step ")
+            && (msg.contains("energy") || msg.contains("not finite") || msg.contains("overlap")),
+        "{msg}"
+    );
+}
+
+#[test]
+fn shuffling_storage_leaves_forces_by_id_unchanged() {
+    let base = lattice::hexagonal(8, 8, 0.5e-3);
+    let n = base.radius.len();
+    // A permutation and the same packing stored in that order.
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut rng = Lcg(3);
+    for k in (1..n).rev() {
+        let j = ((rng.next() + 1.0) / 2.0 * (k + 1) as f64) as usize % (k + 1);
+        order.swap(k, j);
+    }
+    let mut inv = vec![0usize; n];
+    for (new, &old) in order.iter().enumerate() {
+        inv[old] = new;
+    }
+    let mut shuffled = base.clone();
+    shuffled.radius = order.iter().map(|&o| base.radius[o]).collect();
+    shuffled.position = order.iter().map(|&o| base.position[o]).collect();
+    shuffled.group = order.iter().map(|&o| base.group[o]).collect();
+    let mut bonds: Vec<[u32; 2]> = base
+        .bonds
+        .iter()
+        .map(|b| {
+            let (a, c) = (inv[b[0] as usize] as u32, inv[b[1] as usize] as u32);
+            [a.min(c), a.max(c)]
+        })
+        .collect();
+    bonds.sort();
+    shuffled.bonds = bonds;
+    let run = |pack: &dempipe::pack::Packing, map: &dyn Fn(usize) -> usize| -> Vec<[f64; 3]> {
+        let mut s = scene(DRY, pack);
+        let mut rng = Lcg(11);
+        // Same perturbation per original particle.
+        let mut dv = vec![[0.0; 3]; n];
+        for d in dv.iter_mut() {
+            *d = [1e-3 * rng.next(), 1e-3 * rng.next(), rng.next()];
+        }
+        for q in 0..n {
+            let o = map(q);
+            s.particles.vel[q] = [dv[o][0], dv[o][1]];
+            s.particles.omega[q] = dv[o][2];
+        }
+        for _ in 0..50 {
+            integrate::step(&mut s).unwrap();
+        }
+        let mut f = vec![[0.0; 3]; n];
+        for q in 0..n {
+            let o = map(q);
+            f[o] = [
+                s.particles.force[q][0],
+                s.particles.force[q][1],
+                s.particles.torque[q],
+            ];
+        }
+        f
+    };
+    let a = run(&base, &|q| q);
+    let b = run(&shuffled, &|q| order[q]);
+    let scale = a
+        .iter()
+        .map(|f| f[0].abs().max(f[1].abs()))
+        .fold(0.0, f64::max);
+    assert!(scale > 0.0);
+    for k in 0..n {
+        for c in 0..2 {
+            assert!(
+                (a[k][c] - b[k][c]).abs() <= 1e-9 * scale,
+                "particle {k}: {:?} vs {:?}",
+                a[k],
+                b[k]
+            );
+        }
+    }
+}

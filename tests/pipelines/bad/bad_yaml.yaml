@@ -1,0 +1,3 @@
+# expect: bad_yaml.yaml
+scene: ucs
+material: [unclosed

@@ -1,0 +1,4 @@
+# expect: the brazilian scene needs shape: disc
+scene: brazilian
+specimen:
+  shape: rectangle

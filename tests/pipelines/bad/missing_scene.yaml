@@ -1,0 +1,3 @@
+# expect: scene: is required
+specimen:
+  width: 50 mm

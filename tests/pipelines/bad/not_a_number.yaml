@@ -1,0 +1,4 @@
+# expect: 'fast' is not a number with an optional unit
+scene: ucs
+loading:
+  velocity: fast

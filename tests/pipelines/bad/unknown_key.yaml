@@ -1,0 +1,4 @@
+# expect: unknown field `youngs_modulus`
+scene: ucs
+material:
+  youngs_modulus: 87 GPa

@@ -1,0 +1,2 @@
+# expect: scene: 'ucsx' is not one of: ucs, tension, brazilian, relax
+scene: ucsx
