@@ -160,6 +160,19 @@ struct Kin<'a> {
     id: &'a [crate::state::ParticleId],
 }
 
+impl<'a> Kin<'a> {
+    fn of(p: &'a Particles) -> Kin<'a> {
+        Kin {
+            pos: &p.pos,
+            vel: &p.vel,
+            omega: &p.omega,
+            radius: &p.radius,
+            mass: &p.mass,
+            id: &p.id,
+        }
+    }
+}
+
 fn crack_angle(n: [f64; 2]) -> f64 {
     // The crack runs along the tangent (-ny, nx); fold into (-pi/2, pi/2].
     let mut a = n[0].atan2(-n[1]);
@@ -200,14 +213,7 @@ impl Forces {
     ) {
         self.events.clear();
         self.broke = 0;
-        let kin = Kin {
-            pos: &particles.pos,
-            vel: &particles.vel,
-            omega: &particles.omega,
-            radius: &particles.radius,
-            mass: &particles.mass,
-            id: &particles.id,
-        };
+        let kin = Kin::of(particles);
         let bonds_ref: Option<&Bonds> = match bonds {
             Some(b) => {
                 self.bond_pass(&kin, b, bond_params, dt, step);
@@ -235,14 +241,7 @@ impl Forces {
                 *f = [acc[0], acc[1]];
                 *t = acc[2];
             });
-        let kin = Kin {
-            pos: &particles.pos,
-            vel: &particles.vel,
-            omega: &particles.omega,
-            radius: &particles.radius,
-            mass: &particles.mass,
-            id: &particles.id,
-        };
+        let kin = Kin::of(particles);
         let mut wall_out: Vec<(usize, [f64; 3])> = Vec::new();
         wall_pass(
             &kin,
