@@ -218,7 +218,8 @@ impl RunFile {
         let n = p.len();
         if frames {
             let fr = file.create_group("frames").map_err(&e)?;
-            let chunk_f = (1usize << 16).div_ceil(n.max(1)).clamp(1, 64);
+            // One frame per chunk: a frame written later never rewrites an earlier one.
+            let chunk_f = 1;
             let mk1 = |name: &str, units: &str, desc: &str, is_u64: bool| -> hdf5::Result<()> {
                 let ds = if is_u64 {
                     fr.new_dataset::<u64>()
@@ -274,43 +275,62 @@ impl RunFile {
         })
     }
 
-    /// Reopen an interrupted run's file and drop frames after the checkpoint step.
-    pub fn reopen(path: &Path, upto_step: u64, velocities: bool) -> R<RunFile> {
-        let e = ArchiveError::h5(path);
-        let file = File::open_rw(path).map_err(&e)?;
-        let n = file.dataset("particles/radius").map_err(&e)?.size();
-        let mut frames = 0;
-        if let Ok(fr) = file.group("frames") {
-            let steps: Vec<u64> = fr.dataset("step").and_then(|d| d.read_raw()).map_err(&e)?;
-            frames = steps.iter().take_while(|&&s| s <= upto_step).count();
-            fr.dataset("step")
-                .and_then(|d| d.resize((frames,)))
-                .map_err(&e)?;
-            fr.dataset("time")
-                .and_then(|d| d.resize((frames,)))
-                .map_err(&e)?;
-            fr.dataset("position")
-                .and_then(|d| d.resize((frames, n, 2)))
-                .map_err(&e)?;
-            fr.dataset("rotation")
-                .and_then(|d| d.resize((frames, n)))
-                .map_err(&e)?;
-            if velocities {
-                fr.dataset("velocity")
-                    .and_then(|d| d.resize((frames, n, 2)))
-                    .map_err(&e)?;
-                fr.dataset("angular_velocity")
-                    .and_then(|d| d.resize((frames, n)))
-                    .map_err(&e)?;
+    /// Continue an interrupted run: write a fresh `run.h5` holding the old file's first frames
+    /// (those recorded up to the checkpoint, with their steps from the checkpoint) and replace the
+    /// old one. The old file is only read, so a frame cut off by the interruption cannot spoil the
+    /// frames before it (each frame is its own chunk).
+    #[allow(clippy::too_many_arguments)]
+    pub fn rebuild(
+        path: &Path,
+        prov: &Provenance,
+        p: &crate::state::Particles,
+        frame_steps: &[u64],
+        dt: f64,
+        frames: bool,
+        velocities: bool,
+    ) -> R<RunFile> {
+        let tmp = super::tmp_path(path);
+        let _ = std::fs::remove_file(&tmp);
+        let mut new = RunFile::create(&tmp, prov, p, frames, velocities)?;
+        if frames && !frame_steps.is_empty() {
+            let e = ArchiveError::h5(path);
+            let old = File::open(path).map_err(&e)?;
+            let fr = old.group("frames").map_err(&e)?;
+            let damaged = |k: usize, err: hdf5::Error| {
+                ArchiveError::Format {
+                path: path.into(),
+                message: format!("frame {k} before the checkpoint cannot be read ({err}); run again without --resume"),
+            }
+            };
+            let read2 = |name: &str, k: usize| -> hdf5::Result<Vec<[f64; 2]>> {
+                let a: Array3<f64> = fr.dataset(name)?.read_slice((k..k + 1, .., ..))?;
+                Ok(a.as_slice()
+                    .unwrap_or(&[])
+                    .chunks_exact(2)
+                    .map(|c| [c[0], c[1]])
+                    .collect())
+            };
+            let read1 = |name: &str, k: usize| -> hdf5::Result<Vec<f64>> {
+                let a: Array2<f64> = fr.dataset(name)?.read_slice((k..k + 1, ..))?;
+                Ok(a.iter().copied().collect())
+            };
+            for (k, &step) in frame_steps.iter().enumerate() {
+                let pos = read2("position", k).map_err(|x| damaged(k, x))?;
+                let rot = read1("rotation", k).map_err(|x| damaged(k, x))?;
+                let (vel, omega) = if velocities {
+                    (
+                        read2("velocity", k).map_err(|x| damaged(k, x))?,
+                        read1("angular_velocity", k).map_err(|x| damaged(k, x))?,
+                    )
+                } else {
+                    (Vec::new(), Vec::new())
+                };
+                new.append_raw(step, step as f64 * dt, &pos, &rot, &vel, &omega)?;
             }
         }
-        Ok(RunFile {
-            path: path.into(),
-            file,
-            n,
-            frames,
-            velocities,
-        })
+        std::fs::rename(&tmp, path).map_err(ArchiveError::io(path))?;
+        new.path = path.into();
+        Ok(new)
     }
 
     pub fn frames(&self) -> usize {
@@ -319,6 +339,18 @@ impl RunFile {
 
     /// Append one frame and flush it to disk.
     pub fn append_frame(&mut self, step: u64, time: f64, p: &crate::state::Particles) -> R<()> {
+        self.append_raw(step, time, &p.pos, &p.rot, &p.vel, &p.omega)
+    }
+
+    fn append_raw(
+        &mut self,
+        step: u64,
+        time: f64,
+        pos: &[[f64; 2]],
+        rot: &[f64],
+        vel: &[[f64; 2]],
+        omega: &[f64],
+    ) -> R<()> {
         let e = ArchiveError::h5(&self.path);
         let fr = self.file.group("frames").map_err(&e)?;
         let f = self.frames;
@@ -347,11 +379,11 @@ impl RunFile {
             let a = Array2::from_shape_vec((1, n), data.to_vec()).expect("shape");
             ds.write_slice(&a, (f..f + 1, ..))
         };
-        put3("position", &p.pos).map_err(&e)?;
-        put2("rotation", &p.rot).map_err(&e)?;
+        put3("position", pos).map_err(&e)?;
+        put2("rotation", rot).map_err(&e)?;
         if self.velocities {
-            put3("velocity", &p.vel).map_err(&e)?;
-            put2("angular_velocity", &p.omega).map_err(&e)?;
+            put3("velocity", vel).map_err(&e)?;
+            put2("angular_velocity", omega).map_err(&e)?;
         }
         self.frames += 1;
         self.file.flush().map_err(&e)
@@ -451,6 +483,8 @@ pub struct Checkpoint {
     pub series_cols: usize,
     pub events: Vec<[f64; 10]>,
     pub frames: u64,
+    /// Steps of the frames recorded so far.
+    pub frame_steps: Vec<u64>,
 }
 
 fn put<T: H5Type>(g: &Group, name: &str, data: &[T]) -> hdf5::Result<()> {
@@ -519,6 +553,7 @@ impl Checkpoint {
         put(g, "counts", &self.counts)?;
         put(g, "series", &self.series)?;
         put_rows(g, "events", &self.events)?;
+        put(g, "frame_steps", &self.frame_steps)?;
         Ok(())
     }
 
@@ -548,6 +583,7 @@ impl Checkpoint {
             counts: get(g, "counts")?,
             series: get(g, "series")?,
             events: get_rows(g, "events")?,
+            frame_steps: get(g, "frame_steps")?,
             ..Default::default()
         };
         for w in 0..nwalls {

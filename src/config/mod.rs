@@ -553,7 +553,8 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             format!("rmax ({rmax:e} m) must be >= rmin ({rmin:e} m)"),
         );
     }
-    let size_range = Range::new(4.0 * rmax, false, f64::INFINITY, true);
+    // The packing needs room for corner particles, boundary rows and fill on every side.
+    let size_range = Range::new(10.0 * rmax, false, f64::INFINITY, true);
     let specimen = SpecimenParams {
         shape,
         width: r.q(&sp.width, "specimen.width", Dim::Length, 0.1, size_range),
@@ -586,7 +587,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             "specimen.touch_tolerance",
             Dim::Dimensionless,
             1e-6,
-            Range::new(0.0, true, 0.1, false),
+            Range::new(1e-9, false, 0.1, false),
         ),
     };
 

@@ -68,6 +68,8 @@ pub(crate) struct Assembly {
     pub rad: Vec<f64>,
     /// 0 interior, 1 boundary row, 2 borehole lining.
     pub group: Vec<u8>,
+    /// False for particles taken out again during contact repair (dropped from the result).
+    pub alive: Vec<bool>,
     /// Specimen boundary pieces; a particle is inside when its clearance to each is >= 0.
     pub walls: Vec<Tangent>,
     /// Smallest and largest fill radius [m].
@@ -102,6 +104,7 @@ impl Assembly {
             pos: Vec::new(),
             rad: Vec::new(),
             group: Vec::new(),
+            alive: Vec::new(),
             walls,
             rmin,
             rmax,
@@ -121,6 +124,7 @@ impl Assembly {
         self.pos.push(p);
         self.rad.push(r);
         self.group.push(group);
+        self.alive.push(true);
         if r > self.r_big {
             self.r_big = r;
         }
@@ -129,16 +133,31 @@ impl Assembly {
         i
     }
 
+    /// Takes particle `i` out of the assembly (its slot stays, marked dead).
+    pub(crate) fn remove(&mut self, i: u32) {
+        let c = self.grid.cell_of(self.pos[i as usize]);
+        let cell = &mut self.grid.cells[c];
+        let k = cell.binary_search(&i).expect("particle filed in its cell");
+        cell.remove(k);
+        self.alive[i as usize] = false;
+    }
+
+    /// Puts a removed particle `i` back where it was.
+    pub(crate) fn restore(&mut self, i: u32) {
+        let c = self.grid.cell_of(self.pos[i as usize]);
+        let cell = &mut self.grid.cells[c];
+        let at = cell.partition_point(|&x| x < i);
+        cell.insert(at, i);
+        self.alive[i as usize] = true;
+    }
+
     /// Moves particle `i` to a new centre and radius.
     pub(crate) fn relocate(&mut self, i: u32, p: Vec2, r: f64) {
         let old = self.grid.cell_of(self.pos[i as usize]);
         let new = self.grid.cell_of(p);
         if old != new {
             let cell = &mut self.grid.cells[old];
-            let k = cell
-                .iter()
-                .position(|&x| x == i)
-                .expect("particle filed in its cell");
+            let k = cell.binary_search(&i).expect("particle filed in its cell");
             cell.remove(k);
             // Keep cells sorted by index so visiting order never depends on move history.
             let cell = &mut self.grid.cells[new];
@@ -159,6 +178,14 @@ impl Assembly {
     #[inline]
     pub(crate) fn wall_gap(&self, w: u32, p: Vec2, r: f64) -> f64 {
         self.walls[w as usize].gap(p, r)
+    }
+
+    /// Distance of a point from the nearest piece of specimen boundary [m].
+    pub(crate) fn depth(&self, p: Vec2) -> f64 {
+        self.walls
+            .iter()
+            .map(|w| w.gap(p, 0.0))
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Tightest clearance [m] of a trial disc (`p`, `r`) to particles and walls, ignoring

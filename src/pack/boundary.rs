@@ -131,7 +131,11 @@ impl RowPath for RimRing {
             // Between prev and end going counter-clockwise, and really inside the rim.
             let between = cross(a, q) > 0.0 && cross(q, b) > 0.0;
             let inside = (norm(q) + r - self.rim).abs() <= 1e-9 * r;
-            if between && inside && best.is_none_or(|d| r > d.r) {
+            let larger = match &best {
+                None => true,
+                Some(d) => r > d.r,
+            };
+            if between && inside && larger {
                 best = Some(RowDisc { p, r, s: 0.0 });
             }
         }
@@ -147,6 +151,14 @@ impl RowPath for RimRing {
 #[derive(Debug)]
 pub(crate) struct RowClosureFailed;
 
+/// Neighbours of a row's start and end particles that lie on the adjacent rows, if laid already:
+/// the corner particles must stay reachable from the interior as well.
+#[derive(Clone, Copy, Default)]
+struct Corners {
+    before_start: Option<RowDisc>,
+    after_end: Option<RowDisc>,
+}
+
 /// Lays a row from `start` (already placed) to `end` (already placed).
 ///
 /// Radii are drawn uniformly; a draw that would leave a gap no radius in [rmin, rmax] can close is
@@ -157,12 +169,16 @@ fn lay_row<P: RowPath>(
     path: &P,
     start: RowDisc,
     end: RowDisc,
+    corners: Corners,
     fixed: &[(Vec2, f64)],
     draw: &mut Draw,
     rmin: f64,
     rmax: f64,
     overlap_tol: f64,
 ) -> Result<Vec<RowDisc>, RowClosureFailed> {
+    // Closures here take rows by reference: rustc 1.95 can miscompile a by-value struct argument
+    // of a closure that the closure modifies, writing the change back into the caller's copy
+    // (rust-lang/rust#155241).
     let free_of_fixed = |q: &RowDisc, placed: &[RowDisc]| {
         fixed
             .iter()
@@ -176,14 +192,14 @@ fn lay_row<P: RowPath>(
     // the fewest k for which rmax particles leave a closing radius <= rmax; the row is closable
     // iff k particles of rmin still leave a closing radius >= rmin (by continuity a mix then hits
     // both bounds).
-    let closable = |from: RowDisc| -> bool {
+    let closable = |from: &RowDisc| -> bool {
         let mut k = 0usize;
-        let mut t = from;
+        let mut t = *from;
         loop {
             match path.closing(t, end) {
                 Some(q) if q.r > rmax => match path.next(t, rmax) {
                     // Running into the end particle means the closing radius is below rmax.
-                    Some(n) if dist(n.p, end.p) >= n.r + end.r => {
+                    Some(n) if dist(n.p, end.p) - n.r - end.r >= -overlap_tol => {
                         t = n;
                         k += 1;
                     }
@@ -192,18 +208,17 @@ fn lay_row<P: RowPath>(
                 _ => break,
             }
         }
-        let mut t = from;
+        let mut t = *from;
         for _ in 0..k {
             match path.next(t, rmin) {
-                Some(n) if dist(n.p, end.p) >= n.r + end.r => t = n,
+                Some(n) if dist(n.p, end.p) - n.r - end.r >= -overlap_tol => t = n,
                 _ => return false,
             }
         }
-        path.closing(t, end)
-            .is_some_and(|q| q.r >= rmin * (1.0 - 1e-12))
+        matches!(path.closing(t, end), Some(q) if q.r >= rmin * (1.0 - 1e-12))
     };
 
-    if !closable(start) {
+    if !closable(&start) {
         return Err(RowClosureFailed);
     }
     // A ring closes on its own first particle.
@@ -243,29 +258,31 @@ fn lay_row<P: RowPath>(
         };
         // Is every particle around q reachable from the interior? Looks ahead to the closing
         // particle when q would be the last but one.
-        let open_around = |q: RowDisc| -> bool {
-            if std::env::var("DBG").is_ok() {
-                eprintln!("  in oa q.r={} q.p={:?}", q.r, q.p);
-            }
-            if let Some(pp) = pp {
-                if std::env::var("DBG").is_ok() {
-                    eprintln!(
-                        "  oa pp={:?} prev={:?} q={:?} probe={probe} -> {}",
-                        pp,
-                        prev,
-                        q,
-                        exposed(path, pp, prev, q, probe)
-                    );
-                }
-                if !exposed(path, pp, prev, q, probe) {
-                    return false;
-                }
+        let open_around = |q: &RowDisc| -> bool {
+            let q = *q;
+            let behind = match pp {
+                Some(pp) => exposed(path, pp, prev, q, probe),
+                None => match corners.before_start {
+                    Some(b) => exposed(path, b, prev, q, probe),
+                    None => true,
+                },
+            };
+            if !behind {
+                return false;
             }
             match path.closing(q, end) {
                 Some(z) if z.r <= rmax => {
+                    let after = if ring {
+                        placed.first().copied()
+                    } else {
+                        corners.after_end
+                    };
                     exposed(path, prev, q, z, probe)
                         && exposed(path, q, z, end, probe)
-                        && (placed.is_empty() || !ring || exposed(path, z, end, placed[0], probe))
+                        && match after {
+                            Some(a) => exposed(path, z, end, a, probe),
+                            None => true,
+                        }
                 }
                 _ => true,
             }
@@ -277,37 +294,19 @@ fn lay_row<P: RowPath>(
                 let Some(q) = path.next(prev, c) else {
                     continue;
                 };
-                if std::env::var("DBG").is_ok() {
-                    eprintln!(" cand c={c} q={q:?}");
-                }
                 if dist(q.p, end.p) - q.r - end.r < -overlap_tol {
                     continue;
                 }
                 // The predecessor is touched on purpose; check the rest.
                 let earlier = &placed[..placed.len().saturating_sub(1)];
-                if !free_of_fixed(&q, earlier) || !closable(q) || (strict && !open_around(q)) {
+                if !free_of_fixed(&q, earlier) || !closable(&q) || (strict && !open_around(&q)) {
                     continue;
                 }
                 accepted = Some(q);
-                if std::env::var("DBG").is_ok() {
-                    eprintln!("accept strict={strict} oa={}", open_around(q));
-                }
-                if !strict {
-                    eprintln!("nonstrict at {:?} r={}", q.p, q.r);
-                }
                 break 'passes;
             }
         }
         let q = accepted.ok_or(RowClosureFailed)?;
-        if std::env::var("DBG").is_ok() {
-            eprintln!(
-                "placed {:?} pp={:?} prev={:?} probe={probe} exposed={}",
-                q,
-                pp,
-                prev,
-                pp.map_or(true, |pp| exposed(path, pp, prev, q, probe))
-            );
-        }
         placed.push(q);
         prev = q;
     }
@@ -341,6 +340,8 @@ pub(crate) fn rectangle_rows(
         add(o, add(scale(a, rc), scale(n, rc)))
     };
     let mut out: Vec<Seed> = (0..4).map(|k| (corner(k), rc)).collect();
+    let mut first_of_bottom: Option<RowDisc> = None;
+    let mut last_of_previous: Option<RowDisc> = None;
     for (k, &(origin, along, inward, len, name)) in sides.iter().enumerate() {
         let path = StraightRow {
             origin,
@@ -359,11 +360,140 @@ pub(crate) fn rectangle_rows(
             s: dot(sub(end_p, origin), along),
         };
         debug_assert!((end.s - (len - rc)).abs() <= 1e-9 * len);
-        let row =
-            lay_row(&path, start, end, &out, draw, rmin, rmax, overlap_tol).map_err(|_| name)?;
+        // Rows not laid yet are represented by the most favourable neighbour they can give a
+        // corner, a particle of rmin, so that each corner stays reachable from the interior.
+        let virtual_first = |j: usize| -> RowDisc {
+            let (o, a, n, _, _) = sides[j % 4];
+            let s = rc + 2.0 * (rc * rmin).sqrt();
+            RowDisc {
+                p: add(o, add(scale(a, s), scale(n, rmin))),
+                r: rmin,
+                s: 0.0,
+            }
+        };
+        let virtual_last = |j: usize| -> RowDisc {
+            let (o, a, n, l, _) = sides[j % 4];
+            let s = l - rc - 2.0 * (rc * rmin).sqrt();
+            RowDisc {
+                p: add(o, add(scale(a, s), scale(n, rmin))),
+                r: rmin,
+                s: 0.0,
+            }
+        };
+        let corners = Corners {
+            before_start: Some(last_of_previous.unwrap_or_else(|| virtual_last(k + 3))),
+            after_end: Some(if k == 3 {
+                first_of_bottom.expect("bottom row laid")
+            } else {
+                virtual_first(k + 1)
+            }),
+        };
+        let row = lay_row(
+            &path,
+            start,
+            end,
+            corners,
+            &out,
+            draw,
+            rmin,
+            rmax,
+            overlap_tol,
+        )
+        .map_err(|_| name)?;
+        if k == 0 {
+            first_of_bottom = row.first().copied();
+        }
+        last_of_previous = row.last().copied();
         out.extend(row.iter().map(|d| (d.p, d.r)));
     }
     Ok(out)
+}
+
+/// Lays a fresh stretch of boundary row on `wall` between the boundary particles `a` and `b`
+/// (centre [m], radius [m]), both resting on it, replacing whatever lay between them. `a_out` and
+/// `b_out` are the row particles beyond `a` and `b`, kept reachable from the interior. Used by
+/// the contact repair; `None` if the stretch cannot be closed.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn relay_stretch(
+    wall: &Tangent,
+    a: Seed,
+    b: Seed,
+    a_out: Option<Seed>,
+    b_out: Option<Seed>,
+    fixed: &[Seed],
+    draw: &mut Draw,
+    rmin: f64,
+    rmax: f64,
+    overlap_tol: f64,
+) -> Option<Vec<Seed>> {
+    match *wall {
+        Tangent::Line { n, d } => {
+            let origin = scale(n, d);
+            let mut along = [-n[1], n[0]];
+            if dot(sub(b.0, a.0), along) < 0.0 {
+                along = scale(along, -1.0);
+            }
+            let path = StraightRow {
+                origin,
+                along,
+                inward: n,
+            };
+            let disc = |q: Seed| RowDisc {
+                p: q.0,
+                r: q.1,
+                s: dot(sub(q.0, origin), along),
+            };
+            let corners = Corners {
+                before_start: a_out.map(disc),
+                after_end: b_out.map(disc),
+            };
+            let row = lay_row(
+                &path,
+                disc(a),
+                disc(b),
+                corners,
+                fixed,
+                draw,
+                rmin,
+                rmax,
+                overlap_tol,
+            )
+            .ok()?;
+            Some(row.iter().map(|d| (d.p, d.r)).collect())
+        }
+        Tangent::Circle { c, rho, sigma } if sigma < 0.0 => {
+            // Rings are laid counter-clockwise: start from whichever end lies clockwise.
+            let (a, b, a_out, b_out) = if cross(sub(a.0, c), sub(b.0, c)) > 0.0 {
+                (a, b, a_out, b_out)
+            } else {
+                (b, a, b_out, a_out)
+            };
+            let path = RimRing { c, rim: rho };
+            let disc = |q: Seed| RowDisc {
+                p: q.0,
+                r: q.1,
+                s: 0.0,
+            };
+            let corners = Corners {
+                before_start: a_out.map(disc),
+                after_end: b_out.map(disc),
+            };
+            let row = lay_row(
+                &path,
+                disc(a),
+                disc(b),
+                corners,
+                fixed,
+                draw,
+                rmin,
+                rmax,
+                overlap_tol,
+            )
+            .ok()?;
+            Some(row.iter().map(|d| (d.p, d.r)).collect())
+        }
+        Tangent::Circle { .. } => None,
+    }
 }
 
 /// Ring of boundary particles inside the rim of a disc of radius `rim` centred at `c`.
@@ -383,7 +513,17 @@ pub(crate) fn rim_ring(
     };
     let path = RimRing { c, rim };
     // The ring's first particle is both the start and the end of the row.
-    let row = lay_row(&path, first, first, &[], draw, rmin, rmax, overlap_tol)?;
+    let row = lay_row(
+        &path,
+        first,
+        first,
+        Corners::default(),
+        &[],
+        draw,
+        rmin,
+        rmax,
+        overlap_tol,
+    )?;
     let mut out = vec![(first.p, first.r)];
     out.extend(row.iter().map(|d| (d.p, d.r)));
     Ok(out)

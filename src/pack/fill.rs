@@ -1,7 +1,8 @@
 //! Advancing-front fill (thesis 2.4.1, fig 2.7 d): each new particle is put tangent to two
-//! particles already laid (or to a particle and the specimen boundary) at the lowest open pocket,
-//! so the assembly grows upward as a compact front. Filling stops when no pocket can take a
-//! particle of radius rmin.
+//! particles already laid at the lowest open pocket, so the assembly grows upward as a compact
+//! front. A drawn radius too large for a pocket goes on to the next pocket; after refusing a few
+//! radii a pocket takes the largest particle that fits (three contacts). Filling stops when no
+//! pocket can take a particle of radius rmin.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -14,6 +15,9 @@ use super::Draw;
 /// construction. Ordered lowest first (then leftmost, then by indices) for the front.
 #[derive(Clone, Copy, Debug)]
 struct Pocket {
+    /// Fill order class: 0 against the particle being repaired, 1 against other particles of the
+    /// focus, 2 the rest.
+    rank: u8,
     /// Centre of the smallest particle that fits, used as the pocket's height on the front [m].
     key: Vec2,
     a: u32,
@@ -46,8 +50,10 @@ impl PartialOrd for Pocket {
 impl Ord for Pocket {
     /// Reversed so that `BinaryHeap` (a max-heap) pops the lowest pocket first.
     fn cmp(&self, other: &Self) -> Ordering {
-        other.key[1]
-            .total_cmp(&self.key[1])
+        other
+            .rank
+            .cmp(&self.rank)
+            .then(other.key[1].total_cmp(&self.key[1]))
             .then(other.key[0].total_cmp(&self.key[0]))
             .then(other.a.cmp(&self.a))
             .then(other.b_code().cmp(&self.b_code()))
@@ -58,12 +64,51 @@ impl Ord for Pocket {
 /// The open pockets of the front.
 pub(crate) struct Front {
     heap: BinaryHeap<Pocket>,
+    /// Particle whose pockets are filled first (contact repair), if any.
+    target: Option<u32>,
+    /// Particles whose pockets are filled next (contact repair), sorted.
+    focus: Vec<u32>,
+    /// Drawn radii a pocket may refuse before it takes the largest particle that fits.
+    deferrals: u8,
 }
 
 impl Front {
     pub(crate) fn new() -> Self {
         Front {
             heap: BinaryHeap::new(),
+            target: None,
+            focus: Vec::new(),
+            deferrals: DEFERRALS_BEFORE_SHRINK,
+        }
+    }
+
+    /// A front that fills the pockets against `target` first, then those against the particles
+    /// `focus`, then all others. A drawn radius too large for a pocket is shrunk at once, so that
+    /// the order holds.
+    pub(crate) fn focused(target: Option<u32>, mut focus: Vec<u32>) -> Self {
+        focus.sort_unstable();
+        Front {
+            heap: BinaryHeap::new(),
+            target,
+            focus,
+            deferrals: 0,
+        }
+    }
+
+    fn rank(&self, a: u32, b: Hit) -> u8 {
+        let is = |k: u32| -> bool { Some(k) == self.target };
+        let b_particle = match b {
+            Hit::Particle(k) => Some(k),
+            Hit::Wall(_) => None,
+        };
+        if is(a) || b_particle.is_some_and(is) {
+            0
+        } else if self.focus.binary_search(&a).is_ok()
+            || b_particle.is_some_and(|k| self.focus.binary_search(&k).is_ok())
+        {
+            1
+        } else {
+            2
         }
     }
 }
@@ -96,11 +141,6 @@ pub(crate) fn open_pockets(asm: &Assembly, front: &mut Front, n: u32, older_only
             partners.push(Hit::Particle(k));
         }
     });
-    for w in 0..asm.walls.len() as u32 {
-        if asm.wall_gap(w, pn, rn) <= 2.0 * asm.rmax {
-            partners.push(Hit::Wall(w));
-        }
-    }
     for b in partners {
         let other = asm.tangent_of(b);
         let r0 = pocket_r0(asm, n, &other);
@@ -116,7 +156,17 @@ pub(crate) fn open_pockets(asm: &Assembly, front: &mut Front, n: u32, older_only
             if asm.tightest(p, r0, &[Hit::Particle(n), b]).0 < -asm.place_tol {
                 continue;
             }
+            // The notches between boundary particles and the specimen edge stay empty: a
+            // particle there could only ever touch the two above it.
+            if let Hit::Particle(k) = b {
+                let fixed = asm.group[n as usize] != 0 && asm.group[k as usize] != 0;
+                if fixed && asm.depth(p) < asm.depth(pn).min(asm.depth(asm.pos[k as usize])) {
+                    continue;
+                }
+            }
+            let rank = front.rank(n, b);
             front.heap.push(Pocket {
+                rank,
                 key: p,
                 a: n,
                 b,
@@ -152,6 +202,10 @@ enum Settle {
 /// that object: the thesis's "radius modified" with three contacts.
 fn settle(asm: &Assembly, pocket: &Pocket, r: f64, shrink: bool) -> Settle {
     let a = pocket.a;
+    // Pockets outlive particles removed during contact repair.
+    if !asm.alive[a as usize] || matches!(pocket.b, Hit::Particle(k) if !asm.alive[k as usize]) {
+        return Settle::Dead;
+    }
     let other = asm.tangent_of(pocket.b);
     let r0 = pocket_r0(asm, a, &other);
     if r0 > asm.rmax {
@@ -238,20 +292,20 @@ fn shrink_to_fit(
     None
 }
 
-/// Fills the open pockets until none can take a particle of radius rmin. Returns how many
-/// particles were added.
-pub(crate) fn fill(asm: &mut Assembly, front: &mut Front, draw: &mut Draw) -> usize {
-    let mut added = 0;
+/// Fills the open pockets until none can take a particle of radius rmin. Returns the particles
+/// added.
+pub(crate) fn fill(asm: &mut Assembly, front: &mut Front, draw: &mut Draw) -> Vec<u32> {
+    let mut added = Vec::new();
     let mut stash: Vec<Pocket> = Vec::new();
     'grow: while !front.heap.is_empty() {
         // One fresh radius per particle laid; dead pockets met on the way are simply dropped.
         let r = draw.radius();
         while let Some(mut pocket) = front.heap.pop() {
-            match settle(asm, &pocket, r, pocket.deferred >= DEFERRALS_BEFORE_SHRINK) {
+            match settle(asm, &pocket, r, pocket.deferred >= front.deferrals) {
                 Settle::Placed(p, rr) => {
                     let n = asm.add(p, rr, 0);
                     open_pockets(asm, front, n, false);
-                    added += 1;
+                    added.push(n);
                     front.heap.extend(stash.drain(..));
                     continue 'grow;
                 }

@@ -1,24 +1,35 @@
 //! Constructive particle packing of a rock specimen (thesis section 2.4.1, fig 2.7; borehole
 //! lining after fig 5.8).
 //!
-//! Place in the pipeline: config -> scene -> **pack**. This module is pure geometry: it takes a
+//! Place in the pipeline: config -> **pack** -> scene. This module is pure geometry: it takes a
 //! specimen shape and a radius range and returns particle centres, radii, groups and the touching
 //! pairs that become bonds. It imports nothing else from the crate.
 //!
 //! Procedure:
-//! 1. boundary particles: for a rectangle, four corner particles touching both adjacent edges,
-//!    then a row along each edge, every particle touching the edge and its predecessor, the last
-//!    one sized to touch the next corner too; for a disc, a ring touching the rim; for a borehole,
-//!    additionally a ring of equal particles lining the borehole wall;
+//! 1. boundary particles: for a rectangle, four corner particles (radius rmax) touching both
+//!    adjacent edges, then a row along each edge, every particle touching the edge and its
+//!    predecessor, the last one sized to touch the next corner too; for a disc, a ring touching
+//!    the rim, closed the same way; for a borehole, additionally a ring of equal particles lining
+//!    the borehole wall. Row radii are drawn uniformly but a draw is replaced by the nearest
+//!    radius that keeps the row closable and leaves no row particle recessed between larger
+//!    neighbours, where no interior particle could reach it;
 //! 2. fill: an advancing front puts each new particle, with a fresh uniform radius, tangent to two
-//!    particles already laid at the lowest open pocket, shrinking it where it would hit a third,
-//!    until no particle of radius rmin fits anywhere;
-//! 3. contact repair: a particle left with fewer than three touching neighbours is resized and
-//!    moved, keeping its contacts, until it touches a third (thesis: "the radius of the particle is
-//!    modified and/or the position of the particle changed").
+//!    particles already laid at the lowest open pocket. A radius too large for the lowest pocket
+//!    goes on to the next one; a pocket that has refused 8 radii takes the largest particle that
+//!    fits, which then touches a third neighbour. The fill ends when no particle of radius rmin
+//!    fits anywhere inside the boundary particles (the notches between boundary particles and the
+//!    edge stay empty);
+//! 3. contact repair (thesis: "the radius of the particle is modified and/or the position of the
+//!    particle changed so that the number of contact points become at least three"): see
+//!    `repair`.
 //!
-//! Portability: all decisions use `+ - * /` and `sqrt` only, and a ChaCha8 stream, so one seed
-//! gives the bit-identical packing on every platform.
+//! Portability: all decisions use `+ - * /` and `sqrt` only, a ChaCha8 stream, explicit
+//! tie-breaks by index and no hash-map iteration, so one seed gives the bit-identical packing on
+//! every platform.
+//!
+//! Limits: with rmax/rmin below about 1.5 a corner particle can be out of reach of every interior
+//! particle (the square corner of nearly equal discs) and may keep only its two row contacts; the
+//! packing's `min_coordination` reports it.
 
 mod assembly;
 mod boundary;
@@ -64,6 +75,7 @@ pub struct PackParams {
     pub rmax: f64,
     pub seed: u64,
     /// Gap below which two particles count as touching and get a bond, relative to rmin. Default 1e-6.
+    /// Accepted: 1e-9 to 0.1.
     pub touch_tolerance: f64,
 }
 
@@ -106,7 +118,10 @@ pub enum PackError {
         "invalid particle radii: rmin = {rmin} m, rmax = {rmax} m (need finite 0 < rmin <= rmax)"
     )]
     InvalidRadii { rmin: f64, rmax: f64 },
-    #[error("invalid touch tolerance {0} (need a finite value >= 0, relative to rmin)")]
+    #[error(
+        "invalid touch tolerance {0} (need 1e-9 to 0.1, relative to rmin: above rounding noise, \
+         below particle size)"
+    )]
     InvalidTolerance(f64),
     #[error("invalid specimen {what}: {value} m (need a finite positive value)")]
     InvalidDimension { what: &'static str, value: f64 },
@@ -131,7 +146,10 @@ pub enum PackError {
         cy: f64,
         need: f64,
     },
-    #[error("borehole lining radius {lining_radius} m gives fewer than 3 particles around a borehole of radius {borehole_radius} m")]
+    #[error(
+        "borehole lining radius {lining_radius} m cannot close a ring of at least 3 equal particles \
+         around a borehole of radius {borehole_radius} m with less than 10 % radius adjustment"
+    )]
     LiningTooCoarse {
         borehole_radius: f64,
         lining_radius: f64,
@@ -199,6 +217,14 @@ fn check_side(what: &'static str, size: f64, rmax: f64) -> Result<(), PackError>
     Ok(())
 }
 
+/// Accepted range of `touch_tolerance` (relative to rmin): tangent particles are computed to
+/// about 1e-13 rmin, and a tolerance near the particle size would bond particles far apart.
+const MIN_TOUCH_TOLERANCE: f64 = 1e-9;
+const MAX_TOUCH_TOLERANCE: f64 = 0.1;
+
+/// Largest relative change of the lining radius accepted to close the borehole ring.
+const MAX_LINING_ADJUSTMENT: f64 = 0.1;
+
 /// Straight specimen edges of a `width` x `height` rectangle as inward-facing lines.
 fn rectangle_walls(width: f64, height: f64) -> Vec<Tangent> {
     vec![
@@ -228,7 +254,7 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
         return Err(PackError::InvalidRadii { rmin, rmax });
     }
     let tol = params.touch_tolerance;
-    if !(tol.is_finite() && tol >= 0.0) {
+    if !(MIN_TOUCH_TOLERANCE..=MAX_TOUCH_TOLERANCE).contains(&tol) {
         return Err(PackError::InvalidTolerance(tol));
     }
     let touch_gap = tol * rmin;
@@ -310,11 +336,15 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
                     need,
                 });
             }
+            let coarse = PackError::LiningTooCoarse {
+                borehole_radius,
+                lining_radius,
+            };
             let (lining, r_lining) = boundary::lining_ring(centre, borehole_radius, lining_radius)
-                .ok_or(PackError::LiningTooCoarse {
-                    borehole_radius,
-                    lining_radius,
-                })?;
+                .ok_or(coarse.clone())?;
+            if (r_lining - lining_radius).abs() > MAX_LINING_ADJUSTMENT * lining_radius {
+                return Err(coarse);
+            }
             let mut walls = rectangle_walls(width, height);
             walls.push(Tangent::particle(centre, borehole_radius));
             let mut asm = Assembly::new([0.0, 0.0], [width, height], walls, rmin, rmax, touch_gap);
@@ -336,26 +366,67 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
         fill::open_pockets(&asm, &mut front, n, true);
     }
     fill::fill(&mut asm, &mut front, &mut draw);
-    repair::ensure_three_contacts(&mut asm, &mut front, &mut draw);
+    repair::ensure_three_contacts(&mut asm, &mut draw);
 
     Ok(finish(asm, specimen_area))
 }
 
-/// Bonds and statistics of the finished assembly.
+/// Bonds and statistics of the finished assembly (particles removed during repair dropped).
 fn finish(asm: Assembly, specimen_area: f64) -> Packing {
-    let n = asm.len();
+    // New index of every alive particle, keeping the laying order.
+    let mut index = vec![u32::MAX; asm.len()];
+    let mut n = 0u32;
+    for (i, slot) in index.iter_mut().enumerate() {
+        if asm.alive[i] {
+            *slot = n;
+            n += 1;
+        }
+    }
+    let n = n as usize;
     let mut bonds: Vec<[u32; 2]> = Vec::new();
     let mut count = vec![0u32; n];
     let mut contacts = Vec::new();
-    for i in 0..n as u32 {
+    for i in 0..asm.len() as u32 {
+        if !asm.alive[i as usize] {
+            continue;
+        }
+        let a = index[i as usize];
         asm.contacts(i, &mut contacts);
-        for &j in contacts.iter().filter(|&&j| j > i) {
-            bonds.push([i, j]);
-            count[i as usize] += 1;
-            count[j as usize] += 1;
+        let mut partners: Vec<u32> = contacts
+            .iter()
+            .map(|&j| index[j as usize])
+            .filter(|&b| b > a)
+            .collect();
+        partners.sort_unstable();
+        for b in partners {
+            bonds.push([a, b]);
+            count[a as usize] += 1;
+            count[b as usize] += 1;
         }
     }
-    let solid: f64 = asm.rad.iter().map(|r| std::f64::consts::PI * r * r).sum();
+    let keep = |v: &[f64]| -> Vec<f64> {
+        v.iter()
+            .zip(&asm.alive)
+            .filter(|(_, &a)| a)
+            .map(|(x, _)| *x)
+            .collect()
+    };
+    let radius = keep(&asm.rad);
+    let position: Vec<[f64; 2]> = asm
+        .pos
+        .iter()
+        .zip(&asm.alive)
+        .filter(|(_, &a)| a)
+        .map(|(p, _)| *p)
+        .collect();
+    let group: Vec<u8> = asm
+        .group
+        .iter()
+        .zip(&asm.alive)
+        .filter(|(_, &a)| a)
+        .map(|(g, _)| *g)
+        .collect();
+    let solid: f64 = radius.iter().map(|r| std::f64::consts::PI * r * r).sum();
     let mean_coordination = if n == 0 {
         0.0
     } else {
@@ -366,9 +437,9 @@ fn finish(asm: Assembly, specimen_area: f64) -> Packing {
         mean_coordination,
         porosity: 1.0 - solid / specimen_area,
         bonds,
-        radius: asm.rad,
-        position: asm.pos,
-        group: asm.group,
+        radius,
+        position,
+        group,
     }
 }
 

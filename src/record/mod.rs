@@ -164,17 +164,20 @@ pub fn run(
         events: Vec::new(),
     };
     let mut file;
+    let mut frame_steps: Vec<u64> = Vec::new();
     if opts.resume {
         let cp = crate::archive::h5::read_checkpoint(&paths.checkpoint, "dempipe.run")?;
         restore(scene, &cp, &mut log, cols.len())?;
-        file = RunFile::reopen(&paths.run_h5, cp.step, rec.velocities)?;
-        if file.frames() as u64 != cp.frames {
-            return Err(RunError::Resume(format!(
-                "run.h5 holds {} frames up to the checkpoint, expected {}",
-                file.frames(),
-                cp.frames
-            )));
-        }
+        frame_steps.clone_from(&cp.frame_steps);
+        file = RunFile::rebuild(
+            &paths.run_h5,
+            prov,
+            &scene.particles,
+            &frame_steps,
+            scene.dt,
+            rec.frames,
+            rec.velocities,
+        )?;
     } else {
         let _ = std::fs::remove_file(&paths.checkpoint);
         file = RunFile::create(
@@ -202,6 +205,7 @@ pub fn run(
             record_row(scene, &mut log, &mut mcap, &names)?;
             if rec.frames {
                 file.append_frame(scene.step, scene.time, &scene.particles)?;
+                frame_steps.push(scene.step);
             }
             if let Some(m) = &mut mcap {
                 m.particles(
@@ -248,6 +252,7 @@ pub fn run(
             }
             if rec.frames && step % rec.frame_every == 0 {
                 file.append_frame(step, scene.time, &scene.particles)?;
+                frame_steps.push(step);
                 if let Some(m) = &mut mcap {
                     m.particles(
                         step,
@@ -258,7 +263,7 @@ pub fn run(
                 }
             }
             if step % rec.checkpoint_every == 0 && stop_reason.is_empty() {
-                let cp = capture(scene, &log, cols.len(), file.frames() as u64);
+                let cp = capture(scene, &log, cols.len(), &frame_steps);
                 crate::archive::h5::write_checkpoint_file(&paths.checkpoint, &cp, prov)?;
                 write_tables(paths, &cols, &log, scene.dt, prov)?;
             }
@@ -291,7 +296,7 @@ pub fn run(
     }
     match outcome {
         Ok(()) => {
-            let cp = capture(scene, &log, cols.len(), file.frames() as u64);
+            let cp = capture(scene, &log, cols.len(), &frame_steps);
             file.write_checkpoint(&cp)?;
             file.flush()?;
             let _ = std::fs::remove_file(&paths.checkpoint);
@@ -493,7 +498,7 @@ fn event_from(r: &[f64; 10]) -> Event {
 }
 
 /// The state at the start of the next step.
-fn capture(s: &Scene, log: &Log, ncols: usize, frames: u64) -> Checkpoint {
+fn capture(s: &Scene, log: &Log, ncols: usize, frame_steps: &[u64]) -> Checkpoint {
     let p = &s.particles;
     let (bond_f, bond_broken) = match &s.bonds {
         Some(b) => (
@@ -559,7 +564,8 @@ fn capture(s: &Scene, log: &Log, ncols: usize, frames: u64) -> Checkpoint {
         series,
         series_cols: ncols + 1,
         events: log.events.iter().map(event_row).collect(),
-        frames,
+        frames: frame_steps.len() as u64,
+        frame_steps: frame_steps.to_vec(),
     }
 }
 
