@@ -59,15 +59,23 @@ pub enum Command {
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    // The whole command runs inside the pool, so the step loop is itself a worker: parallel
+    // loops then cost no hand-over to another thread (with one thread they run inline).
+    let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = cli.threads {
-        if let Err(e) = rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build_global()
-        {
-            eprintln!("error: cannot set up {n} threads: {e}");
+        builder = builder.num_threads(n.max(1));
+    }
+    let pool = match builder.build() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: cannot set up the worker threads: {e}");
             return ExitCode::from(2);
         }
-    }
+    };
+    pool.install(|| run_command(&cli))
+}
+
+fn run_command(cli: &Cli) -> ExitCode {
     let progress = !cli.quiet && (cli.progress || std::io::stderr().is_terminal());
     let result = match &cli.command {
         Command::Pack { pipeline, force } => {
