@@ -197,6 +197,8 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     let dt = s.dt;
     // Leapfrog: v(t+dt/2) = v(t-dt/2) + F/m dt; x(t+dt) = x(t) + v(t+dt/2) dt.
     let p = &mut s.particles;
+    let g = s.gravity;
+    let has_gravity = g != [0.0; 2];
     p.pos
         .par_iter_mut()
         .zip(p.vel.par_iter_mut())
@@ -208,6 +210,10 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
                 let a = p.inv_mass[q];
                 v[0] += p.force[q][0] * a * dt;
                 v[1] += p.force[q][1] * a * dt;
+                if has_gravity {
+                    v[0] += g[0] * dt;
+                    v[1] += g[1] * dt;
+                }
                 *w += p.torque[q] * p.inv_inertia[q] * dt;
             }
             x[0] += v[0] * dt;

@@ -25,6 +25,8 @@ pub struct Scene {
     pub neighbors: NeighborList,
     pub forces: Forces,
     pub protocol: Protocol,
+    /// Body acceleration [m/s^2]; zero (the thesis's tests) skips it.
+    pub gravity: [f64; 2],
     /// Time step [s] and the critical step it was derived from [s].
     pub dt: f64,
     pub dt_critical: f64,
@@ -143,6 +145,7 @@ impl Scene {
             neighbors,
             forces,
             protocol,
+            gravity: [0.0; 2],
             dt,
             dt_critical: crit,
             step: 0,
@@ -159,6 +162,13 @@ impl Scene {
     /// Kinetic plus elastic energy [J/m].
     pub fn total_energy(&self) -> f64 {
         let mut e = self.particles.kinetic_energy();
+        if self.gravity != [0.0; 2] {
+            // Potential energy in the body force field.
+            let p = &self.particles;
+            for q in 0..p.len() {
+                e -= p.mass[q] * (self.gravity[0] * p.pos[q][0] + self.gravity[1] * p.pos[q][1]);
+            }
+        }
         if let Some(b) = &self.bonds {
             e += b.strain_energy();
         }
