@@ -309,3 +309,54 @@ fn shuffling_storage_leaves_forces_by_id_unchanged() {
         }
     }
 }
+
+/// Elastic loading of a bonded specimen is self-similar in Ep: with Ep and Ew times 4 and the
+/// platen twice as fast, every stiffness (and strength) is 4x, every dashpot 2x and the stable step half, so the
+/// stress-strain record is the same with stresses 4x: E scales exactly linearly with Ep.
+#[test]
+fn young_modulus_scales_linearly_with_particle_modulus() {
+    use dempipe::pack::{pack, PackParams, Shape};
+    use dempipe::protocol::measure;
+    let packing = pack(&PackParams::new(
+        Shape::Rectangle {
+            width: 0.016,
+            height: 0.032,
+        },
+        0.5e-3,
+        1.0e-3,
+        5,
+    ))
+    .unwrap();
+    let run = |ep: f64, v: f64| -> (measure::Elastic, f64) {
+        let yaml = format!(
+            "scene: ucs\nspecimen:\n  width: 16 mm\n  height: 32 mm\nmaterial:\n  young_modulus: {ep:e}\n  \
+             tensile_strength: {:e}\n  shear_strength: {:e}\nplaten:\n  young_modulus: {:e}\nloading:\n  velocity: {v}\n",
+            ep / 87.0,
+            ep / 8.7,
+            ep * 200.0 / 87.0
+        );
+        let mut s = scene(&yaml, &packing);
+        let (mut st, mut ax, mut ra) = (vec![0.0], vec![0.0], vec![0.0]);
+        for k in 0..60000 {
+            integrate::step(&mut s).unwrap();
+            if k % 500 == 499 {
+                let r = s.protocol.read(&s.particles, &s.walls, s.time);
+                st.push(r.stress);
+                ax.push(r.axial_strain);
+                ra.push(r.radial_strain);
+            }
+        }
+        assert_eq!(s.cracks_tensile + s.cracks_shear, 0, "must stay elastic");
+        (measure::secant_elastic(&st, &ax, &ra).unwrap(), s.dt)
+    };
+    let (a, dt_a) = run(87e9, 0.2);
+    let (b, dt_b) = run(4.0 * 87e9, 0.4);
+    assert_eq!(dt_b, dt_a / 2.0);
+    assert!(
+        (b.young / a.young - 4.0).abs() < 1e-9,
+        "E ratio {}",
+        b.young / a.young
+    );
+    assert!((b.poisson - a.poisson).abs() < 1e-12);
+    assert!(a.young > 1e10 && a.young < 2e11, "E = {}", a.young);
+}
