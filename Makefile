@@ -41,7 +41,7 @@ test: setup-test
 	DEMPIPE_PYTHON=$(abspath $(PY)) $(CARGO) test --release
 
 bench: build
-	$(CARGO) bench
+	bash benches/run_benches.sh
 
 clean:
 	$(CARGO) clean

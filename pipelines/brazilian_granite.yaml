@@ -21,7 +21,7 @@ platen:
 scene: brazilian
 loading:
   velocity: 0.1 m/s
-  stop_below_peak: 0.5
+  stop_below_peak: 0.7
   max_strain: 0.01
 record:
   series_every: 200

@@ -267,3 +267,61 @@ fn resumed_run_equals_uninterrupted_run() {
         fingerprint(&cut.path().join("out/tiny"))
     );
 }
+
+#[test]
+fn an_archive_of_an_unknown_major_version_is_refused_clearly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("tiny.yaml");
+    std::fs::write(&p, TINY).unwrap();
+    let out = tmp.path().join("out");
+    let pack = Command::new(bin())
+        .arg("--quiet")
+        .arg("--out")
+        .arg(&out)
+        .arg("pack")
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(pack.status.success());
+    let h5 = out.join("tiny/pack.h5");
+    let edit = Command::new(python())
+        .arg("-c")
+        .arg("import h5py, sys\nwith h5py.File(sys.argv[1], 'r+') as f:\n    f.attrs['config_sha256'] = 'x'\n    f.attrs['schema_version'] = '2.0.0'")
+        .arg(&h5)
+        .output()
+        .unwrap();
+    assert!(
+        edit.status.success(),
+        "{}",
+        String::from_utf8_lossy(&edit.stderr)
+    );
+    // Stale by its hash, so run must rebuild it rather than read it...
+    let run = Command::new(bin())
+        .arg("--out")
+        .arg(&out)
+        .arg("pack")
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&run.stderr).contains("stale"));
+    // ...and inspecting a major-2 file names the version and what this build reads.
+    let edit = Command::new(python())
+        .arg("-c")
+        .arg("import h5py, sys\nwith h5py.File(sys.argv[1], 'r+') as f:\n    f.attrs['schema_version'] = '2.0.0'")
+        .arg(&h5)
+        .output()
+        .unwrap();
+    assert!(edit.status.success());
+    let insp = Command::new(bin())
+        .arg("inspect")
+        .arg(&h5)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&insp.stderr);
+    assert_eq!(insp.status.code(), Some(1));
+    assert!(
+        err.contains("schema_version 2.0.0 has major version 2")
+            && err.contains("reads major version 1"),
+        "{err}"
+    );
+}

@@ -109,6 +109,7 @@ pub struct RawLoading {
     pub max_strain: Q,
     pub max_steps: U,
     pub grip_depth: Q,
+    pub min_cracks_after_peak: U,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -239,6 +240,9 @@ pub struct LoadingParams {
     pub max_steps: u64,
     /// Depth of the grip layers in the tension test [m]. Default: 3 rmax.
     pub grip_depth: f64,
+    /// Bonds that must break after the peak before a drop below `stop_below_peak` ends the test.
+    /// Default: 20.
+    pub min_cracks_after_peak: u64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -697,6 +701,12 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             Dim::Length,
             3.0 * rmax,
             POSITIVE,
+        ),
+        min_cracks_after_peak: r.u(
+            &l.min_cracks_after_peak,
+            "loading.min_cracks_after_peak",
+            20,
+            0,
         ),
     };
     let n = &raw.numerics;

@@ -73,6 +73,10 @@ pub struct Protocol {
     /// Largest load so far [Pa] and the step it occurred.
     pub peak: f64,
     pub peak_step: u64,
+    /// Broken bonds when the peak was reached.
+    pub cracks_at_peak: u64,
+    /// Bonds that must break after the peak before a drop of load ends the test.
+    pub min_cracks_after_peak: u64,
     pub stop_below_peak: f64,
     pub max_strain: f64,
 }
@@ -112,6 +116,8 @@ impl Protocol {
             grip_work: 0.0,
             peak: 0.0,
             peak_step: 0,
+            cracks_at_peak: 0,
+            min_cracks_after_peak: pl.loading.min_cracks_after_peak,
             stop_below_peak: pl.loading.stop_below_peak,
             max_strain: pl.loading.max_strain,
         };
@@ -224,15 +230,23 @@ impl Protocol {
     }
 
     /// Update the peak; return why the test is over, if it is.
-    pub fn update(&mut self, r: &Reading, step: u64) -> Option<String> {
+    /// `cracks` is the number of broken bonds so far: a drop of load counts as failure only when
+    /// `min_cracks_after_peak` bonds broke after the peak, so a local crushing at a platen (a
+    /// drop with a few cracks, after which the load recovers) does not end the test.
+    pub fn update(&mut self, r: &Reading, step: u64, cracks: u64) -> Option<String> {
         if r.stress > self.peak {
             self.peak = r.stress;
             self.peak_step = step;
+            self.cracks_at_peak = cracks;
         }
         if self.kind == SceneKind::Relax {
             return None;
         }
-        if self.peak > 0.0 && r.stress < self.stop_below_peak * self.peak && step > self.peak_step {
+        if self.peak > 0.0
+            && r.stress < self.stop_below_peak * self.peak
+            && step > self.peak_step
+            && cracks >= self.cracks_at_peak + self.min_cracks_after_peak
+        {
             return Some(format!(
                 "load fell below {:.0}% of its peak {:.4e} Pa",
                 100.0 * self.stop_below_peak,

@@ -239,7 +239,11 @@ pub fn run(
             }
             if step % rec.series_every == 0 {
                 let reading = record_row(scene, &mut log, &mut mcap, &names)?;
-                if let Some(why) = scene.protocol.update(&reading, step) {
+                if let Some(why) =
+                    scene
+                        .protocol
+                        .update(&reading, step, scene.cracks_tensile + scene.cracks_shear)
+                {
                     stop_reason = why;
                 }
                 bar.set_position(step.min(expected));
@@ -559,6 +563,7 @@ fn capture(s: &Scene, log: &Log, ncols: usize, frame_steps: &[u64]) -> Checkpoin
             s.protocol.peak,
             s.protocol.peak_step as f64,
             s.time,
+            s.protocol.cracks_at_peak as f64,
         ],
         counts: vec![s.cracks_tensile, s.cracks_shear, s.slips],
         series,
@@ -634,6 +639,7 @@ fn restore(s: &mut Scene, cp: &Checkpoint, log: &mut Log, ncols: usize) -> Resul
     s.protocol.peak_step = cp.scalars[4] as u64;
     s.step = cp.step;
     s.time = cp.scalars[5];
+    s.protocol.cracks_at_peak = cp.scalars[6] as u64;
     s.cracks_tensile = cp.counts[0];
     s.cracks_shear = cp.counts[1];
     s.slips = cp.counts[2];
