@@ -6,6 +6,7 @@ use crate::physics::{ContactParams, Event, EventKind};
 use crate::scene::Scene;
 use crate::state::{Bonds, Contacts, Particles, Walls};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Energy ledger for the guard [J/m].
 #[derive(Debug, Clone, Copy, Default)]
@@ -173,7 +174,7 @@ pub struct StepOutcome<'a> {
 
 /// Advance the scene by one step.
 pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
-    if s.neighbors.needs_rebuild(&s.particles, &s.walls) {
+    if s.neighbors.stale {
         s.neighbors
             .rebuild(&s.particles, &mut s.contacts, &mut s.walls);
         s.forces.set_contacts(s.particles.len(), &s.contacts);
@@ -195,7 +196,19 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
         });
     }
     let dt = s.dt;
-    // Leapfrog: v(t+dt/2) = v(t-dt/2) + F/m dt; x(t+dt) = x(t) + v(t+dt/2) dt.
+    s.protocol.account_grip_work(&s.particles, dt);
+    for w in s.walls.list.iter_mut() {
+        let dw = -(w.force[0] * w.velocity[0] + w.force[1] * w.velocity[1]) * dt;
+        w.work += dw;
+        s.energy.wall_work += dw;
+        w.point[0] += w.velocity[0] * dt;
+        w.point[1] += w.velocity[1] * dt;
+    }
+    // Leapfrog: v(t+dt/2) = v(t-dt/2) + F/m dt; x(t+dt) = x(t) + v(t+dt/2) dt. The same pass
+    // checks the displacement since the last neighbour build (an OR, so thread order is moot).
+    let lim2 = s.neighbors.displacement_limit2(&s.walls);
+    let reference = s.neighbors.reference().0;
+    let moved_far = AtomicBool::new(false);
     let p = &mut s.particles;
     let g = s.gravity;
     let has_gravity = g != [0.0; 2];
@@ -219,15 +232,12 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
             x[0] += v[0] * dt;
             x[1] += v[1] * dt;
             *th += *w * dt;
+            let r = reference[q];
+            if (x[0] - r[0]) * (x[0] - r[0]) + (x[1] - r[1]) * (x[1] - r[1]) > lim2 {
+                moved_far.store(true, Ordering::Relaxed);
+            }
         });
-    s.protocol.account_grip_work(&s.particles, dt);
-    for w in s.walls.list.iter_mut() {
-        let dw = -(w.force[0] * w.velocity[0] + w.force[1] * w.velocity[1]) * dt;
-        w.work += dw;
-        s.energy.wall_work += dw;
-        w.point[0] += w.velocity[0] * dt;
-        w.point[1] += w.velocity[1] * dt;
-    }
+    s.neighbors.stale = moved_far.into_inner();
     for e in &s.forces.events {
         match e.kind {
             EventKind::Tensile => s.cracks_tensile += 1,

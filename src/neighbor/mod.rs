@@ -15,6 +15,8 @@ pub struct NeighborList {
     ref_wall: Vec<[f64; 2]>,
     /// Number of rebuilds so far.
     pub builds: u64,
+    /// Set by the integrator when a particle moved too far: rebuild before the next forces.
+    pub stale: bool,
     /// First bond of each particle as the pair's i, CSR over bonds sorted by (i, j).
     bond_first: Vec<u32>,
     bond_j: Vec<u32>,
@@ -38,6 +40,7 @@ impl NeighborList {
             ref_pos: Vec::new(),
             ref_wall: Vec::new(),
             builds: 0,
+            stale: true,
             bond_first: first,
             bond_j: bonds_j.to_vec(),
         }
@@ -66,19 +69,25 @@ impl NeighborList {
         }
     }
 
-    /// Has anything moved far enough that a new pair could have come within reach?
-    pub fn needs_rebuild(&self, p: &Particles, walls: &Walls) -> bool {
-        if self.ref_pos.len() != p.len() {
-            return true;
-        }
-        let limit = 0.5 * self.skin;
+    /// Squared displacement a particle may make since the last build before a pair or a
+    /// particle-wall gap could close unseen: pairs close by at most twice a particle's
+    /// displacement (skin/2 each), a wall gap by a particle's plus the wall's (skin in all).
+    pub fn displacement_limit2(&self, walls: &Walls) -> f64 {
         let max_wall = walls
             .list
             .iter()
             .zip(&self.ref_wall)
             .map(|(w, r)| ((w.point[0] - r[0]).powi(2) + (w.point[1] - r[1]).powi(2)).sqrt())
             .fold(0.0f64, f64::max);
-        let lim2 = (limit - max_wall).max(0.0).powi(2);
+        (0.5 * self.skin).min(self.skin - max_wall).max(0.0).powi(2)
+    }
+
+    /// Has anything moved far enough that a new pair could have come within reach?
+    pub fn needs_rebuild(&self, p: &Particles, walls: &Walls) -> bool {
+        if self.ref_pos.len() != p.len() || self.ref_wall.len() != walls.list.len() {
+            return true;
+        }
+        let lim2 = self.displacement_limit2(walls);
         p.pos
             .par_iter()
             .zip(self.ref_pos.par_iter())
@@ -145,6 +154,7 @@ impl NeighborList {
         self.ref_pos.extend_from_slice(&p.pos);
         self.ref_wall = walls.list.iter().map(|w| w.point).collect();
         self.builds += 1;
+        self.stale = false;
     }
 }
 
