@@ -6,7 +6,6 @@ use crate::physics::{ContactParams, Event, EventKind};
 use crate::scene::Scene;
 use crate::state::{Bonds, Contacts, Particles, Walls};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Energy ledger for the guard [J/m].
 #[derive(Debug, Clone, Copy, Default)]
@@ -174,7 +173,7 @@ pub struct StepOutcome<'a> {
 
 /// Advance the scene by one step.
 pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
-    if s.neighbors.stale {
+    if s.neighbors.needs_rebuild(&s.particles, &s.walls) {
         s.neighbors
             .rebuild(&s.particles, &mut s.contacts, &mut s.walls);
         s.forces.set_contacts(s.particles.len(), &s.contacts);
@@ -204,11 +203,7 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
         w.point[0] += w.velocity[0] * dt;
         w.point[1] += w.velocity[1] * dt;
     }
-    // Leapfrog: v(t+dt/2) = v(t-dt/2) + F/m dt; x(t+dt) = x(t) + v(t+dt/2) dt. The same pass
-    // checks the displacement since the last neighbour build (an OR, so thread order is moot).
-    let lim2 = s.neighbors.displacement_limit2(&s.walls);
-    let reference = s.neighbors.reference().0;
-    let moved_far = AtomicBool::new(false);
+    // Leapfrog: v(t+dt/2) = v(t-dt/2) + F/m dt; x(t+dt) = x(t) + v(t+dt/2) dt.
     let p = &mut s.particles;
     let g = s.gravity;
     let has_gravity = g != [0.0; 2];
@@ -232,12 +227,7 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
             x[0] += v[0] * dt;
             x[1] += v[1] * dt;
             *th += *w * dt;
-            let r = reference[q];
-            if (x[0] - r[0]) * (x[0] - r[0]) + (x[1] - r[1]) * (x[1] - r[1]) > lim2 {
-                moved_far.store(true, Ordering::Relaxed);
-            }
         });
-    s.neighbors.stale = moved_far.into_inner();
     for e in &s.forces.events {
         match e.kind {
             EventKind::Tensile => s.cracks_tensile += 1,

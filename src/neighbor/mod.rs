@@ -15,8 +15,6 @@ pub struct NeighborList {
     ref_wall: Vec<[f64; 2]>,
     /// Number of rebuilds so far.
     pub builds: u64,
-    /// Set by the integrator when a particle moved too far: rebuild before the next forces.
-    pub stale: bool,
     /// First bond of each particle as the pair's i, CSR over bonds sorted by (i, j).
     bond_first: Vec<u32>,
     bond_j: Vec<u32>,
@@ -40,7 +38,6 @@ impl NeighborList {
             ref_pos: Vec::new(),
             ref_wall: Vec::new(),
             builds: 0,
-            stale: true,
             bond_first: first,
             bond_j: bonds_j.to_vec(),
         }
@@ -154,7 +151,6 @@ impl NeighborList {
         self.ref_pos.extend_from_slice(&p.pos);
         self.ref_wall = walls.list.iter().map(|w| w.point).collect();
         self.builds += 1;
-        self.stale = false;
     }
 }
 

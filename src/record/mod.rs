@@ -631,7 +631,6 @@ fn restore(s: &mut Scene, cp: &Checkpoint, log: &mut Log, ncols: usize) -> Resul
     }
     s.neighbors
         .set_reference(&cp.ref_pos, &cp.ref_wall, cp.neighbor_builds);
-    s.neighbors.stale = s.neighbors.needs_rebuild(&s.particles, &s.walls);
     s.forces.set_contacts(n, &s.contacts);
     s.energy.initial = cp.scalars[0];
     s.energy.wall_work = cp.scalars[1];
