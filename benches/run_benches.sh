@@ -6,7 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --benches >/dev/null 2>&1
 bin=$(ls -t target/release/deps/dem-* | grep -v '\.d$' | head -1)
-for case in "${@:-ucs A B}"; do
+cases=("$@")
+[ ${#cases[@]} -eq 0 ] && cases=(ucs A B)
+for case in "${cases[@]}"; do
   for t in 1 2; do
     /usr/bin/time -f "peak_rss_kb=%M" "$bin" $case $t 2>&1 | tr '\n' ' '
     echo
