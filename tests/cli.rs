@@ -284,34 +284,31 @@ fn an_archive_of_an_unknown_major_version_is_refused_clearly() {
         .unwrap();
     assert!(pack.status.success());
     let h5 = out.join("tiny/pack.h5");
-    let edit = Command::new(python())
-        .arg("-c")
-        .arg("import h5py, sys\nwith h5py.File(sys.argv[1], 'r+') as f:\n    f.attrs['config_sha256'] = 'x'\n    f.attrs['schema_version'] = '2.0.0'")
-        .arg(&h5)
-        .output()
-        .unwrap();
-    assert!(
-        edit.status.success(),
-        "{}",
-        String::from_utf8_lossy(&edit.stderr)
-    );
-    // Stale by its hash, so run must rebuild it rather than read it...
-    let run = Command::new(bin())
+    // Stale by its hash, so pack must rebuild it rather than read it...
+    set_h5_attrs(&h5, &[("config_sha256", "x"), ("schema_version", "2.0.0")]);
+    let again = Command::new(bin())
         .arg("--out")
         .arg(&out)
         .arg("pack")
         .arg(&p)
         .output()
         .unwrap();
-    assert!(String::from_utf8_lossy(&run.stderr).contains("stale"));
-    // ...and inspecting a major-2 file names the version and what this build reads.
-    let edit = Command::new(python())
-        .arg("-c")
-        .arg("import h5py, sys\nwith h5py.File(sys.argv[1], 'r+') as f:\n    f.attrs['schema_version'] = '2.0.0'")
-        .arg(&h5)
+    assert!(String::from_utf8_lossy(&again.stderr).contains("stale"));
+    // ...while a fresh file of major version 2 is refused by the reader, with the reason.
+    set_h5_attrs(&h5, &[("schema_version", "2.0.0")]);
+    let run = Command::new(bin())
+        .arg("--out")
+        .arg(&out)
+        .arg("run")
+        .arg(&p)
         .output()
         .unwrap();
-    assert!(edit.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("schema_version 2.0.0 has major version 2"),
+        "{err}"
+    );
     let insp = Command::new(bin())
         .arg("inspect")
         .arg(&h5)
@@ -323,5 +320,24 @@ fn an_archive_of_an_unknown_major_version_is_refused_clearly() {
         err.contains("schema_version 2.0.0 has major version 2")
             && err.contains("reads major version 1"),
         "{err}"
+    );
+}
+
+/// Overwrite string attributes of an HDF5 file's root with h5py.
+fn set_h5_attrs(path: &Path, attrs: &[(&str, &str)]) {
+    let mut script = String::from("import h5py, sys\nwith h5py.File(sys.argv[1], 'r+') as f:\n");
+    for (k, v) in attrs {
+        script.push_str(&format!("    f.attrs['{k}'] = '{v}'\n"));
+    }
+    let out = Command::new(python())
+        .arg("-c")
+        .arg(&script)
+        .arg(path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
 }

@@ -146,6 +146,8 @@ pub struct Forces {
     pub fault: Option<String>,
     chunk_events: Vec<Vec<Event>>,
     chunk_faults: Vec<Option<String>>,
+    /// Wall contact forces of the step (particle, [fx, fy, torque]), reused.
+    wall_out: Vec<(usize, [f64; 3])>,
     /// Number of bonds that broke this step.
     pub broke: usize,
 }
@@ -242,7 +244,8 @@ impl Forces {
                 *t = acc[2];
             });
         let kin = Kin::of(particles);
-        let mut wall_out: Vec<(usize, [f64; 3])> = Vec::new();
+        let mut wall_out = std::mem::take(&mut self.wall_out);
+        wall_out.clear();
         wall_pass(
             &kin,
             walls,
@@ -253,11 +256,12 @@ impl Forces {
             &mut self.fault,
             &mut wall_out,
         );
-        for (p, f) in wall_out {
+        for &(p, f) in &wall_out {
             particles.force[p][0] += f[0];
             particles.force[p][1] += f[1];
             particles.torque[p] += f[2];
         }
+        self.wall_out = wall_out;
     }
 
     fn bond_pass(&mut self, kin: &Kin, b: &mut Bonds, bp: &BondParams, dt: f64, step: u64) {
