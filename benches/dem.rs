@@ -117,6 +117,7 @@ fn peers_scene(data: &Path, bonded: bool) -> Scene {
             velocity,
             friction: 0.5,
             force: [0.0; 2],
+            elastic_force: [0.0; 2],
             work: 0.0,
             cand: Vec::new(),
             hist: Vec::<ContactHistory>::new(),

@@ -7,6 +7,7 @@
 pub mod archive;
 pub mod cli;
 pub mod config;
+pub mod flow;
 pub mod integrate;
 pub mod neighbor;
 pub mod pack;

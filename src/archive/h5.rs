@@ -337,6 +337,92 @@ impl RunFile {
         self.frames
     }
 
+    /// Create the `/flow` group (fluid scenes only): per-frame network states, concatenated over
+    /// frames, with CSR offsets per frame (`frame_*_offset[k]..frame_*_offset[k+1]`).
+    pub fn create_flow(&mut self) -> R<()> {
+        let e = ArchiveError::h5(&self.path);
+        let g = self.file.create_group("flow").map_err(&e)?;
+        str_attr(
+            &g,
+            "layout",
+            "frame k: domains frame_domain_offset[k]..[k+1] (domain/*), their bounding particles \
+             frame_vertex_offset[k]..[k+1] (domain/vertices, split by domain/vertex_count), \
+             channels frame_channel_offset[k]..[k+1] (channel/*)",
+        )
+        .map_err(&e)?;
+        let mk = |g: &hdf5::Group, name: &str, kind: u8, units: &str, desc: &str| -> hdf5::Result<()> {
+            let ds = match kind {
+                0 => g.new_dataset::<f64>().chunk(4096).shape((0..,)).deflate(4).create(name)?,
+                1 => g.new_dataset::<u32>().chunk(4096).shape((0..,)).deflate(4).create(name)?,
+                _ => g.new_dataset::<u64>().chunk(64).shape((0..,)).create(name)?,
+            };
+            annotate(&ds, units, desc)
+        };
+        let run = || -> hdf5::Result<()> {
+            mk(&g, "step", 2, "1", "Step of each flow frame")?;
+            for (name, desc) in [
+                ("frame_domain_offset", "Start of each frame's domains; one more entry than frames"),
+                ("frame_vertex_offset", "Start of each frame's domain vertices"),
+                ("frame_channel_offset", "Start of each frame's channels"),
+            ] {
+                let ds = g.new_dataset::<u64>().chunk(64).shape((1..,)).create(name)?;
+                ds.write_slice(&[0u64], 0..1)?;
+                annotate(&ds, "1", desc)?;
+            }
+            let d = g.create_group("domain")?;
+            mk(&d, "pressure", 0, "Pa", "Fluid pressure of the domain")?;
+            mk(&d, "saturation", 0, "1", "Saturation Vf/(po V) (eq 5.10; 1 for held domains)")?;
+            mk(&d, "volume", 0, "m2", "Apparent domain volume V per metre of thickness")?;
+            mk(&d, "vertex_count", 1, "1", "Number of particles bounding the domain")?;
+            mk(&d, "vertices", 1, "1", "Particle ids bounding each domain (corners of its triangles)")?;
+            let c = g.create_group("channel")?;
+            mk(&c, "i", 1, "1", "First particle id of the channel")?;
+            mk(&c, "j", 1, "1", "Second particle id of the channel")?;
+            mk(&c, "aperture", 0, "m", "Channel aperture w (eq 5.3, or w0 + gap)")?;
+            mk(&c, "flow_rate", 0, "m2/s", "Flow across the channel in the last step, per metre of thickness")?;
+            Ok(())
+        };
+        run().map_err(&e)?;
+        self.file.flush().map_err(&e)
+    }
+
+    /// Append one network state and flush it.
+    pub fn append_flow(&mut self, step: u64, fr: &crate::flow::FlowFrame) -> R<()> {
+        let e = ArchiveError::h5(&self.path);
+        let g = self.file.group("flow").map_err(&e)?;
+        fn push<T: H5Type + Copy>(g: &hdf5::Group, name: &str, data: &[T]) -> hdf5::Result<u64> {
+            let ds = g.dataset(name)?;
+            let n = ds.shape()[0];
+            let m = n + data.len();
+            ds.resize((m,))?;
+            if !data.is_empty() {
+                ds.write_slice(data, n..m)?;
+            }
+            Ok(m as u64)
+        }
+        let run = || -> hdf5::Result<()> {
+            let d = g.group("domain")?;
+            let nd = push(&d, "pressure", &fr.pressure)?;
+            push(&d, "saturation", &fr.saturation)?;
+            push(&d, "volume", &fr.volume)?;
+            push(&d, "vertex_count", &fr.vertex_count)?;
+            let nv = push(&d, "vertices", &fr.vertices)?;
+            let c = g.group("channel")?;
+            let nc = push(&c, "i", &fr.channel_i)?;
+            push(&c, "j", &fr.channel_j)?;
+            push(&c, "aperture", &fr.aperture)?;
+            push(&c, "flow_rate", &fr.flow_rate)?;
+            // Offsets last: a frame cut off before this line is simply not there for readers.
+            push(&g, "frame_domain_offset", &[nd])?;
+            push(&g, "frame_vertex_offset", &[nv])?;
+            push(&g, "frame_channel_offset", &[nc])?;
+            push(&g, "step", &[step])?;
+            Ok(())
+        };
+        run().map_err(&e)?;
+        self.file.flush().map_err(&e)
+    }
+
     /// Append one frame and flush it to disk.
     pub fn append_frame(&mut self, step: u64, time: f64, p: &crate::state::Particles) -> R<()> {
         self.append_raw(step, time, &p.pos, &p.rot, &p.vel, &p.omega)

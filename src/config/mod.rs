@@ -65,6 +65,7 @@ pub struct RawPipeline {
     pub numerics: RawNumerics,
     #[serde(default)]
     pub record: RawRecord,
+    pub fluid: Option<RawFluid>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -110,6 +111,13 @@ pub struct RawLoading {
     pub max_steps: U,
     pub grip_depth: Q,
     pub min_cracks_after_peak: U,
+    pub confining_x: Q,
+    pub confining_y: Q,
+    pub confine_velocity: Q,
+    pub confine_tolerance: Q,
+    pub wall_friction: Q,
+    pub steady_tolerance: Q,
+    pub servo_gain: Q,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -123,6 +131,30 @@ pub struct RawNumerics {
     pub linear_ks_ratio: Q,
     pub guard_every: U,
     pub dt: Q,
+    pub fluid_solver: S,
+    pub fluid_substeps: B,
+    pub fluid_tolerance: Q,
+    pub fluid_dt: Q,
+    pub max_pressure: Q,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RawFluid {
+    pub viscosity: Q,
+    pub bulk_modulus: Q,
+    pub initial_aperture: Q,
+    pub half_aperture_force: Q,
+    pub assumed_porosity: Q,
+    pub initial_saturation: Q,
+    pub gap_max: Q,
+    pub injection: S,
+    pub pressurization_rate: Q,
+    pub flow_rate: Q,
+    pub boundary: S,
+    pub inlet_pressure: Q,
+    pub outlet_pressure: Q,
+    pub time_compression: Q,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -155,6 +187,10 @@ pub enum SceneKind {
     Brazilian,
     /// No loading: the specimen is left to itself (relaxation, benchmarks, energy checks).
     Relax,
+    /// Steady flow across a specimen at rest, P_in left, P_out right (fig 5.10, eq 5.12).
+    Permeability,
+    /// Fluid injection into a borehole of a confined rock specimen (fig 5.7).
+    HydrofracRock,
 }
 
 impl SceneKind {
@@ -164,8 +200,69 @@ impl SceneKind {
             SceneKind::Tension => "tension",
             SceneKind::Brazilian => "brazilian",
             SceneKind::Relax => "relax",
+            SceneKind::Permeability => "permeability",
+            SceneKind::HydrofracRock => "hydrofrac_rock",
         }
     }
+    /// Whether the scene has a pore network.
+    pub fn has_fluid(self) -> bool {
+        matches!(self, SceneKind::Permeability | SceneKind::HydrofracRock)
+    }
+}
+
+/// Pressure solver of the pore network.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FluidSolver {
+    /// The thesis scheme (eq 5.4 forward in time), sub-stepped to its stability limit.
+    Explicit,
+    /// Backward Euler: a sparse SPD system per step, preconditioned conjugate gradients.
+    Implicit,
+}
+
+/// How fluid enters the borehole.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Injection {
+    /// Constant flow Q = q V_b / Kf, the rate that would raise the pressure of the closed
+    /// borehole (volume V_b) by q [Pa/s].
+    PressureRate(f64),
+    /// Constant flow [m^2/s] (m^3/s per metre of thickness).
+    FlowRate(f64),
+}
+
+/// What the specimen's outer edges do to the fluid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FluidBoundary {
+    /// No flow across the edges (jacketed specimen).
+    Sealed,
+    /// The edges are held at zero pressure.
+    Drained,
+}
+
+/// The pore-network fluid (thesis chapter 5, DESIGN section 6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FluidParams {
+    /// Dynamic viscosity mu [Pa s]. Default: 0.1 mPa.s.
+    pub viscosity: f64,
+    /// Fluid bulk modulus Kf [Pa]. Default: 2 GPa.
+    pub bulk_modulus: f64,
+    /// Aperture w0 of a just-touching pair [m] (eq 5.3). Default: 5.775e-7 m (table 5.1, model B).
+    pub initial_aperture: f64,
+    /// Normal force F0 that halves the aperture [N/m] (eq 5.3). Default: 1e4 N/m.
+    pub half_aperture_force: f64,
+    /// Assumed porosity po of a domain (eq 5.10). Default: 0.002.
+    pub assumed_porosity: f64,
+    /// Initial saturation of the rock's domains (the borehole starts full). Default: 0.1.
+    pub initial_saturation: f64,
+    /// Separated neighbours keep a channel while their gap is below this [m]. Default: rmin.
+    pub gap_max: f64,
+    pub injection: Injection,
+    pub boundary: FluidBoundary,
+    /// Permeability test: pressure held at the left and right edges [Pa]. Default: 0.2, 0.1 MPa.
+    pub inlet_pressure: f64,
+    pub outlet_pressure: f64,
+    /// Physical-time compression c (DESIGN section 6): injection rate x c and viscosity / c, so
+    /// that injection against leak-off and mobility keep their ratios. Default: 1.
+    pub time_compression: f64,
 }
 
 /// Unbonded contact law.
@@ -243,6 +340,20 @@ pub struct LoadingParams {
     /// Bonds that must break after the peak before a drop below `stop_below_peak` ends the test.
     /// Default: 20.
     pub min_cracks_after_peak: u64,
+    /// Confining stresses held by servo walls (hydrofrac_rock) [Pa]. Default: 10 MPa, 5 MPa.
+    pub confining_x: f64,
+    pub confining_y: f64,
+    /// Speed limit of the servo walls [m/s]. Default: 0.5 m/s.
+    pub confine_velocity: f64,
+    /// Injection starts when both confining stresses are within this fraction of their targets.
+    /// Default: 0.02.
+    pub confine_tolerance: f64,
+    /// Friction of the confining walls. Default: 0 (thesis 5.3.1).
+    pub wall_friction: f64,
+    /// Servo gain as a multiple of 1/sqrt(Ep rho) [m/(s Pa)]. Default: 1.
+    pub servo_gain: f64,
+    /// Permeability test: steady when |Q_in - Q_out| <= this fraction of Q_in. Default: 1e-6.
+    pub steady_tolerance: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -262,6 +373,18 @@ pub struct NumericsParams {
     pub guard_every: u64,
     /// Fixed time step [s] overriding the computed one (must not exceed it unless `safety` > 1). Default: none.
     pub dt: Option<f64>,
+    /// Pressure solver. Default: implicit.
+    pub fluid_solver: FluidSolver,
+    /// Explicit solver: sub-step to dt_f <= V/(Kf sum C). Default: true. Off, the explicit scheme
+    /// runs at the mechanical step and the guard catches it if that is unstable.
+    pub fluid_substeps: bool,
+    /// Relative residual of the conjugate-gradient solve. Default: 1e-10.
+    pub fluid_tolerance: f64,
+    /// Time step of a scene without mechanics (permeability) [s]. Default: explicit: 0.9 of the
+    /// stability limit; implicit: 1000 times it.
+    pub fluid_dt: Option<f64>,
+    /// A domain pressure above this stops the run as a blow-up [Pa]. Default: 1 GPa.
+    pub max_pressure: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -293,6 +416,8 @@ pub struct Pipeline {
     pub loading: LoadingParams,
     pub numerics: NumericsParams,
     pub record: RecordParams,
+    /// The fluid; present exactly when the scene has a pore network.
+    pub fluid: Option<FluidParams>,
     /// The YAML text as read.
     pub source_text: String,
     pub source_path: PathBuf,
@@ -306,14 +431,15 @@ impl Pipeline {
     /// Canonical text of everything that decides the run.
     pub fn run_config_text(&self) -> String {
         format!(
-            "{}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}",
+            "{}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}",
             self.pack_config_text(),
             self.material,
             self.platen,
             self.scene,
             self.loading,
             self.numerics,
-            self.record
+            self.record,
+            self.fluid
         )
     }
     /// Directory of this pipeline's archives: `<output>/<name>/`.
@@ -514,7 +640,8 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             r.err(
                 "scene",
                 None,
-                "is required: one of ucs, tension, brazilian, relax".into(),
+                "is required: one of ucs, tension, brazilian, relax, permeability, hydrofrac_rock"
+                    .into(),
             );
             SceneKind::Ucs
         }
@@ -527,15 +654,17 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
                 ("tension", SceneKind::Tension),
                 ("brazilian", SceneKind::Brazilian),
                 ("relax", SceneKind::Relax),
+                ("permeability", SceneKind::Permeability),
+                ("hydrofrac_rock", SceneKind::HydrofracRock),
             ],
         ),
     };
 
     let sp = &raw.specimen;
-    let default_shape = if scene == SceneKind::Brazilian {
-        ShapeKind::Disc
-    } else {
-        ShapeKind::Rectangle
+    let default_shape = match scene {
+        SceneKind::Brazilian => ShapeKind::Disc,
+        SceneKind::HydrofracRock => ShapeKind::Borehole,
+        _ => ShapeKind::Rectangle,
     };
     let shape = r.choice(
         &sp.shape,
@@ -708,6 +837,55 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             20,
             0,
         ),
+        confining_x: r.q(
+            &l.confining_x,
+            "loading.confining_x",
+            Dim::Pressure,
+            10e6,
+            NON_NEGATIVE,
+        ),
+        confining_y: r.q(
+            &l.confining_y,
+            "loading.confining_y",
+            Dim::Pressure,
+            5e6,
+            NON_NEGATIVE,
+        ),
+        confine_velocity: r.q(
+            &l.confine_velocity,
+            "loading.confine_velocity",
+            Dim::Velocity,
+            0.5,
+            Range::new(0.0, true, 100.0, false),
+        ),
+        confine_tolerance: r.q(
+            &l.confine_tolerance,
+            "loading.confine_tolerance",
+            Dim::Dimensionless,
+            0.02,
+            FRACTION_OPEN,
+        ),
+        wall_friction: r.q(
+            &l.wall_friction,
+            "loading.wall_friction",
+            Dim::Dimensionless,
+            0.0,
+            NON_NEGATIVE,
+        ),
+        servo_gain: r.q(
+            &l.servo_gain,
+            "loading.servo_gain",
+            Dim::Dimensionless,
+            1.0,
+            Range::new(0.0, true, 1e3, false),
+        ),
+        steady_tolerance: r.q(
+            &l.steady_tolerance,
+            "loading.steady_tolerance",
+            Dim::Dimensionless,
+            1e-6,
+            FRACTION_OPEN,
+        ),
     };
     let n = &raw.numerics;
     let numerics = NumericsParams {
@@ -757,7 +935,36 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             .dt
             .as_ref()
             .map(|_| r.q(&n.dt, "numerics.dt", Dim::Time, 0.0, POSITIVE)),
+        fluid_solver: r.choice(
+            &n.fluid_solver,
+            "numerics.fluid_solver",
+            FluidSolver::Implicit,
+            &[
+                ("implicit", FluidSolver::Implicit),
+                ("explicit", FluidSolver::Explicit),
+            ],
+        ),
+        fluid_substeps: n.fluid_substeps.as_ref().map(|b| b.value).unwrap_or(true),
+        fluid_tolerance: r.q(
+            &n.fluid_tolerance,
+            "numerics.fluid_tolerance",
+            Dim::Dimensionless,
+            1e-10,
+            Range::new(1e-15, false, 1e-2, false),
+        ),
+        fluid_dt: n
+            .fluid_dt
+            .as_ref()
+            .map(|_| r.q(&n.fluid_dt, "numerics.fluid_dt", Dim::Time, 0.0, POSITIVE)),
+        max_pressure: r.q(
+            &n.max_pressure,
+            "numerics.max_pressure",
+            Dim::Pressure,
+            1e9,
+            POSITIVE,
+        ),
     };
+    let fluid = resolve_fluid(&mut r, raw.fluid.as_ref(), scene, rmin);
     let rc = &raw.record;
     let record = RecordParams {
         series_every: r.u(&rc.series_every, "record.series_every", 200, 1),
@@ -794,6 +1001,14 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             format!("the {} scene needs a rectangle specimen", scene.name()),
         );
     }
+    if scene == SceneKind::HydrofracRock && shape != ShapeKind::Borehole {
+        let loc = sp.shape.as_ref().map(|s| s.referenced);
+        r.err(
+            "specimen.shape",
+            loc,
+            "the hydrofrac_rock scene needs shape: borehole".into(),
+        );
+    }
     if !r.errors.is_empty() {
         return Err(r.errors);
     }
@@ -808,8 +1023,147 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         loading,
         numerics,
         record,
+        fluid,
         source_text: text.to_string(),
         source_path: path.to_path_buf(),
+    })
+}
+
+fn resolve_fluid(
+    r: &mut Resolver,
+    raw: Option<&RawFluid>,
+    scene: SceneKind,
+    rmin: f64,
+) -> Option<FluidParams> {
+    if !scene.has_fluid() {
+        if raw.is_some() {
+            r.err(
+                "fluid",
+                None,
+                format!(
+                    "the {} scene has no pore network; remove the fluid section (fluid scenes: permeability, hydrofrac_rock)",
+                    scene.name()
+                ),
+            );
+        }
+        return None;
+    }
+    let empty = RawFluid::default();
+    let f = raw.unwrap_or(&empty);
+    let injection = r.choice(
+        &f.injection,
+        "fluid.injection",
+        "pressure_rate",
+        &[("pressure_rate", "pressure_rate"), ("flow_rate", "flow_rate")],
+    );
+    let injection = if injection == "pressure_rate" {
+        Injection::PressureRate(r.q(
+            &f.pressurization_rate,
+            "fluid.pressurization_rate",
+            Dim::PressureRate,
+            1e9,
+            POSITIVE,
+        ))
+    } else {
+        Injection::FlowRate(r.q(
+            &f.flow_rate,
+            "fluid.flow_rate",
+            Dim::FlowRate,
+            1e-6,
+            POSITIVE,
+        ))
+    };
+    let inlet_pressure = r.q(
+        &f.inlet_pressure,
+        "fluid.inlet_pressure",
+        Dim::Pressure,
+        0.2e6,
+        NON_NEGATIVE,
+    );
+    let outlet_pressure = r.q(
+        &f.outlet_pressure,
+        "fluid.outlet_pressure",
+        Dim::Pressure,
+        0.1e6,
+        NON_NEGATIVE,
+    );
+    if scene == SceneKind::Permeability && inlet_pressure <= outlet_pressure {
+        let loc = f.inlet_pressure.as_ref().map(|s| s.referenced);
+        r.err(
+            "fluid.inlet_pressure",
+            loc,
+            format!("{inlet_pressure:e} Pa must exceed fluid.outlet_pressure ({outlet_pressure:e} Pa)"),
+        );
+    }
+    Some(FluidParams {
+        viscosity: r.q(
+            &f.viscosity,
+            "fluid.viscosity",
+            Dim::Viscosity,
+            1e-4,
+            Range::new(1e-6, false, 1e3, false),
+        ),
+        bulk_modulus: r.q(
+            &f.bulk_modulus,
+            "fluid.bulk_modulus",
+            Dim::Pressure,
+            2e9,
+            Range::new(1e3, false, 1e11, false),
+        ),
+        initial_aperture: r.q(
+            &f.initial_aperture,
+            "fluid.initial_aperture",
+            Dim::Length,
+            5.775e-7,
+            Range::new(0.0, true, rmin, false),
+        ),
+        half_aperture_force: r.q(
+            &f.half_aperture_force,
+            "fluid.half_aperture_force",
+            Dim::LineForce,
+            1e4,
+            POSITIVE,
+        ),
+        assumed_porosity: r.q(
+            &f.assumed_porosity,
+            "fluid.assumed_porosity",
+            Dim::Dimensionless,
+            0.002,
+            Range::new(0.0, true, 1.0, false),
+        ),
+        initial_saturation: r.q(
+            &f.initial_saturation,
+            "fluid.initial_saturation",
+            Dim::Dimensionless,
+            0.1,
+            Range::new(0.0, false, 1.0, false),
+        ),
+        gap_max: r.q(
+            &f.gap_max,
+            "fluid.gap_max",
+            Dim::Length,
+            rmin,
+            Range::new(0.0, false, 10.0 * rmin, false),
+        ),
+        injection,
+        boundary: r.choice(
+            &f.boundary,
+            "fluid.boundary",
+            FluidBoundary::Sealed,
+            &[
+                ("sealed", FluidBoundary::Sealed),
+                ("drained", FluidBoundary::Drained),
+            ],
+        ),
+        inlet_pressure,
+        outlet_pressure,
+        time_compression: r.q(
+            &f.time_compression,
+            "fluid.time_compression",
+            Dim::Dimensionless,
+            1.0,
+            Range::new(1.0, false, 1e9, false),
+        ),
     })
 }
 

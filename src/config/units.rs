@@ -18,6 +18,12 @@ pub enum Dim {
     Permeability,
     Stiffness,
     Mass,
+    /// Rate of pressure rise [Pa/s].
+    PressureRate,
+    /// Volumetric flow per metre of thickness [m^2/s = m^3/s per m].
+    FlowRate,
+    /// Force per metre of thickness [N/m].
+    LineForce,
 }
 
 impl Dim {
@@ -33,6 +39,9 @@ impl Dim {
             Dim::Permeability => "m2",
             Dim::Stiffness => "N/m",
             Dim::Mass => "kg",
+            Dim::PressureRate => "Pa/s",
+            Dim::FlowRate => "m2/s",
+            Dim::LineForce => "N/m",
         }
     }
 
@@ -48,6 +57,9 @@ impl Dim {
             Dim::Permeability => "a permeability (m2, D, mD)",
             Dim::Stiffness => "a stiffness per unit thickness (N/m, kN/m, MN/m)",
             Dim::Mass => "a mass (kg, g)",
+            Dim::PressureRate => "a pressurization rate (Pa/s, kPa/s, MPa/s)",
+            Dim::FlowRate => "a flow rate per metre of thickness (m2/s, m3/s/m, mm2/s)",
+            Dim::LineForce => "a force per metre of thickness (N/m, kN/m, MN/m)",
         }
     }
 }
@@ -84,6 +96,15 @@ const UNITS: &[(&str, Dim, f64)] = &[
     ("MN/m", Dim::Stiffness, 1e6),
     ("kg", Dim::Mass, 1.0),
     ("g", Dim::Mass, 1e-3),
+    ("Pa/s", Dim::PressureRate, 1.0),
+    ("kPa/s", Dim::PressureRate, 1e3),
+    ("MPa/s", Dim::PressureRate, 1e6),
+    ("m2/s", Dim::FlowRate, 1.0),
+    ("m3/s/m", Dim::FlowRate, 1.0),
+    ("mm2/s", Dim::FlowRate, 1e-6),
+    ("N/m", Dim::LineForce, 1.0),
+    ("kN/m", Dim::LineForce, 1e3),
+    ("MN/m", Dim::LineForce, 1e6),
 ];
 
 /// A number with an optional unit suffix, as written in the YAML.
@@ -101,7 +122,11 @@ impl Quantity {
         match &self.unit {
             None => Ok(self.value),
             Some(u) => {
-                let found = UNITS.iter().find(|(s, _, _)| s == u);
+                // A suffix may name several dimensions (N/m: a stiffness or a line force).
+                let found = UNITS
+                    .iter()
+                    .find(|(s, d, _)| s == u && *d == dim)
+                    .or_else(|| UNITS.iter().find(|(s, _, _)| s == u));
                 match found {
                     Some((_, d, f)) if *d == dim => Ok(self.value * f),
                     Some((_, d, _)) => Err(format!(

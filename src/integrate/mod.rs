@@ -14,6 +14,8 @@ pub struct Energy {
     pub initial: f64,
     /// Work done on the specimen by walls.
     pub wall_work: f64,
+    /// Work done on the particles by fluid pressure and drag.
+    pub fluid_work: f64,
 }
 
 /// Why a run stopped abnormally.
@@ -35,6 +37,8 @@ pub enum Blowup {
         dt: f64,
         crit: f64,
     },
+    #[error("{0}")]
+    Fluid(crate::flow::FlowError),
     #[error(
         "step {step}: particle {particle} left the specimen's surroundings at ({x:.4e}, {y:.4e}) m"
     )]
@@ -62,6 +66,7 @@ pub fn critical_dt(
     cp: &ContactParams,
     f_ref: f64,
     damping: f64,
+    fluid_k: Option<&[f64]>,
 ) -> (f64, usize) {
     let n = p.len();
     // Per particle: translational and rotational stiffness and damping sums.
@@ -108,6 +113,11 @@ pub fn critical_dt(
             for _ in 0..2 {
                 add_contact(q, k, s, 2.0 * p.mass[q], p.radius[q]);
             }
+        }
+    }
+    if let Some(k) = fluid_k {
+        for q in 0..n {
+            kt[q] += k[q];
         }
     }
     let mut best = (f64::INFINITY, 0);
@@ -173,6 +183,26 @@ pub struct StepOutcome<'a> {
 
 /// Advance the scene by one step.
 pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
+    if s.frozen {
+        // Only the fluid advances (the permeameter): the particles are at rest.
+        s.forces.events.clear();
+        if let Some(f) = &mut s.flow {
+            f.step(
+                &s.particles,
+                s.bonds.as_ref(),
+                &s.contacts,
+                s.neighbors.builds,
+                s.dt,
+                s.step,
+            )
+            .map_err(Blowup::Fluid)?;
+        }
+        s.step += 1;
+        s.time = s.step as f64 * s.dt;
+        return Ok(StepOutcome {
+            events: &s.forces.events,
+        });
+    }
     if s.neighbors.needs_rebuild(&s.particles, &s.walls) {
         s.neighbors
             .rebuild(&s.particles, &mut s.contacts, &mut s.walls);
@@ -195,6 +225,18 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
         });
     }
     let dt = s.dt;
+    if let Some(f) = &mut s.flow {
+        f.step(
+            &s.particles,
+            s.bonds.as_ref(),
+            &s.contacts,
+            s.neighbors.builds,
+            dt,
+            s.step,
+        )
+        .map_err(Blowup::Fluid)?;
+        f.apply_forces(&mut s.particles);
+    }
     s.protocol.account_grip_work(&s.particles, dt);
     for w in s.walls.list.iter_mut() {
         let dw = -(w.force[0] * w.velocity[0] + w.force[1] * w.velocity[1]) * dt;
@@ -228,6 +270,20 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
             x[1] += v[1] * dt;
             *th += *w * dt;
         });
+    if let Some(f) = &s.flow {
+        // Work of the fluid forces over this step, at the half-step velocities.
+        let mut w = 0.0;
+        for (fq, v) in f.force.iter().zip(&p.vel) {
+            w += (fq[0] * v[0] + fq[1] * v[1]) * dt;
+        }
+        s.energy.fluid_work += w;
+    }
+    if s.forces.broke > 0 && s.protocol.injection_step.is_some() && s.protocol.initiation.is_none()
+    {
+        // Crack initiation: the first bond to break under injection, at the borehole pressure.
+        let pb = s.flow.as_ref().map_or(0.0, |f| f.borehole_pressure());
+        s.protocol.initiation = Some((s.step + 1, pb));
+    }
     for e in &s.forces.events {
         match e.kind {
             EventKind::Tensile => s.cracks_tensile += 1,
@@ -277,7 +333,8 @@ pub fn guard(s: &Scene, bounds: ([f64; 2], [f64; 2])) -> Result<(), Blowup> {
         });
     }
     let energy = s.total_energy();
-    let input = s.energy.initial + s.energy.wall_work + s.protocol.grip_work;
+    let input =
+        s.energy.initial + s.energy.wall_work + s.protocol.grip_work + s.energy.fluid_work;
     // Damping and friction only dissipate; allow a margin for the O(dt^2) oscillation of the
     // leapfrog energy and the lag between half-step velocities and positions.
     if energy > 2.0 * input.max(0.0) + 1e-9 * (1.0 + s.energy.initial.abs()) {

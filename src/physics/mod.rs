@@ -531,6 +531,7 @@ fn wall_pass(
     let compliance = walls.compliance;
     for w in walls.list.iter_mut() {
         w.force = [0.0; 2];
+        w.elastic_force = [0.0; 2];
         let nw = w.normal;
         let tw = [-nw[1], nw[0]];
         for (c, h) in w.cand.iter().zip(w.hist.iter_mut()) {
@@ -598,6 +599,8 @@ fn wall_pass(
             let f = [fnt * nw[0] - fst * tw[0], fnt * nw[1] - fst * tw[1]];
             w.force[0] -= f[0];
             w.force[1] -= f[1];
+            w.elastic_force[0] -= fe * nw[0] - h.fs * tw[0];
+            w.elastic_force[1] -= fe * nw[1] - h.fs * tw[1];
             out.push((p, [f[0], f[1], r * fst]));
         }
     }

@@ -5,6 +5,7 @@
 pub mod measure;
 
 use crate::config::{Pipeline, SceneKind};
+use crate::flow::Flow;
 use crate::state::{group, Particles, Wall, Walls};
 
 /// The four monitored particles of eqs 2.26-2.27: 1 and 3 across the width, 2 and 4 along the
@@ -79,6 +80,30 @@ pub struct Protocol {
     pub min_cracks_after_peak: u64,
     pub stop_below_peak: f64,
     pub max_strain: f64,
+    /// Servo-controlled confining walls (hydrofrac_rock): wall index, target stress [Pa], and the
+    /// index of the opposite wall (for the loaded length).
+    pub servo: Vec<Servo>,
+    /// Servo gain [m/(s Pa)] and speed limit [m/s].
+    pub servo_gain: f64,
+    pub servo_speed: f64,
+    pub confine_tolerance: f64,
+    /// Step at which injection started (hydrofrac), if it has.
+    pub injection_step: Option<u64>,
+    /// First crack after injection started: step and borehole pressure [Pa].
+    pub initiation: Option<(u64, f64)>,
+    /// Permeability test: steady-state tolerance, and the step it was reached.
+    pub steady_tolerance: f64,
+    /// Affine pre-strain applied before confining (x, y), compression positive.
+    pub prestrain: [f64; 2],
+}
+
+/// A confining wall held at a stress by moving it.
+#[derive(Debug, Clone, Copy)]
+pub struct Servo {
+    pub wall: usize,
+    /// The two walls bounding the loaded side (their distance is the loaded length).
+    pub span: [usize; 2],
+    pub target: f64,
 }
 
 /// One row of measurements.
@@ -93,6 +118,14 @@ pub struct Reading {
     pub radial_strain: f64,
     /// Platen displacement over specimen height.
     pub platen_strain: f64,
+    /// Confining stresses on the x and y walls [Pa] (hydrofrac).
+    pub confining_x: f64,
+    pub confining_y: f64,
+    /// Borehole pressure [Pa] (hydrofrac).
+    pub pressure: f64,
+    /// Flow in at the inlet and out at the outlet [m^2/s] (permeability).
+    pub inflow: f64,
+    pub outflow: f64,
 }
 
 impl Protocol {
@@ -120,6 +153,17 @@ impl Protocol {
             min_cracks_after_peak: pl.loading.min_cracks_after_peak,
             stop_below_peak: pl.loading.stop_below_peak,
             max_strain: pl.loading.max_strain,
+            servo: Vec::new(),
+            // g = k / sqrt(Ep rho): a stress error of Ep moves the wall at k times the wave speed
+            // sqrt(Ep/rho); the response time is then about W/(k c), a wave transit for k = 1.
+            servo_gain: pl.loading.servo_gain
+                / (pl.material.young_modulus * pl.material.density).sqrt(),
+            servo_speed: pl.loading.confine_velocity,
+            confine_tolerance: pl.loading.confine_tolerance,
+            injection_step: None,
+            initiation: None,
+            steady_tolerance: pl.loading.steady_tolerance,
+            prestrain: [0.0; 2],
         };
         // Bounds of the packed particles (a disc or rectangle may not reach its outline exactly).
         let ymin = (0..p.len())
@@ -170,9 +214,85 @@ impl Protocol {
                 }
                 proto.gauges = Some(Gauges::place(p, width, height, [0.0, 0.0]));
             }
-            SceneKind::Relax => {}
+            SceneKind::HydrofracRock => {
+                // Start from an affine elastic pre-strain (plane strain, E ~ 0.85 Ep, nu ~ 0.25,
+                // typical of our bonded packings) so that the servo walls only correct the
+                // estimate: a servo that had to load the whole specimen from its edge would react
+                // to the local stress at the wall and creep or chatter.
+                let (e_est, nu) = (0.85 * pl.material.young_modulus, 0.25);
+                let (e1, nu1) = (e_est / (1.0 - nu * nu), nu / (1.0 - nu));
+                let (sx, sy) = (pl.loading.confining_x, pl.loading.confining_y);
+                let ex = (sx - nu1 * sy) / e1;
+                let ey = (sy - nu1 * sx) / e1;
+                for x in p.pos.iter_mut() {
+                    x[0] *= 1.0 - ex;
+                    x[1] *= 1.0 - ey;
+                }
+                proto.prestrain = [ex, ey];
+                let ymin = (0..p.len())
+                    .map(|q| p.pos[q][1] - p.radius[q])
+                    .fold(f64::INFINITY, f64::min);
+                let ymax = (0..p.len())
+                    .map(|q| p.pos[q][1] + p.radius[q])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let xmin = (0..p.len())
+                    .map(|q| p.pos[q][0] - p.radius[q])
+                    .fold(f64::INFINITY, f64::min);
+                let xmax = (0..p.len())
+                    .map(|q| p.pos[q][0] + p.radius[q])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let fr = pl.loading.wall_friction;
+                let (w, h) = (width, height);
+                // Left and bottom fixed, right and top servo-controlled (fig 5.7a).
+                walls.list.push(platen("left", [xmin, 0.0], [1.0, 0.0], [-h, 2.0 * h], fr));
+                walls.list.push(platen("right", [xmax, 0.0], [-1.0, 0.0], [-2.0 * h, h], fr));
+                walls.list.push(platen("bottom", [0.0, ymin], [0.0, 1.0], [-w, 2.0 * w], fr));
+                walls.list.push(platen("top", [0.0, ymax], [0.0, -1.0], [-2.0 * w, w], fr));
+                proto.servo.push(Servo {
+                    wall: 1,
+                    span: [2, 3],
+                    target: pl.loading.confining_x,
+                });
+                proto.servo.push(Servo {
+                    wall: 3,
+                    span: [0, 1],
+                    target: pl.loading.confining_y,
+                });
+            }
+            SceneKind::Relax | SceneKind::Permeability => {}
+        }
+        if pl.scene == SceneKind::Permeability {
+            // The network of the specimen at rest is what is measured: no mechanics at all.
+            p.kinematic.iter_mut().for_each(|k| *k = true);
         }
         proto
+    }
+
+    /// Normal stress a servo's wall carries [Pa] (compression positive), from the elastic part
+    /// of the contact forces: the dashpots respond to the wall's own velocity at once, and a servo
+    /// fed with them chatters.
+    pub fn wall_stress(&self, walls: &Walls, s: &Servo) -> f64 {
+        let w = &walls.list[s.wall];
+        let (a, b) = (&walls.list[s.span[0]], &walls.list[s.span[1]]);
+        // Distance between the two bounding walls along their normal.
+        let len = ((b.point[0] - a.point[0]) * a.normal[0] + (b.point[1] - a.point[1]) * a.normal[1])
+            .abs();
+        -(w.elastic_force[0] * w.normal[0] + w.elastic_force[1] * w.normal[1])
+            / len.max(f64::MIN_POSITIVE)
+    }
+
+    /// Servo walls: velocity proportional to the stress error, limited to the servo speed.
+    /// Returns whether every confining stress is within tolerance of its target.
+    pub fn control_walls(&self, walls: &mut Walls) -> bool {
+        let mut ok = true;
+        for s in &self.servo {
+            let sigma = self.wall_stress(walls, s);
+            ok &= (sigma - s.target).abs() <= self.confine_tolerance * s.target.max(1.0);
+            let v = (self.servo_gain * (s.target - sigma)).clamp(-self.servo_speed, self.servo_speed);
+            let w = &mut walls.list[s.wall];
+            w.velocity = [v * w.normal[0], v * w.normal[1]];
+        }
+        ok
     }
 
     /// Prescribed velocities of kinematic particles (grips keep theirs; no rotation).
@@ -198,7 +318,7 @@ impl Protocol {
         self.grip_work += w;
     }
 
-    pub fn read(&self, p: &Particles, walls: &Walls, time: f64) -> Reading {
+    pub fn read(&self, p: &Particles, walls: &Walls, flow: Option<&Flow>, time: f64) -> Reading {
         let mut r = Reading::default();
         if let Some(g) = &self.gauges {
             let (e1, e2) = g.strains(p);
@@ -224,6 +344,18 @@ impl Protocol {
                 r.stress = f / self.width;
                 r.platen_strain = self.velocity * time / self.height;
             }
+            SceneKind::HydrofracRock => {
+                r.confining_x = self.wall_stress(walls, &self.servo[0]);
+                r.confining_y = self.wall_stress(walls, &self.servo[1]);
+                r.pressure = flow.map_or(0.0, |f| f.borehole_pressure());
+                r.stress = r.pressure;
+            }
+            SceneKind::Permeability => {
+                if let Some(f) = flow {
+                    r.inflow = f.boundary_in;
+                    r.outflow = f.boundary_out;
+                }
+            }
             SceneKind::Relax => {}
         }
         r
@@ -239,8 +371,34 @@ impl Protocol {
             self.peak_step = step;
             self.cracks_at_peak = cracks;
         }
-        if self.kind == SceneKind::Relax {
-            return None;
+        match self.kind {
+            SceneKind::Relax => return None,
+            SceneKind::Permeability => {
+                let steady = r.inflow > 0.0
+                    && (r.inflow - r.outflow).abs() <= self.steady_tolerance * r.inflow;
+                return (steady && step > 0).then(|| {
+                    format!(
+                        "steady flow: inflow and outflow within loading.steady_tolerance = {:e}",
+                        self.steady_tolerance
+                    )
+                });
+            }
+            SceneKind::HydrofracRock => {
+                // Breakdown: the borehole pressure falls after its peak, with cracks past it.
+                if self.injection_step.is_some()
+                    && self.peak > 0.0
+                    && r.stress < self.stop_below_peak * self.peak
+                    && cracks >= self.cracks_at_peak + self.min_cracks_after_peak
+                {
+                    return Some(format!(
+                        "borehole pressure fell below {:.0}% of its peak {:.4e} Pa (breakdown)",
+                        100.0 * self.stop_below_peak,
+                        self.peak
+                    ));
+                }
+                return None;
+            }
+            _ => {}
         }
         if self.peak > 0.0
             && r.stress < self.stop_below_peak * self.peak
@@ -278,6 +436,7 @@ fn platen(
         velocity: [0.0; 2],
         friction,
         force: [0.0; 2],
+        elastic_force: [0.0; 2],
         work: 0.0,
         cand: Vec::new(),
         hist: Vec::new(),

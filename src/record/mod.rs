@@ -57,7 +57,25 @@ pub fn series_columns(kind: SceneKind) -> Vec<Column> {
             v.push(c("platen_strain", "1", false));
             v.push(c("platen_force_n_per_m", "N/m", false));
         }
+        SceneKind::HydrofracRock => {
+            v.push(c("borehole_pressure_pa", "Pa", false));
+            v.push(c("confining_x_pa", "Pa", false));
+            v.push(c("confining_y_pa", "Pa", false));
+            v.push(c("injecting", "1", true));
+        }
+        SceneKind::Permeability => {
+            v.push(c("inflow_m2_per_s", "m2/s", false));
+            v.push(c("outflow_m2_per_s", "m2/s", false));
+            v.push(c("permeability_m2", "m2", false));
+        }
         SceneKind::Relax => {}
+    }
+    if kind.has_fluid() {
+        v.push(c("injected_volume_m2", "m2", false));
+        v.push(c("drained_volume_m2", "m2", false));
+        v.push(c("stored_volume_m2", "m2", false));
+        v.push(c("domains", "1", true));
+        v.push(c("saturated_domains", "1", true));
     }
     v.push(c("kinetic_energy_j", "J/m", false));
     v.push(c("cracks_tensile", "1", true));
@@ -88,7 +106,25 @@ fn series_row(s: &Scene, r: &crate::protocol::Reading) -> Vec<f64> {
             r.load,
         ]),
         SceneKind::Brazilian => v.extend([r.stress, r.platen_strain, r.load]),
+        SceneKind::HydrofracRock => v.extend([
+            r.pressure,
+            r.confining_x,
+            r.confining_y,
+            if s.protocol.injection_step.is_some() { 1.0 } else { 0.0 },
+        ]),
+        SceneKind::Permeability => {
+            v.extend([r.inflow, r.outflow, permeability(s, 0.5 * (r.inflow + r.outflow))])
+        }
         SceneKind::Relax => {}
+    }
+    if let Some(f) = &s.flow {
+        v.extend([
+            f.injected,
+            f.drained,
+            f.stored(),
+            f.domains() as f64,
+            f.saturated() as f64,
+        ]);
     }
     v.push(s.particles.kinetic_energy());
     v.extend([
@@ -97,6 +133,18 @@ fn series_row(s: &Scene, r: &crate::protocol::Reading) -> Vec<f64> {
         s.slips as f64,
     ]);
     v
+}
+
+/// Eq 5.12: k = Q mu W / (H (P_in - P_out)) [m^2], from the steady flow Q [m^2/s].
+fn permeability(s: &Scene, q: f64) -> f64 {
+    match &s.flow {
+        Some(f) => {
+            let (lo, hi) = f.params.bounds;
+            let dp = f.params.sides[0].unwrap_or(0.0) - f.params.sides[1].unwrap_or(0.0);
+            q * f.params.viscosity * (hi[0] - lo[0]) / ((hi[1] - lo[1]) * dp)
+        }
+        None => 0.0,
+    }
 }
 
 /// Where the archives of a run go.
@@ -165,6 +213,11 @@ pub fn run(
     };
     let mut file;
     let mut frame_steps: Vec<u64> = Vec::new();
+    if opts.resume && scene.flow.is_some() {
+        return Err(RunError::Resume(
+            "resuming a fluid scene is not supported yet: its archives are readable up to the last flushed frame; run again without --resume".into(),
+        ));
+    }
     if opts.resume {
         let cp = crate::archive::h5::read_checkpoint(&paths.checkpoint, "dempipe.run")?;
         restore(scene, &cp, &mut log, cols.len())?;
@@ -187,6 +240,9 @@ pub fn run(
             rec.frames,
             rec.velocities,
         )?;
+        if scene.flow.is_some() && rec.frames {
+            file.create_flow()?;
+        }
     }
     // The MCAP stream cannot be appended to: a resumed run writes it afresh from the resume point.
     let mut mcap = if rec.mcap {
@@ -206,6 +262,9 @@ pub fn run(
             if rec.frames {
                 file.append_frame(scene.step, scene.time, &scene.particles)?;
                 frame_steps.push(scene.step);
+                if let Some(f) = &scene.flow {
+                    file.append_flow(scene.step, &f.frame(&scene.particles))?;
+                }
             }
             if let Some(m) = &mut mcap {
                 m.particles(
@@ -217,7 +276,7 @@ pub fn run(
             }
         }
         while scene.step < max_steps {
-            scene.protocol.apply_kinematics(&mut scene.particles);
+            scene.prepare_step();
             let out = integrate::step(scene)?;
             if !out.events.is_empty() {
                 log.events.extend_from_slice(out.events);
@@ -257,6 +316,9 @@ pub fn run(
             if rec.frames && step % rec.frame_every == 0 {
                 file.append_frame(step, scene.time, &scene.particles)?;
                 frame_steps.push(step);
+                if let Some(f) = &scene.flow {
+                    file.append_flow(step, &f.frame(&scene.particles))?;
+                }
                 if let Some(m) = &mut mcap {
                     m.particles(
                         step,
@@ -321,7 +383,7 @@ fn record_row(
 ) -> Result<crate::protocol::Reading, RunError> {
     let reading = scene
         .protocol
-        .read(&scene.particles, &scene.walls, scene.time);
+        .read(&scene.particles, &scene.walls, scene.flow.as_ref(), scene.time);
     let row = series_row(scene, &reading);
     if let Some(m) = mcap {
         m.scalars(scene.step, scene.time, names, &row)?;
@@ -438,7 +500,68 @@ fn summarize(
                 numbers.push(("brazilian_strength_pa", pk));
             }
         }
+        SceneKind::HydrofracRock => {
+            let p = col("borehole_pressure_pa");
+            let inj = col("injecting");
+            let after: Vec<f64> = p
+                .iter()
+                .zip(&inj)
+                .map(|(p, i)| if *i > 0.0 { *p } else { 0.0 })
+                .collect();
+            if let Some((pk, k)) = measure::peak(&after) {
+                numbers.push(("breakdown_pressure_pa", pk));
+                numbers.push(("breakdown_step", log.steps[k] as f64));
+            }
+            if let Some(st) = s.protocol.injection_step {
+                numbers.push(("injection_start_step", st as f64));
+                let cracks: Vec<&Event> = log
+                    .events
+                    .iter()
+                    .filter(|e| e.kind != EventKind::Slip && e.step >= st)
+                    .collect();
+                let tensile = cracks.iter().filter(|e| e.kind == EventKind::Tensile).count();
+                numbers.push(("injection_cracks_tensile", tensile as f64));
+                numbers.push(("injection_cracks_shear", (cracks.len() - tensile) as f64));
+                if let Some(a) = measure::principal_axis(cracks.iter().map(|e| [e.x, e.y])) {
+                    numbers.push(("fracture_orientation_deg", a.to_degrees()));
+                }
+            }
+            if let Some((st, pi)) = s.protocol.initiation {
+                numbers.push(("initiation_pressure_pa", pi));
+                numbers.push(("initiation_step", st as f64));
+            }
+        }
+        SceneKind::Permeability => {
+            let (qi, qo) = (col("inflow_m2_per_s"), col("outflow_m2_per_s"));
+            if let (Some(a), Some(b)) = (qi.last(), qo.last()) {
+                let k = permeability(s, 0.5 * (a + b));
+                numbers.push(("permeability_m2", k));
+                numbers.push(("permeability_md", k / 9.869_233e-16));
+                numbers.push(("flow_imbalance", (a - b).abs() / a.abs().max(f64::MIN_POSITIVE)));
+            }
+        }
         SceneKind::Relax => {}
+    }
+    if let Some(f) = &s.flow {
+        numbers.push(("injected_volume_m2", f.injected));
+        numbers.push(("drained_volume_m2", f.drained));
+        numbers.push(("stored_volume_m2", f.stored()));
+        numbers.push(("injection_rate_m2_per_s", f.injection_rate));
+        numbers.push(("borehole_volume_m2", f.borehole_volume));
+        numbers.push(("domains", f.domains() as f64));
+        numbers.push(("domain_rebuilds", f.domain_rebuilds as f64));
+        numbers.push(("retriangulations", f.retriangulations as f64));
+        numbers.push(("fluid_solver_iterations", f.solver_iterations as f64));
+        numbers.push(("time_compression", f.params.time_compression));
+        numbers.push(("fluid_work_j", s.energy.fluid_work));
+        texts.push((
+            "fluid_solver",
+            match f.params.solver {
+                crate::config::FluidSolver::Implicit => "implicit (backward Euler, Jacobi-PCG)",
+                crate::config::FluidSolver::Explicit => "explicit (eq 5.4, sub-stepped)",
+            }
+            .to_string(),
+        ));
     }
     Summary {
         steps: s.step,

@@ -2,7 +2,8 @@
 //! grips, friction), deriving stiffness and the stable time step. Sits between config/pack and
 //! integrate; the one place where raw settings become derived decisions.
 
-use crate::config::{ContactLaw, Pipeline, SceneKind};
+use crate::config::{ContactLaw, FluidBoundary, FluidSolver, Pipeline, SceneKind};
+use crate::flow::{Flow, FlowParams};
 use crate::integrate::{self, Energy};
 use crate::neighbor::NeighborList;
 use crate::pack::Packing;
@@ -25,6 +26,10 @@ pub struct Scene {
     pub neighbors: NeighborList,
     pub forces: Forces,
     pub protocol: Protocol,
+    /// The pore-network fluid; `None` for a dry scene (no arrays, no `/flow` group).
+    pub flow: Option<Flow>,
+    /// No mechanics: particles stay where they are and only the fluid advances (permeability).
+    pub frozen: bool,
     /// Body acceleration [m/s^2]; zero (the thesis's tests) skips it.
     pub gravity: [f64; 2],
     /// Time step [s] and the critical step it was derived from [s].
@@ -113,6 +118,41 @@ impl Scene {
         // Reference force for the contact stiffness in the time step: four times the bond strength
         // over the largest bond diameter covers the stress concentrations of a loaded rock.
         let f_ref = 4.0 * m.tensile_strength.max(m.shear_strength) * 2.0 * pl.specimen.rmax;
+        let flow = pl.fluid.as_ref().map(|fl| {
+            let sides = match (pl.scene, fl.boundary) {
+                (SceneKind::Permeability, _) => {
+                    [Some(fl.inlet_pressure), Some(fl.outlet_pressure), None, None]
+                }
+                (_, FluidBoundary::Drained) => [Some(0.0); 4],
+                (_, FluidBoundary::Sealed) => [None; 4],
+            };
+            let permeameter = pl.scene == SceneKind::Permeability;
+            let params = FlowParams {
+                viscosity: fl.viscosity / fl.time_compression,
+                bulk_modulus: fl.bulk_modulus,
+                initial_aperture: fl.initial_aperture,
+                half_aperture_force: fl.half_aperture_force,
+                porosity: fl.assumed_porosity,
+                // The permeameter starts saturated at the outlet pressure (only the steady state
+                // is measured).
+                initial_saturation: if permeameter { 1.0 } else { fl.initial_saturation },
+                initial_pressure: if permeameter { fl.outlet_pressure } else { 0.0 },
+                gap_max: fl.gap_max,
+                rmin: pl.specimen.rmin,
+                solver: pl.numerics.fluid_solver,
+                substeps: pl.numerics.fluid_substeps,
+                tolerance: pl.numerics.fluid_tolerance,
+                max_pressure: pl.numerics.max_pressure,
+                sides,
+                bounds: ([0.0, 0.0], [pl.specimen.width, pl.specimen.height]),
+                source: (pl.scene == SceneKind::HydrofracRock)
+                    .then_some([0.5 * pl.specimen.width, 0.5 * pl.specimen.height]),
+                injection: (pl.scene == SceneKind::HydrofracRock).then_some(fl.injection),
+                time_compression: fl.time_compression,
+            };
+            Flow::build(params, &particles, bonds.as_ref(), &contacts, neighbors.builds)
+        });
+        let fluid_k = flow.as_ref().map(|f| f.stiffness(&particles));
         let (crit, worst) = integrate::critical_dt(
             &particles,
             bonds.as_ref(),
@@ -121,8 +161,22 @@ impl Scene {
             &contact_params,
             f_ref,
             pl.numerics.damping,
+            fluid_k.as_deref(),
         );
+        let frozen = pl.scene == SceneKind::Permeability;
+        let (crit, worst) = match (&flow, frozen) {
+            (Some(f), true) => {
+                let lim = f.explicit_limit();
+                let factor = match pl.numerics.fluid_solver {
+                    FluidSolver::Explicit => 0.9,
+                    FluidSolver::Implicit => 1000.0,
+                };
+                (pl.numerics.fluid_dt.unwrap_or(factor * lim), worst)
+            }
+            _ => (crit, worst),
+        };
         let dt = match pl.numerics.dt {
+            _ if frozen => crit,
             Some(dt) if dt > crit * pl.numerics.safety.max(1.0) => {
                 return Err(SceneError::TimeStep {
                     dt,
@@ -145,6 +199,8 @@ impl Scene {
             neighbors,
             forces,
             protocol,
+            flow,
+            frozen,
             gravity: [0.0; 2],
             dt,
             dt_critical: crit,
@@ -155,8 +211,39 @@ impl Scene {
             cracks_shear: 0,
             slips: 0,
         };
+        if scene.protocol.prestrain != [0.0; 2] {
+            // A pre-strained specimen starts with elastic energy: evaluate the springs once so
+            // that the energy ledger of the guard starts from it.
+            scene.forces.compute(
+                &mut scene.particles,
+                scene.bonds.as_mut(),
+                &scene.bond_params,
+                &mut scene.contacts,
+                &mut scene.walls,
+                &scene.contact_params,
+                scene.dt,
+                0,
+            );
+        }
         scene.energy.initial = scene.total_energy();
         Ok(scene)
+    }
+
+    /// Boundary conditions for the next step: kinematic particles, servo walls, and the start of
+    /// injection once the confining stresses are reached.
+    pub fn prepare_step(&mut self) {
+        self.protocol.apply_kinematics(&mut self.particles);
+        if !self.protocol.servo.is_empty() {
+            let confined = self.protocol.control_walls(&mut self.walls);
+            if confined && self.protocol.injection_step.is_none() {
+                self.protocol.injection_step = Some(self.step);
+                // Cracks from now on count towards initiation; the peak is the borehole's.
+                self.protocol.peak = 0.0;
+                if let Some(f) = &mut self.flow {
+                    f.injecting = true;
+                }
+            }
+        }
     }
 
     /// Kinetic plus elastic energy [J/m].

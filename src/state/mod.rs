@@ -224,6 +224,8 @@ pub struct Wall {
     pub friction: f64,
     /// Total force exerted by the particles on the wall this step [N/m].
     pub force: [f64; 2],
+    /// Its elastic part (springs only, no dashpots) [N/m].
+    pub elastic_force: [f64; 2],
     /// Work done by the wall on the specimen so far [J/m].
     pub work: f64,
     /// Candidate particles (storage index) and their contact history, sorted by particle.

@@ -1,0 +1,1057 @@
+//! Pore-network fluid (thesis chapter 5, DESIGN section 6): domains are the pore cells of the
+//! contact network, channels the apertures between adjoining particles. Poiseuille flow through
+//! channels (eqs 5.1-5.3), pressure from the continuity equation (eq 5.4) with saturation
+//! (eq 5.10), pressure and viscous forces on the particles (eqs 5.8-5.9).
+//!
+//! State per domain: apparent volume V (the polygon through the particle centres), pore capacity
+//! Vc (po V at creation, then changed by every change of V: the particles are rigid, so all of
+//! dV is pore space, as eq 5.4 has it) and fluid volume Vf. The pressure is a function of the
+//! state, `P = Kf max(0, Vf - Vc) / V` (eq 5.4 integrated; P = 0 while S = Vf/Vc < 1, fig 5.6),
+//! so fluid volume is conserved exactly by construction and rebuilding the network only moves
+//! fluid between domains. Sits beside physics: reads particles, bonds and contacts, adds forces.
+
+pub mod network;
+pub mod solve;
+
+use crate::config::{FluidSolver, Injection};
+use crate::state::{Bonds, Contacts, Particles};
+use network::{group_domains, signed_area, Locator, Topology, INTERIOR, OUTSIDE, SLIVER_AREA};
+use solve::System;
+
+/// Fixed settings of a scene's fluid.
+#[derive(Debug, Clone)]
+pub struct FlowParams {
+    /// Viscosity used in the channels [Pa s]: the fluid's over the time compression.
+    pub viscosity: f64,
+    /// Kf [Pa].
+    pub bulk_modulus: f64,
+    /// w0 [m] and F0 [N/m] of eq 5.3.
+    pub initial_aperture: f64,
+    pub half_aperture_force: f64,
+    /// po (eq 5.10).
+    pub porosity: f64,
+    /// Initial saturation of the rock's domains; at 1, they start at `initial_pressure`.
+    pub initial_saturation: f64,
+    pub initial_pressure: f64,
+    /// Separated neighbours keep a channel below this gap [m].
+    pub gap_max: f64,
+    /// Smallest particle radius [m] (sliver threshold, re-triangulation distance).
+    pub rmin: f64,
+    pub solver: FluidSolver,
+    pub substeps: bool,
+    pub tolerance: f64,
+    pub max_pressure: f64,
+    /// Pressure held at each side (left, right, bottom, top) [Pa]; `None` is sealed.
+    pub sides: [Option<f64>; 4],
+    /// The specimen box, to tell which side a hull edge is on [m].
+    pub bounds: ([f64; 2], [f64; 2]),
+    /// Borehole centre: fluid is injected into the domain that contains it [m].
+    pub source: Option<[f64; 2]>,
+    pub injection: Option<Injection>,
+    /// Physical-time compression (already applied to `viscosity` and the injection rate).
+    pub time_compression: f64,
+}
+
+/// The pressure update diverged.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("step {step}: fluid pressure {pressure:.4e} Pa in domain {domain} near ({x:.4e}, {y:.4e}) m is not finite or exceeds numerics.max_pressure = {limit:.3e} Pa: the {solver} pressure update is unstable at {substep:.4e} s per fluid step (explicit limit {stable:.4e} s); use numerics.fluid_solver: implicit or numerics.fluid_substeps: true")]
+pub struct FlowError {
+    pub step: u64,
+    pub domain: usize,
+    pub pressure: f64,
+    pub x: f64,
+    pub y: f64,
+    pub limit: f64,
+    pub solver: &'static str,
+    pub substep: f64,
+    pub stable: f64,
+}
+
+/// One recorded state of the network, particle ids in place of storage indices.
+#[derive(Debug, Clone, Default)]
+pub struct FlowFrame {
+    pub pressure: Vec<f64>,
+    pub saturation: Vec<f64>,
+    pub volume: Vec<f64>,
+    /// Number of bounding particles of each domain, then the particles themselves.
+    pub vertex_count: Vec<u32>,
+    pub vertices: Vec<u32>,
+    pub channel_i: Vec<u32>,
+    pub channel_j: Vec<u32>,
+    pub aperture: Vec<f64>,
+    pub flow_rate: Vec<f64>,
+}
+
+/// The pore network and its fluid.
+pub struct Flow {
+    pub params: FlowParams,
+    pub topo: Topology,
+    locate: Locator,
+    /// Positions at the last triangulation [m].
+    tri_ref: Vec<[f64; 2]>,
+    /// Per edge: contact slot and bond of the pair (u32::MAX if none).
+    edge_contact: Vec<u32>,
+    edge_bond: Vec<u32>,
+    /// Per edge: a sliver's neighbour is merged across it whatever the channel rule says.
+    forced_open: Vec<bool>,
+    /// Per edge: the two triangles are one domain (no channel, or forced).
+    pub open: Vec<bool>,
+    pub channel: Vec<bool>,
+    /// Aperture w [m], conductance w^3/(12 mu Lp) [m^2/(Pa s)] and flow rate of the last step
+    /// from the edge's first triangle to its second (or out of the specimen) [m^2/s].
+    pub aperture: Vec<f64>,
+    pub conductance: Vec<f64>,
+    pub flow_rate: Vec<f64>,
+    pub tri_area: Vec<f64>,
+    pub tri_domain: Vec<u32>,
+    /// Triangle containing the borehole centre (OUTSIDE without a source).
+    pub source_tri: u32,
+    /// Per domain: apparent volume V [m^2], capacity Vc [m^2], fluid Vf [m^2], pressure [Pa], and
+    /// the pressure it is held at (NaN when free).
+    pub volume: Vec<f64>,
+    pub capacity: Vec<f64>,
+    pub fluid: Vec<f64>,
+    pub pressure: Vec<f64>,
+    pub held: Vec<f64>,
+    /// Triangles of each domain (CSR).
+    dom_offset: Vec<u32>,
+    dom_tri: Vec<u32>,
+    /// Cumulative injected volume and volume that left through held boundaries [m^2].
+    pub injected: f64,
+    pub drained: f64,
+    /// Flow in from and out to held boundaries in the last step [m^2/s].
+    pub boundary_in: f64,
+    pub boundary_out: f64,
+    /// Injection rate while injecting [m^2/s]; the borehole's initial volume [m^2].
+    pub injection_rate: f64,
+    pub borehole_volume: f64,
+    pub injecting: bool,
+    neighbor_builds_seen: u64,
+    pub domain_rebuilds: u64,
+    pub retriangulations: u64,
+    pub solver_iterations: u64,
+    pub substeps: u32,
+    /// Fluid force on each particle in the last step [N/m].
+    pub force: Vec<[f64; 2]>,
+    sys: System,
+    row_of: Vec<u32>,
+    x: Vec<f64>,
+    flux_p: Vec<f64>,
+}
+
+impl std::fmt::Debug for Flow {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.debug_struct("Flow")
+            .field("triangles", &self.topo.tri.len())
+            .field("domains", &self.volume.len())
+            .field("injected", &self.injected)
+            .field("drained", &self.drained)
+            .finish()
+    }
+}
+
+/// Where the fluid of each triangle goes when the network is rebuilt.
+struct Shares {
+    fluid: Vec<f64>,
+    capacity: Vec<f64>,
+}
+
+impl Flow {
+    /// Triangulate, find channels and domains, and fill the domains with the initial fluid.
+    pub fn build(
+        params: FlowParams,
+        p: &Particles,
+        bonds: Option<&Bonds>,
+        contacts: &Contacts,
+        neighbor_builds: u64,
+    ) -> Flow {
+        let (topo, locate) = network::triangulate(&p.pos, params.bounds);
+        let mut f = Flow {
+            topo,
+            locate,
+            tri_ref: p.pos.clone(),
+            edge_contact: Vec::new(),
+            edge_bond: Vec::new(),
+            forced_open: Vec::new(),
+            open: Vec::new(),
+            channel: Vec::new(),
+            aperture: Vec::new(),
+            conductance: Vec::new(),
+            flow_rate: Vec::new(),
+            tri_area: Vec::new(),
+            tri_domain: Vec::new(),
+            source_tri: OUTSIDE,
+            volume: Vec::new(),
+            capacity: Vec::new(),
+            fluid: Vec::new(),
+            pressure: Vec::new(),
+            held: Vec::new(),
+            dom_offset: Vec::new(),
+            dom_tri: Vec::new(),
+            injected: 0.0,
+            drained: 0.0,
+            boundary_in: 0.0,
+            boundary_out: 0.0,
+            injection_rate: 0.0,
+            borehole_volume: 0.0,
+            injecting: false,
+            neighbor_builds_seen: neighbor_builds,
+            domain_rebuilds: 0,
+            retriangulations: 0,
+            solver_iterations: 0,
+            substeps: 1,
+            force: vec![[0.0; 2]; p.len()],
+            sys: System::default(),
+            row_of: Vec::new(),
+            x: Vec::new(),
+            flux_p: Vec::new(),
+            params,
+        };
+        f.attach(p, bonds, contacts);
+        f.update_areas(p);
+        f.update_channels(p, bonds, contacts);
+        let (dom, n) = group_domains(&f.topo, &f.open);
+        f.set_domains(dom, n, p);
+        // Initial fluid: the borehole full at zero pressure, the rock at its initial saturation.
+        let kf = f.params.bulk_modulus;
+        let src_dom = (f.source_tri != OUTSIDE).then(|| f.tri_domain[f.source_tri as usize]);
+        let nt = f.topo.tri.len();
+        let mut sh = Shares {
+            fluid: vec![0.0; nt],
+            capacity: vec![0.0; nt],
+        };
+        for t in 0..nt {
+            let a = f.tri_area[t].max(0.0);
+            if Some(f.tri_domain[t]) == src_dom {
+                sh.capacity[t] = a;
+                sh.fluid[t] = a;
+            } else {
+                sh.capacity[t] = f.params.porosity * a;
+                sh.fluid[t] = f.params.initial_saturation * sh.capacity[t];
+                if f.params.initial_saturation >= 1.0 {
+                    sh.fluid[t] += f.params.initial_pressure * a / kf;
+                }
+            }
+        }
+        f.fill(&sh);
+        // Fluid of domains held at a boundary pressure is outside the store from the start.
+        f.drained = 0.0;
+        f.derive_pressures();
+        if let Some(d) = src_dom {
+            f.borehole_volume = f.volume[d as usize];
+        }
+        f.injection_rate = match f.params.injection {
+            Some(Injection::PressureRate(q)) => q * f.params.time_compression * f.borehole_volume / kf,
+            Some(Injection::FlowRate(q)) => q * f.params.time_compression,
+            None => 0.0,
+        };
+        f
+    }
+
+    pub fn domains(&self) -> usize {
+        self.volume.len()
+    }
+
+    /// Fluid held in free domains [m^2] (the store of the mass balance).
+    pub fn stored(&self) -> f64 {
+        let mut s = 0.0;
+        for d in 0..self.domains() {
+            if self.held[d].is_nan() {
+                s += self.fluid[d];
+            }
+        }
+        s
+    }
+
+    /// Pressure of the domain holding the borehole [Pa] (0 without one).
+    pub fn borehole_pressure(&self) -> f64 {
+        if self.source_tri == OUTSIDE {
+            0.0
+        } else {
+            self.pressure[self.tri_domain[self.source_tri as usize] as usize]
+        }
+    }
+
+    /// Domains with S >= 1 and their share of all domains.
+    pub fn saturated(&self) -> usize {
+        (0..self.domains())
+            .filter(|&d| !self.held[d].is_nan() || self.fluid[d] >= self.capacity[d].max(0.0))
+            .count()
+    }
+
+    /// Map edges to contact slots and bonds (after every neighbour-list rebuild).
+    fn attach(&mut self, _p: &Particles, bonds: Option<&Bonds>, contacts: &Contacts) {
+        let ne = self.topo.edge.len();
+        self.edge_contact.clear();
+        self.edge_bond.clear();
+        for e in &self.topo.edge {
+            let (i, j) = (e[0], e[1]);
+            let c = bsearch_pair(&contacts.i, &contacts.j, i, j);
+            let b = match c {
+                Some(c) if contacts.bond[c] != u32::MAX => contacts.bond[c],
+                _ => bonds.map_or(u32::MAX, |b| find_bond(b, i, j)),
+            };
+            self.edge_contact.push(c.map_or(u32::MAX, |c| c as u32));
+            self.edge_bond.push(b);
+        }
+        debug_assert_eq!(self.edge_contact.len(), ne);
+    }
+
+    /// Triangle areas at the current positions; true if any triangle turned over.
+    fn update_areas(&mut self, p: &Particles) -> bool {
+        self.tri_area.clear();
+        let mut inverted = false;
+        for t in &self.topo.tri {
+            let a = signed_area(&p.pos, *t);
+            inverted |= a <= 0.0;
+            self.tri_area.push(a);
+        }
+        inverted
+    }
+
+    /// Channel rule, apertures and conductances; returns whether the domain grouping changed.
+    fn update_channels(&mut self, p: &Particles, bonds: Option<&Bonds>, contacts: &Contacts) -> bool {
+        let ne = self.topo.edge.len();
+        let prm = &self.params;
+        if self.forced_open.len() != ne {
+            self.forced_open = sliver_edges(&self.topo, &self.tri_area, &p.pos, prm.rmin);
+            self.open = vec![false; ne];
+            self.channel = vec![false; ne];
+            self.aperture = vec![0.0; ne];
+            self.conductance = vec![0.0; ne];
+            self.flow_rate = vec![0.0; ne];
+        }
+        let mut changed = false;
+        for e in 0..ne {
+            let [i, j] = self.topo.edge[e];
+            let (i, j) = (i as usize, j as usize);
+            let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
+            let gap = (d[0] * d[0] + d[1] * d[1]).sqrt() - p.radius[i] - p.radius[j];
+            let b = self.edge_bond[e];
+            let bonded = b != u32::MAX && bonds.is_some_and(|bs| bs.intact(b as usize));
+            let force = if bonded {
+                bonds.map_or(0.0, |bs| bs.state[b as usize].fn_)
+            } else if self.edge_contact[e] != u32::MAX {
+                contacts.hist[self.edge_contact[e] as usize].fn_
+            } else {
+                0.0
+            };
+            let channel = bonded || gap < prm.gap_max;
+            let w = if force > 0.0 {
+                prm.initial_aperture * prm.half_aperture_force / (force + prm.half_aperture_force)
+            } else {
+                prm.initial_aperture + gap.max(0.0)
+            };
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let lp = 4.0 * ri * rj / (ri + rj);
+            self.channel[e] = channel;
+            self.aperture[e] = w;
+            self.conductance[e] = if channel {
+                w * w * w / (12.0 * prm.viscosity * lp)
+            } else {
+                0.0
+            };
+            let open = !channel || self.forced_open[e];
+            changed |= open != self.open[e];
+            self.open[e] = open;
+        }
+        changed
+    }
+
+    /// Install a grouping: domain of each triangle, CSR of triangles, held pressures, volumes.
+    fn set_domains(&mut self, dom: Vec<u32>, n: usize, p: &Particles) {
+        self.tri_domain = dom;
+        let mut offset = vec![0u32; n + 1];
+        for &d in &self.tri_domain {
+            offset[d as usize + 1] += 1;
+        }
+        for d in 0..n {
+            offset[d + 1] += offset[d];
+        }
+        let mut fill = offset.clone();
+        let mut list = vec![0u32; self.tri_domain.len()];
+        for (t, &d) in self.tri_domain.iter().enumerate() {
+            list[fill[d as usize] as usize] = t as u32;
+            fill[d as usize] += 1;
+        }
+        self.dom_offset = offset;
+        self.dom_tri = list;
+        // A domain open to the outside across a held side takes that side's pressure.
+        self.held = vec![f64::NAN; n];
+        for e in 0..self.topo.edge.len() {
+            let side = self.topo.edge_side[e];
+            if side != INTERIOR && self.open[e] {
+                if let Some(ps) = self.params.sides[side as usize] {
+                    let d = self.tri_domain[self.topo.edge_tri[e][0] as usize] as usize;
+                    if self.held[d].is_nan() {
+                        self.held[d] = ps;
+                    }
+                }
+            }
+        }
+        self.volume = (0..n)
+            .map(|d| {
+                self.dom_tri[self.dom_offset[d] as usize..self.dom_offset[d + 1] as usize]
+                    .iter()
+                    .map(|&t| self.tri_area[t as usize].max(0.0))
+                    .sum()
+            })
+            .collect();
+        if let Some(x) = self.params.source {
+            if self.source_tri == OUTSIDE {
+                self.source_tri = self.topo.containing(&p.pos, x).unwrap_or(OUTSIDE);
+            }
+        }
+    }
+
+    /// Per-triangle fluid and capacity of the current domains, by area.
+    fn shares(&self) -> Shares {
+        let nt = self.topo.tri.len();
+        let mut sh = Shares {
+            fluid: vec![0.0; nt],
+            capacity: vec![0.0; nt],
+        };
+        let kf = self.params.bulk_modulus;
+        for t in 0..nt {
+            let d = self.tri_domain[t] as usize;
+            let a = self.tri_area[t].max(0.0);
+            if self.held[d].is_nan() {
+                // A domain whose triangles all turned over has no area to split by: equal parts.
+                let frac = if self.volume[d] > 0.0 {
+                    a / self.volume[d]
+                } else {
+                    1.0 / (self.dom_offset[d + 1] - self.dom_offset[d]) as f64
+                };
+                sh.fluid[t] = self.fluid[d] * frac;
+                sh.capacity[t] = self.capacity[d] * frac;
+            } else {
+                sh.capacity[t] = self.params.porosity * a;
+                sh.fluid[t] = sh.capacity[t] + self.held[d] * a / kf;
+            }
+        }
+        sh
+    }
+
+    /// Sum triangle shares into the current domains; fluid entering held domains leaves the store.
+    fn fill(&mut self, sh: &Shares) {
+        let n = self.domains();
+        self.fluid = vec![0.0; n];
+        self.capacity = vec![0.0; n];
+        for t in 0..self.topo.tri.len() {
+            let d = self.tri_domain[t] as usize;
+            if self.held[d].is_nan() {
+                self.fluid[d] += sh.fluid[t];
+                self.capacity[d] += sh.capacity[t];
+            } else {
+                self.drained += sh.fluid[t];
+            }
+        }
+        for d in 0..n {
+            if !self.held[d].is_nan() {
+                let v = self.volume[d];
+                self.capacity[d] = self.params.porosity * v;
+                self.fluid[d] = self.capacity[d] + self.held[d] * v / self.params.bulk_modulus;
+            }
+        }
+        self.pressure.resize(n, 0.0);
+    }
+
+    /// Shares of held domains re-enter the store before a regrouping (they are counted out
+    /// again by `fill` if they stay held).
+    fn release_held(&mut self, sh: &Shares) {
+        for t in 0..self.topo.tri.len() {
+            if !self.held[self.tri_domain[t] as usize].is_nan() {
+                self.drained -= sh.fluid[t];
+            }
+        }
+    }
+
+    /// Regroup after a change of the channel set; fluid moves with its triangles.
+    fn regroup(&mut self, p: &Particles) {
+        let sh = self.shares();
+        self.release_held(&sh);
+        let old_p = self.pressure_by_triangle();
+        let (dom, n) = group_domains(&self.topo, &self.open);
+        self.set_domains(dom, n, p);
+        self.fill(&sh);
+        self.warm_start_from(&old_p);
+        self.derive_pressures();
+        self.domain_rebuilds += 1;
+    }
+
+    fn pressure_by_triangle(&self) -> Vec<f64> {
+        self.tri_domain
+            .iter()
+            .map(|&d| self.pressure[d as usize])
+            .collect()
+    }
+
+    fn warm_start_from(&mut self, tri_p: &[f64]) {
+        let n = self.domains();
+        self.pressure = (0..n)
+            .map(|d| {
+                let t = self.dom_tri[self.dom_offset[d] as usize];
+                tri_p[t as usize]
+            })
+            .collect();
+    }
+
+    /// New Delaunay triangulation at the current positions; each old triangle's fluid goes to the
+    /// new triangle that contains its centroid.
+    fn retriangulate(&mut self, p: &Particles, bonds: Option<&Bonds>, contacts: &Contacts) {
+        let sh = self.shares();
+        self.release_held(&sh);
+        let centroids: Vec<[f64; 2]> = self
+            .topo
+            .tri
+            .iter()
+            .map(|t| {
+                let (a, b, c) = (p.pos[t[0] as usize], p.pos[t[1] as usize], p.pos[t[2] as usize]);
+                [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0]
+            })
+            .collect();
+        let old_p = self.pressure_by_triangle();
+        let (topo, locate) = network::triangulate(&p.pos, self.params.bounds);
+        self.topo = topo;
+        self.locate = locate;
+        self.tri_ref.clone_from(&p.pos);
+        let nt = self.topo.tri.len();
+        let mut new = Shares {
+            fluid: vec![0.0; nt],
+            capacity: vec![0.0; nt],
+        };
+        let mut new_p = vec![0.0; nt];
+        for (k, c) in centroids.iter().enumerate() {
+            let t = (self.locate)(*c);
+            if t == OUTSIDE {
+                // Outside the new hull: the fluid has left the specimen.
+                self.drained += sh.fluid[k];
+                continue;
+            }
+            new.fluid[t as usize] += sh.fluid[k];
+            new.capacity[t as usize] += sh.capacity[k];
+            new_p[t as usize] = old_p[k];
+        }
+        self.forced_open.clear();
+        self.attach(p, bonds, contacts);
+        self.update_areas(p);
+        self.update_channels(p, bonds, contacts);
+        self.source_tri = OUTSIDE;
+        let (dom, n) = group_domains(&self.topo, &self.open);
+        self.set_domains(dom, n, p);
+        self.fill(&new);
+        self.warm_start_from(&new_p);
+        self.derive_pressures();
+        self.retriangulations += 1;
+    }
+
+    /// P = Kf max(0, Vf - Vc) / V for free domains; held domains keep their pressure.
+    fn derive_pressures(&mut self) {
+        let kf = self.params.bulk_modulus;
+        for d in 0..self.domains() {
+            self.pressure[d] = if self.held[d].is_nan() {
+                if self.volume[d] > 0.0 {
+                    kf * (self.fluid[d] - self.capacity[d].max(0.0)).max(0.0) / self.volume[d]
+                } else {
+                    0.0
+                }
+            } else {
+                self.held[d]
+            };
+        }
+    }
+
+    /// Domain volumes from the triangle areas; every change of V is a change of pore space.
+    fn update_volumes(&mut self) {
+        for d in 0..self.domains() {
+            let tris = &self.dom_tri[self.dom_offset[d] as usize..self.dom_offset[d + 1] as usize];
+            let v: f64 = tris.iter().map(|&t| self.tri_area[t as usize].max(0.0)).sum();
+            self.capacity[d] += v - self.volume[d];
+            self.volume[d] = v;
+        }
+    }
+
+    /// One step of the fluid, `dt` [s]: network update, pressure solve, flows.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step(
+        &mut self,
+        p: &Particles,
+        bonds: Option<&Bonds>,
+        contacts: &Contacts,
+        neighbor_builds: u64,
+        dt: f64,
+        step: u64,
+    ) -> Result<(), FlowError> {
+        if neighbor_builds != self.neighbor_builds_seen {
+            self.neighbor_builds_seen = neighbor_builds;
+            self.attach(p, bonds, contacts);
+            // Far from the triangulated positions the Delaunay property is lost: start afresh.
+            let lim = (0.5 * self.params.rmin).powi(2);
+            let moved = p.pos.iter().zip(&self.tri_ref).any(|(a, b)| {
+                (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) > lim
+            });
+            if moved {
+                self.update_areas(p);
+                self.update_volumes();
+                self.retriangulate(p, bonds, contacts);
+            }
+        }
+        if self.update_areas(p) {
+            self.update_volumes();
+            self.retriangulate(p, bonds, contacts);
+        }
+        self.update_volumes();
+        if self.update_channels(p, bonds, contacts) {
+            self.regroup(p);
+        }
+        match self.params.solver {
+            FluidSolver::Implicit => self.implicit(dt),
+            FluidSolver::Explicit => self.explicit(dt),
+        }
+        self.check(p, dt, step)
+    }
+
+    /// Injection into each domain this step [m^2/s].
+    fn injection_domain(&self) -> Option<usize> {
+        (self.injecting && self.source_tri != OUTSIDE && self.injection_rate > 0.0)
+            .then(|| self.tri_domain[self.source_tri as usize] as usize)
+    }
+
+    /// The explicit stability limit V / (Kf sum C) over free domains [s].
+    pub fn explicit_limit(&self) -> f64 {
+        let n = self.domains();
+        let mut csum = vec![0.0f64; n];
+        for e in 0..self.topo.edge.len() {
+            let c = self.conductance[e];
+            if c == 0.0 {
+                continue;
+            }
+            let [ta, tb] = self.topo.edge_tri[e];
+            let da = self.tri_domain[ta as usize] as usize;
+            if tb == OUTSIDE {
+                if self.params.sides[self.topo.edge_side[e] as usize].is_some() {
+                    csum[da] += c;
+                }
+                continue;
+            }
+            let db = self.tri_domain[tb as usize] as usize;
+            if da != db {
+                csum[da] += c;
+                csum[db] += c;
+            }
+        }
+        let kf = self.params.bulk_modulus;
+        (0..n)
+            .filter(|&d| self.held[d].is_nan() && csum[d] > 0.0)
+            .map(|d| self.volume[d] / (kf * csum[d]))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Flows at the pressures `flux_p` (per domain), moved over `h` seconds; returns nothing, but
+    /// updates fluid, the boundary tallies and `flow_rate`.
+    fn move_fluid(&mut self, h: f64) {
+        let mut bin = 0.0;
+        let mut bout = 0.0;
+        for e in 0..self.topo.edge.len() {
+            let c = self.conductance[e];
+            if c == 0.0 {
+                self.flow_rate[e] = 0.0;
+                continue;
+            }
+            let [ta, tb] = self.topo.edge_tri[e];
+            let da = self.tri_domain[ta as usize] as usize;
+            let (pb, db) = if tb == OUTSIDE {
+                match self.params.sides[self.topo.edge_side[e] as usize] {
+                    Some(ps) => (ps, usize::MAX),
+                    None => {
+                        self.flow_rate[e] = 0.0;
+                        continue;
+                    }
+                }
+            } else {
+                let db = self.tri_domain[tb as usize] as usize;
+                if db == da {
+                    self.flow_rate[e] = 0.0;
+                    continue;
+                }
+                (self.flux_p[db], db)
+            };
+            let q = c * (self.flux_p[da] - pb);
+            self.flow_rate[e] = q;
+            let a_free = self.held[da].is_nan();
+            let b_free = db != usize::MAX && self.held[db].is_nan();
+            if a_free {
+                self.fluid[da] -= q * h;
+            }
+            if b_free {
+                self.fluid[db] += q * h;
+            }
+            // Flow between the store and a held boundary or held domain.
+            match (a_free, b_free) {
+                (true, false) => {
+                    if q > 0.0 {
+                        bout += q;
+                    } else {
+                        bin -= q;
+                    }
+                    self.drained += q * h;
+                }
+                (false, true) => {
+                    if q < 0.0 {
+                        bout -= q;
+                    } else {
+                        bin += q;
+                    }
+                    self.drained -= q * h;
+                }
+                _ => {}
+            }
+        }
+        if let Some(d) = self.injection_domain() {
+            if self.held[d].is_nan() {
+                self.fluid[d] += self.injection_rate * h;
+            } else {
+                self.drained += self.injection_rate * h;
+            }
+            self.injected += self.injection_rate * h;
+        }
+        self.boundary_in = bin;
+        self.boundary_out = bout;
+    }
+
+    fn explicit(&mut self, dt: f64) {
+        let n = if self.params.substeps {
+            let lim = 0.9 * self.explicit_limit();
+            if lim.is_finite() && lim > 0.0 {
+                (dt / lim).ceil().clamp(1.0, 1e7) as u32
+            } else {
+                1
+            }
+        } else {
+            1
+        };
+        self.substeps = n;
+        let h = dt / n as f64;
+        for _ in 0..n {
+            self.flux_p.clone_from(&self.pressure);
+            self.move_fluid(h);
+            self.derive_pressures();
+        }
+    }
+
+    fn implicit(&mut self, dt: f64) {
+        let n = self.domains();
+        let kf = self.params.bulk_modulus;
+        let inj = self.injection_domain();
+        let mut active: Vec<bool> = (0..n)
+            .map(|d| {
+                self.held[d].is_nan() && {
+                    let extra = if Some(d) == inj { dt * self.injection_rate } else { 0.0 };
+                    self.fluid[d] + extra > self.capacity[d].max(0.0) || self.pressure[d] > 0.0
+                }
+            })
+            .collect();
+        self.row_of.resize(n, u32::MAX);
+        for _pass in 0..8 {
+            let mut rows = 0u32;
+            for d in 0..n {
+                self.row_of[d] = if active[d] {
+                    rows += 1;
+                    rows - 1
+                } else {
+                    u32::MAX
+                };
+            }
+            self.sys.clear(rows as usize);
+            self.x.clear();
+            for d in 0..n {
+                if active[d] {
+                    let r = self.row_of[d] as usize;
+                    self.sys.diag[r] = self.volume[d] / kf;
+                    self.sys.rhs[r] = self.fluid[d] - self.capacity[d].max(0.0)
+                        + if Some(d) == inj { dt * self.injection_rate } else { 0.0 };
+                    self.x.push(self.pressure[d]);
+                }
+            }
+            let known = |s: &Self, d: usize| if s.held[d].is_nan() { 0.0 } else { s.held[d] };
+            for e in 0..self.topo.edge.len() {
+                let c = self.conductance[e];
+                if c == 0.0 {
+                    continue;
+                }
+                let g = dt * c;
+                let [ta, tb] = self.topo.edge_tri[e];
+                let da = self.tri_domain[ta as usize] as usize;
+                if tb == OUTSIDE {
+                    if let Some(ps) = self.params.sides[self.topo.edge_side[e] as usize] {
+                        if active[da] {
+                            let r = self.row_of[da] as usize;
+                            self.sys.diag[r] += g;
+                            self.sys.rhs[r] += g * ps;
+                        }
+                    }
+                    continue;
+                }
+                let db = self.tri_domain[tb as usize] as usize;
+                if da == db {
+                    continue;
+                }
+                match (active[da], active[db]) {
+                    (true, true) => {
+                        let (ra, rb) = (self.row_of[da], self.row_of[db]);
+                        self.sys.diag[ra as usize] += g;
+                        self.sys.diag[rb as usize] += g;
+                        self.sys.links.push((ra, rb, g));
+                    }
+                    (true, false) => {
+                        let r = self.row_of[da] as usize;
+                        self.sys.diag[r] += g;
+                        self.sys.rhs[r] += g * known(self, db);
+                    }
+                    (false, true) => {
+                        let r = self.row_of[db] as usize;
+                        self.sys.diag[r] += g;
+                        self.sys.rhs[r] += g * known(self, da);
+                    }
+                    (false, false) => {}
+                }
+            }
+            let mut x = std::mem::take(&mut self.x);
+            let st = self.sys.solve(&mut x, self.params.tolerance, 10_000);
+            self.solver_iterations += st.iterations as u64;
+            let mut dropped = false;
+            for d in 0..n {
+                if active[d] && x[self.row_of[d] as usize] < 0.0 {
+                    active[d] = false;
+                    dropped = true;
+                }
+            }
+            self.x = x;
+            if !dropped {
+                break;
+            }
+        }
+        self.flux_p.resize(n, 0.0);
+        for d in 0..n {
+            self.flux_p[d] = if !self.held[d].is_nan() {
+                self.held[d]
+            } else if active[d] {
+                self.x[self.row_of[d] as usize].max(0.0)
+            } else {
+                0.0
+            };
+        }
+        self.substeps = 1;
+        self.move_fluid(dt);
+        self.derive_pressures();
+    }
+
+    fn check(&self, p: &Particles, dt: f64, step: u64) -> Result<(), FlowError> {
+        let limit = self.params.max_pressure;
+        if let Some(d) = (0..self.domains())
+            .find(|&d| !(self.pressure[d].is_finite() && self.pressure[d] <= limit))
+        {
+            let t = self.topo.tri[self.dom_tri[self.dom_offset[d] as usize] as usize];
+            let x = p.pos[t[0] as usize];
+            return Err(FlowError {
+                step,
+                domain: d,
+                pressure: self.pressure[d],
+                x: x[0],
+                y: x[1],
+                limit,
+                solver: match self.params.solver {
+                    FluidSolver::Explicit => "explicit",
+                    FluidSolver::Implicit => "implicit",
+                },
+                substep: dt / self.substeps as f64,
+                stable: self.explicit_limit(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Pressure on each particle bounding a domain, 2 P r sin(phi) along the corner bisector
+    /// (eq 5.9), and viscous drag (w/2) dP on both particles of a channel, along the flow
+    /// (eq 5.8). Added to `p.force`; also kept in `self.force`.
+    pub fn apply_forces(&mut self, p: &mut Particles) {
+        for f in self.force.iter_mut() {
+            *f = [0.0; 2];
+        }
+        for (t, v) in self.topo.tri.iter().enumerate() {
+            let pr = self.pressure[self.tri_domain[t] as usize];
+            if pr == 0.0 {
+                continue;
+            }
+            for k in 0..3 {
+                let a = v[k] as usize;
+                let (b, c) = (v[(k + 1) % 3] as usize, v[(k + 2) % 3] as usize);
+                let e1 = unit([p.pos[b][0] - p.pos[a][0], p.pos[b][1] - p.pos[a][1]]);
+                let e2 = unit([p.pos[c][0] - p.pos[a][0], p.pos[c][1] - p.pos[a][1]]);
+                let cos2 = (e1[0] * e2[0] + e1[1] * e2[1]).clamp(-1.0, 1.0);
+                let sin_half = (0.5 * (1.0 - cos2)).sqrt();
+                let u = unit([e1[0] + e2[0], e1[1] + e2[1]]);
+                let mag = 2.0 * pr * p.radius[a] * sin_half;
+                self.force[a][0] -= mag * u[0];
+                self.force[a][1] -= mag * u[1];
+            }
+        }
+        for e in 0..self.topo.edge.len() {
+            let q = self.flow_rate[e];
+            if q == 0.0 {
+                continue;
+            }
+            let [ta, tb] = self.topo.edge_tri[e];
+            let pa = self.flux_p[self.tri_domain[ta as usize] as usize];
+            let pb = if tb == OUTSIDE {
+                self.params.sides[self.topo.edge_side[e] as usize].unwrap_or(pa)
+            } else {
+                self.flux_p[self.tri_domain[tb as usize] as usize]
+            };
+            let [i, j] = self.topo.edge[e];
+            let (i, j) = (i as usize, j as usize);
+            // Normal of the edge pointing away from the first triangle's third vertex.
+            let tv = self.topo.tri[ta as usize];
+            let k = tv.iter().find(|&&v| v as usize != i && v as usize != j).copied().unwrap_or(0) as usize;
+            let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
+            let mut n = unit([-d[1], d[0]]);
+            let to_k = [p.pos[k][0] - p.pos[i][0], p.pos[k][1] - p.pos[i][1]];
+            if n[0] * to_k[0] + n[1] * to_k[1] > 0.0 {
+                n = [-n[0], -n[1]];
+            }
+            let f = 0.5 * self.aperture[e] * (pa - pb);
+            for q in [i, j] {
+                self.force[q][0] += f * n[0];
+                self.force[q][1] += f * n[1];
+            }
+        }
+        for (q, f) in self.force.iter().enumerate() {
+            p.force[q][0] += f[0];
+            p.force[q][1] += f[1];
+        }
+    }
+
+    /// Stiffness the fluid adds to each particle's translation [N/m], a Gershgorin row bound of
+    /// dF/dx through eq 5.4: Kf c_i (sum of the chords c of the domain's corners in the triangle)
+    /// / V, with chord c = 2 r sin(phi).
+    pub fn stiffness(&self, p: &Particles) -> Vec<f64> {
+        let mut k = vec![0.0; p.len()];
+        let kf = self.params.bulk_modulus;
+        for (t, v) in self.topo.tri.iter().enumerate() {
+            let vol = self.volume[self.tri_domain[t] as usize];
+            if vol <= 0.0 {
+                continue;
+            }
+            let mut chord = [0.0; 3];
+            for kk in 0..3 {
+                let a = v[kk] as usize;
+                let (b, c) = (v[(kk + 1) % 3] as usize, v[(kk + 2) % 3] as usize);
+                let e1 = unit([p.pos[b][0] - p.pos[a][0], p.pos[b][1] - p.pos[a][1]]);
+                let e2 = unit([p.pos[c][0] - p.pos[a][0], p.pos[c][1] - p.pos[a][1]]);
+                let cos2 = (e1[0] * e2[0] + e1[1] * e2[1]).clamp(-1.0, 1.0);
+                chord[kk] = 2.0 * p.radius[a] * (0.5 * (1.0 - cos2)).sqrt();
+            }
+            let sum: f64 = chord.iter().sum();
+            for kk in 0..3 {
+                k[v[kk] as usize] += kf * chord[kk] * sum / vol;
+            }
+        }
+        k
+    }
+
+    /// The network as recorded in a frame.
+    pub fn frame(&self, p: &Particles) -> FlowFrame {
+        let n = self.domains();
+        let mut fr = FlowFrame {
+            pressure: self.pressure.clone(),
+            volume: self.volume.clone(),
+            saturation: (0..n)
+                .map(|d| {
+                    if !self.held[d].is_nan() {
+                        1.0
+                    } else if self.capacity[d] > 0.0 {
+                        self.fluid[d] / self.capacity[d]
+                    } else {
+                        1.0
+                    }
+                })
+                .collect(),
+            ..FlowFrame::default()
+        };
+        let mut verts: Vec<u32> = Vec::new();
+        for d in 0..n {
+            verts.clear();
+            for &t in &self.dom_tri[self.dom_offset[d] as usize..self.dom_offset[d + 1] as usize] {
+                verts.extend(self.topo.tri[t as usize].iter().map(|&q| p.id[q as usize].0));
+            }
+            verts.sort_unstable();
+            verts.dedup();
+            fr.vertex_count.push(verts.len() as u32);
+            fr.vertices.extend_from_slice(&verts);
+        }
+        for e in 0..self.topo.edge.len() {
+            if self.channel[e] {
+                let [i, j] = self.topo.edge[e];
+                fr.channel_i.push(p.id[i as usize].0);
+                fr.channel_j.push(p.id[j as usize].0);
+                fr.aperture.push(self.aperture[e]);
+                fr.flow_rate.push(self.flow_rate[e]);
+            }
+        }
+        fr
+    }
+}
+
+fn unit(v: [f64; 2]) -> [f64; 2] {
+    let l = (v[0] * v[0] + v[1] * v[1]).sqrt();
+    if l > 0.0 {
+        [v[0] / l, v[1] / l]
+    } else {
+        [0.0, 0.0]
+    }
+}
+
+/// Index of pair (i, j) in lists sorted by (i, j).
+fn bsearch_pair(ci: &[u32], cj: &[u32], i: u32, j: u32) -> Option<usize> {
+    let (mut lo, mut hi) = (0usize, ci.len());
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if (ci[mid], cj[mid]) < (i, j) {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    (lo < ci.len() && ci[lo] == i && cj[lo] == j).then_some(lo)
+}
+
+/// The bond of pair (i, j), if any (bonds are sorted by (i, j)).
+fn find_bond(b: &Bonds, i: u32, j: u32) -> u32 {
+    bsearch_pair(&b.i, &b.j, i, j).map_or(u32::MAX, |k| k as u32)
+}
+
+/// For each sliver triangle, its longest interior edge: merged whatever the channel rule.
+fn sliver_edges(topo: &Topology, area: &[f64], pos: &[[f64; 2]], rmin: f64) -> Vec<bool> {
+    let mut forced = vec![false; topo.edge.len()];
+    for (t, edges) in topo.tri_edge.iter().enumerate() {
+        if area[t] >= SLIVER_AREA * rmin * rmin {
+            continue;
+        }
+        let mut best: Option<(f64, u32)> = None;
+        for &e in edges {
+            if topo.edge_side[e as usize] != INTERIOR {
+                continue;
+            }
+            let [i, j] = topo.edge[e as usize];
+            let (a, b) = (pos[i as usize], pos[j as usize]);
+            let l2 = (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
+            if best.is_none_or(|(l, _)| l2 > l) {
+                best = Some((l2, e));
+            }
+        }
+        if let Some((_, e)) = best {
+            forced[e as usize] = true;
+        }
+    }
+    forced
+}
