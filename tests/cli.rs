@@ -341,3 +341,67 @@ fn set_h5_attrs(path: &Path, attrs: &[(&str, &str)]) {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+const TINY_HYDROFRAC: &str = "\
+name: tiny_hf
+seed: 5
+scene: hydrofrac_rock
+specimen: {shape: borehole, width: 50 mm, height: 50 mm, borehole_radius: 6 mm, rmin: 0.75 mm, rmax: 1.5 mm}
+material: {young_modulus: 66 GPa, stiffness_ratio: 0.55, shear_strength: 157.5 MPa, tensile_strength: 15.8 MPa, friction: 0.5, poisson_ratio: 0.25}
+loading: {confining_x: 10 MPa, confining_y: 5 MPa, confine_tolerance: 0.05, max_steps: 30000}
+fluid: {viscosity: 0.1 mPa.s, initial_aperture: 7e-7 m, pressurization_rate: 25 MPa/s, time_compression: 100000}
+record: {series_every: 100, frame_every: 10000, checkpoint_every: 10000}
+";
+
+/// A fluid scene: run.h5 has a /flow group whose CSR layout is consistent, it matches the
+/// schema, the series balance fluid volume, and the borehole pressurizes once injection starts.
+#[test]
+fn hydrofrac_archive_has_a_consistent_flow_group() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run_tiny(tmp.path(), TINY_HYDROFRAC, 2);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let run_dir = tmp.path().join("out/tiny_hf");
+    let chk = Command::new(python())
+        .arg(repo().join("tests/python/check_archive.py"))
+        .arg(&run_dir)
+        .arg("--h5dump")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&chk.stdout);
+    assert!(chk.status.success() && text.contains(" 0 failed"), "{text}{}", String::from_utf8_lossy(&chk.stderr));
+    let script = r#"
+import sys, h5py, numpy as np, polars as pl
+d = sys.argv[1]
+with h5py.File(d + '/run.h5') as f:
+    fl = f['flow']
+    nf = len(fl['step'])
+    assert nf == len(f['frames/step']) and nf >= 3, nf
+    do, vo, co = (fl[k][:] for k in ('frame_domain_offset', 'frame_vertex_offset', 'frame_channel_offset'))
+    assert len(do) == nf + 1 and do[-1] == len(fl['domain/pressure']), (len(do), do[-1])
+    assert vo[-1] == len(fl['domain/vertices']) and co[-1] == len(fl['channel/i'])
+    vc = fl['domain/vertex_count'][:]
+    for k in range(nf):
+        assert vc[do[k]:do[k + 1]].sum() == vo[k + 1] - vo[k]
+    assert (fl['domain/vertices'][:] < len(f['particles/id'])).all()
+s = pl.read_parquet(d + '/series.parquet')
+inj, dr, st = (s[c].to_numpy() for c in ('injected_volume_m2', 'drained_volume_m2', 'stored_volume_m2'))
+err = np.abs((inj - dr) - (st - st[0])).max()
+assert err <= 1e-9 * max(inj.max(), st[0]), err
+on = s.filter(pl.col('injecting') == 1)
+assert on.height > 10, on.height
+p = on['borehole_pressure_pa'].to_numpy()
+assert p[-1] > p[0] + 1e5, (p[0], p[-1])
+print('ok')
+"#;
+    let out = Command::new(python())
+        .arg("-c")
+        .arg(script)
+        .arg(&run_dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    // The same scene on one thread is bit-identical.
+    let one = tempfile::tempdir().unwrap();
+    assert!(run_tiny(one.path(), TINY_HYDROFRAC, 1).status.success());
+    assert_eq!(fingerprint(&run_dir), fingerprint(&one.path().join("out/tiny_hf")));
+}

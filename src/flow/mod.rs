@@ -96,6 +96,10 @@ pub struct Flow {
     forced_open: Vec<bool>,
     /// Per edge: the two triangles are one domain (no channel, or forced).
     pub open: Vec<bool>,
+    /// Per edge: the pair's gap when the edge first appeared [m] (NaN until measured). The gaps
+    /// of the packing are solid skeleton, not pore throats: an aperture counts only the opening
+    /// since (the thesis calibrates w0 alone against the permeability).
+    gap_ref: Vec<f64>,
     pub channel: Vec<bool>,
     /// Aperture w [m], conductance w^3/(12 mu Lp) [m^2/(Pa s)] and flow rate of the last step
     /// from the edge's first triangle to its second (or out of the specimen) [m^2/s].
@@ -174,6 +178,7 @@ impl Flow {
             edge_bond: Vec::new(),
             forced_open: Vec::new(),
             open: Vec::new(),
+            gap_ref: Vec::new(),
             channel: Vec::new(),
             aperture: Vec::new(),
             conductance: Vec::new(),
@@ -315,6 +320,9 @@ impl Flow {
         let prm = &self.params;
         if self.forced_open.len() != ne {
             self.forced_open = sliver_edges(&self.topo, &self.tri_area, &p.pos, prm.rmin);
+            if self.gap_ref.len() != ne {
+                self.gap_ref = vec![f64::NAN; ne];
+            }
             self.open = vec![false; ne];
             self.channel = vec![false; ne];
             self.aperture = vec![0.0; ne];
@@ -327,6 +335,10 @@ impl Flow {
             let (i, j) = (i as usize, j as usize);
             let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
             let gap = (d[0] * d[0] + d[1] * d[1]).sqrt() - p.radius[i] - p.radius[j];
+            if self.gap_ref[e].is_nan() {
+                self.gap_ref[e] = gap.max(0.0);
+            }
+            let opening = gap - self.gap_ref[e];
             let b = self.edge_bond[e];
             let bonded = b != u32::MAX && bonds.is_some_and(|bs| bs.intact(b as usize));
             let force = if bonded {
@@ -340,7 +352,7 @@ impl Flow {
             let w = if force > 0.0 {
                 prm.initial_aperture * prm.half_aperture_force / (force + prm.half_aperture_force)
             } else {
-                prm.initial_aperture + gap.max(0.0)
+                prm.initial_aperture + opening.max(0.0)
             };
             let (ri, rj) = (p.radius[i], p.radius[j]);
             let lp = 4.0 * ri * rj / (ri + rj);
@@ -511,8 +523,20 @@ impl Flow {
             })
             .collect();
         let old_p = self.pressure_by_triangle();
+        let old_edges = std::mem::take(&mut self.topo.edge);
+        let old_ref = std::mem::take(&mut self.gap_ref);
         let (topo, locate) = network::triangulate(&p.pos, self.params.bounds);
         self.topo = topo;
+        // Pairs that stay neighbours keep their reference gap.
+        self.gap_ref = self
+            .topo
+            .edge
+            .iter()
+            .map(|e| match old_edges.binary_search(e) {
+                Ok(k) => old_ref[k],
+                Err(_) => f64::NAN,
+            })
+            .collect();
         self.locate = locate;
         self.tri_ref.clone_from(&p.pos);
         let nt = self.topo.tri.len();

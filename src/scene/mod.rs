@@ -166,12 +166,14 @@ impl Scene {
         let frozen = pl.scene == SceneKind::Permeability;
         let (crit, worst) = match (&flow, frozen) {
             (Some(f), true) => {
-                let lim = f.explicit_limit();
-                let factor = match pl.numerics.fluid_solver {
-                    FluidSolver::Explicit => 0.9,
-                    FluidSolver::Implicit => 1000.0,
+                // Explicit: its stability limit. Implicit: backward Euler with a step far beyond
+                // any diffusion time of a laboratory specimen, which lands on the steady state in
+                // a few steps.
+                let dt = match pl.numerics.fluid_solver {
+                    FluidSolver::Explicit => 0.9 * f.explicit_limit(),
+                    FluidSolver::Implicit => 1e4,
                 };
-                (pl.numerics.fluid_dt.unwrap_or(factor * lim), worst)
+                (pl.numerics.fluid_dt.unwrap_or(dt), worst)
             }
             _ => (crit, worst),
         };

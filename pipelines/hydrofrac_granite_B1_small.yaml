@@ -1,0 +1,49 @@
+# Hydraulic fracturing of Kurokamijima granite, thesis case B1 (table 5.2): model B (homogeneous: r 0.5-1.0 mm, about 18,500 particles at full size),
+# low viscosity fluid (0.1 mPa.s), confining 10 MPa along x and 5 MPa along y by frictionless servo walls
+# (fig 5.7), injection at a constant pressurization rate into the central borehole (r = 10 mm).
+# Table 5.1 parameters (its column labels are swapped: this is model B). Small variant: 100 x 100 mm (a quarter of the particles), same borehole.
+# Time compression 1e4 (DESIGN section 6): 25 MPa/s of a closed borehole and the viscosity
+# over 1e4 keep injection against infiltration as at 25 MPa/s, over about 2e5 steps.
+name: hydrofrac_granite_B1_small
+seed: 1
+scene: hydrofrac_rock
+specimen:
+  shape: borehole
+  width: 100 mm
+  height: 100 mm
+  borehole_radius: 10 mm
+  rmin: 0.5 mm
+  rmax: 1.0 mm
+material:
+  density: 2620 kg/m3
+  young_modulus: 84 GPa
+  stiffness_ratio: 0.7
+  shear_strength: 249 MPa
+  tensile_strength: 21 MPa
+  friction: 0.5
+  poisson_ratio: 0.25
+platen:
+  young_modulus: 200 GPa
+  poisson_ratio: 0.3
+loading:
+  confining_x: 10 MPa
+  confining_y: 5 MPa
+  wall_friction: 0.0
+  stop_below_peak: 0.7
+  max_steps: 600000
+fluid:
+  viscosity: 0.1 mPa.s
+  bulk_modulus: 2 GPa
+  initial_aperture: 5.775e-7 m
+  assumed_porosity: 0.002
+  initial_saturation: 0.1
+  injection: pressure_rate
+  pressurization_rate: 25 MPa/s
+  time_compression: 10000
+  boundary: sealed
+numerics:
+  fluid_solver: implicit
+record:
+  series_every: 200
+  frame_every: 10000
+  checkpoint_every: 100000
