@@ -2,8 +2,9 @@
 # high viscosity fluid (100 mPa.s), confining 10 MPa along x and 5 MPa along y by frictionless servo walls
 # (fig 5.7), injection at a constant pressurization rate into the central borehole (r = 10 mm).
 # Table 5.1 parameters (its column labels are swapped: this is model B). Small variant: 100 x 100 mm (a quarter of the particles), same borehole.
-# Time compression 1e4 (DESIGN section 6): 25 MPa/s of a closed borehole and the viscosity
-# over 1e4 keep injection against infiltration as at 25 MPa/s, over about 2e5 steps.
+# Time compression 400 (DESIGN section 6): 600 MPa/s of a closed borehole and the viscosity
+# over 400 keep injection against infiltration as at 600 MPa/s, over about 2e5 steps (the thesis
+# injected over about 8e7 steps: 400 times more at a similar step).
 name: hydrofrac_granite_B2_small
 seed: 1
 scene: hydrofrac_rock
@@ -38,8 +39,8 @@ fluid:
   assumed_porosity: 0.002
   initial_saturation: 0.1
   injection: pressure_rate
-  pressurization_rate: 25 MPa/s
-  time_compression: 10000
+  pressurization_rate: 600 MPa/s
+  time_compression: 400
   boundary: sealed
 numerics:
   fluid_solver: implicit

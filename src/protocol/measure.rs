@@ -108,9 +108,9 @@ mod axis_tests {
     fn principal_axis_of_a_line_is_its_direction() {
         for deg in [-60.0f64, 0.0, 15.0, 45.0, 89.0] {
             let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
-            let pts = (0..20).map(|k| {
-                let t = k as f64 - 10.0;
-                // A line with a small scatter across it.
+            // A line with a symmetric scatter across it.
+            let pts = (0..40).map(|k| {
+                let t = (k / 2) as f64 - 10.0;
                 let off = if k % 2 == 0 { 0.1 } else { -0.1 };
                 [t * c - off * s, t * s + off * c]
             });
