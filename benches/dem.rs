@@ -5,7 +5,10 @@
 //! - `A`, `B`: the peers' common start state (`PEERS_DATA`, default `../shared/bench/peers/data`):
 //!   10,000 spheres in the plane, linear contacts kn = 1e5 N/m, ks = 2/7 kn, friction 0.5,
 //!   dt = 7.5e-7 s, skin 0.15 mm; A: gravity and four walls, the top one moving down at 0.05 m/s;
-//!   B: 18,158 bonds between glued platen strips, the top strip moving down at 0.05 m/s.
+//!   B: 18,158 bonds between glued platen strips, the top strip moving down at 0.05 m/s;
+//! - `B1`, `B1dry`: thesis hydrofrac case B1 (`pipelines/hydrofrac_granite_B1.yaml`, about 18,500
+//!   bonded discs, servo walls, borehole) with the pore network injecting, and the same scene with
+//!   the fluid removed: the cost of the fluid.
 //! Prints one line: case, threads, particles, steps, wall seconds, particle-steps/s.
 //! `benches/run_benches.sh` runs them all under `/usr/bin/time` for the peak RSS.
 
@@ -136,14 +139,24 @@ fn peers_scene(data: &Path, bonded: bool) -> Scene {
     s
 }
 
-fn ucs_scene() -> Scene {
-    let pl = config::load(Path::new("pipelines/ucs_granite.yaml")).expect("pipeline");
+fn pipeline_scene(path: &str) -> Scene {
+    let pl = config::load(Path::new(path)).expect("pipeline");
     let s = &pl.specimen;
-    let params = dempipe::pack::PackParams {
-        shape: dempipe::pack::Shape::Rectangle {
+    let shape = match s.shape {
+        config::ShapeKind::Borehole => dempipe::pack::Shape::RectangleWithBorehole {
+            width: s.width,
+            height: s.height,
+            borehole_radius: s.borehole_radius,
+            lining_radius: s.lining_radius,
+            centre: [0.5 * s.width, 0.5 * s.height],
+        },
+        _ => dempipe::pack::Shape::Rectangle {
             width: s.width,
             height: s.height,
         },
+    };
+    let params = dempipe::pack::PackParams {
+        shape,
         rmin: s.rmin,
         rmax: s.rmax,
         seed: pl.seed,
@@ -183,17 +196,26 @@ fn main() {
         let mut s = match case.as_str() {
             "A" => peers_scene(&data, false),
             "B" => peers_scene(&data, true),
-            _ => ucs_scene(),
+            "B1" | "B1dry" => {
+                let mut s = pipeline_scene("pipelines/hydrofrac_granite_B1.yaml");
+                if case == "B1dry" {
+                    s.flow = None;
+                } else if let Some(f) = &mut s.flow {
+                    f.injecting = true;
+                }
+                s
+            }
+            _ => pipeline_scene("pipelines/ucs_granite.yaml"),
         };
         let warm = 500;
         for _ in 0..warm {
-            s.protocol.apply_kinematics(&mut s.particles);
+            s.prepare_step();
             dempipe::integrate::step(&mut s).expect("stable");
         }
         let builds0 = s.neighbors.builds;
         let t = Instant::now();
         for _ in 0..steps {
-            s.protocol.apply_kinematics(&mut s.particles);
+            s.prepare_step();
             dempipe::integrate::step(&mut s).expect("stable");
         }
         let wall = t.elapsed().as_secs_f64();

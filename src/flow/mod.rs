@@ -16,6 +16,7 @@ pub mod solve;
 use crate::config::{FluidSolver, Injection};
 use crate::state::{Bonds, Contacts, Particles};
 use network::{group_domains, signed_area, Locator, Topology, INTERIOR, OUTSIDE, SLIVER_AREA};
+use rayon::prelude::*;
 use solve::System;
 
 /// Fixed settings of a scene's fluid.
@@ -108,6 +109,8 @@ pub struct Flow {
     pub flow_rate: Vec<f64>,
     pub tri_area: Vec<f64>,
     pub tri_domain: Vec<u32>,
+    /// Per edge: the domains of its two triangles (OUTSIDE beyond the hull).
+    edge_dom: Vec<[u32; 2]>,
     /// Triangle containing the borehole centre (OUTSIDE without a source).
     pub source_tri: u32,
     /// Per domain: apparent volume V [m^2], capacity Vc [m^2], fluid Vf [m^2], pressure [Pa], and
@@ -185,6 +188,7 @@ impl Flow {
             flow_rate: Vec::new(),
             tri_area: Vec::new(),
             tri_domain: Vec::new(),
+            edge_dom: Vec::new(),
             source_tri: OUTSIDE,
             volume: Vec::new(),
             capacity: Vec::new(),
@@ -304,14 +308,17 @@ impl Flow {
 
     /// Triangle areas at the current positions; true if any triangle turned over.
     fn update_areas(&mut self, p: &Particles) -> bool {
-        self.tri_area.clear();
-        let mut inverted = false;
-        for t in &self.topo.tri {
-            let a = signed_area(&p.pos, *t);
-            inverted |= a <= 0.0;
-            self.tri_area.push(a);
-        }
-        inverted
+        self.tri_area.resize(self.topo.tri.len(), 0.0);
+        let tri = &self.topo.tri;
+        self.tri_area
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(crate::physics::CHUNK)
+            .map(|(t, a)| {
+                *a = signed_area(&p.pos, tri[t]);
+                *a <= 0.0
+            })
+            .reduce(|| false, |x, y| x || y)
     }
 
     /// Channel rule, apertures and conductances; returns whether the domain grouping changed.
@@ -329,50 +336,71 @@ impl Flow {
             self.conductance = vec![0.0; ne];
             self.flow_rate = vec![0.0; ne];
         }
-        let mut changed = false;
-        for e in 0..ne {
-            let [i, j] = self.topo.edge[e];
-            let (i, j) = (i as usize, j as usize);
-            let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
-            let gap = (d[0] * d[0] + d[1] * d[1]).sqrt() - p.radius[i] - p.radius[j];
-            if self.gap_ref[e].is_nan() {
-                self.gap_ref[e] = gap.max(0.0);
-            }
-            let opening = gap - self.gap_ref[e];
-            let b = self.edge_bond[e];
-            let bonded = b != u32::MAX && bonds.is_some_and(|bs| bs.intact(b as usize));
-            let force = if bonded {
-                bonds.map_or(0.0, |bs| bs.state[b as usize].fn_)
-            } else if self.edge_contact[e] != u32::MAX {
-                contacts.hist[self.edge_contact[e] as usize].fn_
-            } else {
-                0.0
-            };
-            let channel = bonded || gap < prm.gap_max;
-            let w = if force > 0.0 {
-                prm.initial_aperture * prm.half_aperture_force / (force + prm.half_aperture_force)
-            } else {
-                prm.initial_aperture + opening.max(0.0)
-            };
-            let (ri, rj) = (p.radius[i], p.radius[j]);
-            let lp = 4.0 * ri * rj / (ri + rj);
-            self.channel[e] = channel;
-            self.aperture[e] = w;
-            self.conductance[e] = if channel {
-                w * w * w / (12.0 * prm.viscosity * lp)
-            } else {
-                0.0
-            };
-            let open = !channel || self.forced_open[e];
-            changed |= open != self.open[e];
-            self.open[e] = open;
-        }
+        // Each edge writes only its own slots: parallel and deterministic.
+        let edges = &self.topo.edge;
+        let (edge_bond, edge_contact, forced) = (&self.edge_bond, &self.edge_contact, &self.forced_open);
+        let changed = self
+            .gap_ref
+            .par_iter_mut()
+            .zip(self.channel.par_iter_mut())
+            .zip(self.aperture.par_iter_mut())
+            .zip(self.conductance.par_iter_mut().zip(self.open.par_iter_mut()))
+            .enumerate()
+            .with_min_len(crate::physics::CHUNK)
+            .map(|(e, (((gref, chan), ap), (cond, open)))| {
+                let [i, j] = edges[e];
+                let (i, j) = (i as usize, j as usize);
+                let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
+                let (ri, rj) = (p.radius[i], p.radius[j]);
+                let gap = (d[0] * d[0] + d[1] * d[1]).sqrt() - ri - rj;
+                if gref.is_nan() {
+                    *gref = gap.max(0.0);
+                }
+                let b = edge_bond[e];
+                let bonded = b != u32::MAX && bonds.is_some_and(|bs| bs.intact(b as usize));
+                let force = if bonded {
+                    bonds.map_or(0.0, |bs| bs.state[b as usize].fn_)
+                } else if edge_contact[e] != u32::MAX {
+                    contacts.hist[edge_contact[e] as usize].fn_
+                } else {
+                    0.0
+                };
+                let channel = bonded || gap < prm.gap_max;
+                let w = if force > 0.0 {
+                    prm.initial_aperture * prm.half_aperture_force
+                        / (force + prm.half_aperture_force)
+                } else {
+                    prm.initial_aperture + (gap - *gref).max(0.0)
+                };
+                *chan = channel;
+                *ap = w;
+                // Lp = 2 (2 ri rj / (ri + rj)) (eq 5.2).
+                *cond = if channel {
+                    w * w * w * (ri + rj) / (48.0 * prm.viscosity * ri * rj)
+                } else {
+                    0.0
+                };
+                let o = !channel || forced[e];
+                let flipped = o != *open;
+                *open = o;
+                flipped
+            })
+            .reduce(|| false, |a, b| a || b);
         changed
     }
 
     /// Install a grouping: domain of each triangle, CSR of triangles, held pressures, volumes.
     fn set_domains(&mut self, dom: Vec<u32>, n: usize, p: &Particles) {
         self.tri_domain = dom;
+        self.edge_dom = self
+            .topo
+            .edge_tri
+            .iter()
+            .map(|t| {
+                let b = if t[1] == OUTSIDE { OUTSIDE } else { self.tri_domain[t[1] as usize] };
+                [self.tri_domain[t[0] as usize], b]
+            })
+            .collect();
         let mut offset = vec![0u32; n + 1];
         for &d in &self.tri_domain {
             offset[d as usize + 1] += 1;
@@ -650,15 +678,15 @@ impl Flow {
             if c == 0.0 {
                 continue;
             }
-            let [ta, tb] = self.topo.edge_tri[e];
-            let da = self.tri_domain[ta as usize] as usize;
-            if tb == OUTSIDE {
+            let [da, db] = self.edge_dom[e];
+            let da = da as usize;
+            if db == OUTSIDE {
                 if self.params.sides[self.topo.edge_side[e] as usize].is_some() {
                     csum[da] += c;
                 }
                 continue;
             }
-            let db = self.tri_domain[tb as usize] as usize;
+            let db = db as usize;
             if da != db {
                 csum[da] += c;
                 csum[db] += c;
@@ -682,9 +710,9 @@ impl Flow {
                 self.flow_rate[e] = 0.0;
                 continue;
             }
-            let [ta, tb] = self.topo.edge_tri[e];
-            let da = self.tri_domain[ta as usize] as usize;
-            let (pb, db) = if tb == OUTSIDE {
+            let [da, db] = self.edge_dom[e];
+            let da = da as usize;
+            let (pb, db) = if db == OUTSIDE {
                 match self.params.sides[self.topo.edge_side[e] as usize] {
                     Some(ps) => (ps, usize::MAX),
                     None => {
@@ -693,7 +721,7 @@ impl Flow {
                     }
                 }
             } else {
-                let db = self.tri_domain[tb as usize] as usize;
+                let db = db as usize;
                 if db == da {
                     self.flow_rate[e] = 0.0;
                     continue;
@@ -776,7 +804,8 @@ impl Flow {
             })
             .collect();
         self.row_of.resize(n, u32::MAX);
-        for _pass in 0..8 {
+        let any_active = active.iter().any(|&a| a);
+        for _pass in 0..if any_active { 8 } else { 0 } {
             let mut rows = 0u32;
             for d in 0..n {
                 self.row_of[d] = if active[d] {
@@ -804,9 +833,9 @@ impl Flow {
                     continue;
                 }
                 let g = dt * c;
-                let [ta, tb] = self.topo.edge_tri[e];
-                let da = self.tri_domain[ta as usize] as usize;
-                if tb == OUTSIDE {
+                let [da, db] = self.edge_dom[e];
+                let da = da as usize;
+                if db == OUTSIDE {
                     if let Some(ps) = self.params.sides[self.topo.edge_side[e] as usize] {
                         if active[da] {
                             let r = self.row_of[da] as usize;
@@ -816,7 +845,7 @@ impl Flow {
                     }
                     continue;
                 }
-                let db = self.tri_domain[tb as usize] as usize;
+                let db = db as usize;
                 if da == db {
                     continue;
                 }
