@@ -359,7 +359,11 @@ record: {series_every: 100, frame_every: 10000, checkpoint_every: 10000}
 fn hydrofrac_archive_has_a_consistent_flow_group() {
     let tmp = tempfile::tempdir().unwrap();
     let out = run_tiny(tmp.path(), TINY_HYDROFRAC, 2);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let run_dir = tmp.path().join("out/tiny_hf");
     let chk = Command::new(python())
         .arg(repo().join("tests/python/check_archive.py"))
@@ -368,7 +372,11 @@ fn hydrofrac_archive_has_a_consistent_flow_group() {
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&chk.stdout);
-    assert!(chk.status.success() && text.contains(" 0 failed"), "{text}{}", String::from_utf8_lossy(&chk.stderr));
+    assert!(
+        chk.status.success() && text.contains(" 0 failed"),
+        "{text}{}",
+        String::from_utf8_lossy(&chk.stderr)
+    );
     let script = r#"
 import sys, h5py, numpy as np, polars as pl
 d = sys.argv[1]
@@ -399,9 +407,17 @@ print('ok')
         .arg(&run_dir)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
     // The same scene on one thread is bit-identical.
     let one = tempfile::tempdir().unwrap();
     assert!(run_tiny(one.path(), TINY_HYDROFRAC, 1).status.success());
-    assert_eq!(fingerprint(&run_dir), fingerprint(&one.path().join("out/tiny_hf")));
+    assert_eq!(
+        fingerprint(&run_dir),
+        fingerprint(&one.path().join("out/tiny_hf"))
+    );
 }

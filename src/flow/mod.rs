@@ -250,7 +250,9 @@ impl Flow {
             f.borehole_volume = f.volume[d as usize];
         }
         f.injection_rate = match f.params.injection {
-            Some(Injection::PressureRate(q)) => q * f.params.time_compression * f.borehole_volume / kf,
+            Some(Injection::PressureRate(q)) => {
+                q * f.params.time_compression * f.borehole_volume / kf
+            }
             Some(Injection::FlowRate(q)) => q * f.params.time_compression,
             None => 0.0,
         };
@@ -322,7 +324,12 @@ impl Flow {
     }
 
     /// Channel rule, apertures and conductances; returns whether the domain grouping changed.
-    fn update_channels(&mut self, p: &Particles, bonds: Option<&Bonds>, contacts: &Contacts) -> bool {
+    fn update_channels(
+        &mut self,
+        p: &Particles,
+        bonds: Option<&Bonds>,
+        contacts: &Contacts,
+    ) -> bool {
         let ne = self.topo.edge.len();
         let prm = &self.params;
         if self.forced_open.len() != ne {
@@ -338,13 +345,18 @@ impl Flow {
         }
         // Each edge writes only its own slots: parallel and deterministic.
         let edges = &self.topo.edge;
-        let (edge_bond, edge_contact, forced) = (&self.edge_bond, &self.edge_contact, &self.forced_open);
+        let (edge_bond, edge_contact, forced) =
+            (&self.edge_bond, &self.edge_contact, &self.forced_open);
         let changed = self
             .gap_ref
             .par_iter_mut()
             .zip(self.channel.par_iter_mut())
             .zip(self.aperture.par_iter_mut())
-            .zip(self.conductance.par_iter_mut().zip(self.open.par_iter_mut()))
+            .zip(
+                self.conductance
+                    .par_iter_mut()
+                    .zip(self.open.par_iter_mut()),
+            )
             .enumerate()
             .with_min_len(crate::physics::CHUNK)
             .map(|(e, (((gref, chan), ap), (cond, open)))| {
@@ -397,7 +409,11 @@ impl Flow {
             .edge_tri
             .iter()
             .map(|t| {
-                let b = if t[1] == OUTSIDE { OUTSIDE } else { self.tri_domain[t[1] as usize] };
+                let b = if t[1] == OUTSIDE {
+                    OUTSIDE
+                } else {
+                    self.tri_domain[t[1] as usize]
+                };
                 [self.tri_domain[t[0] as usize], b]
             })
             .collect();
@@ -511,11 +527,7 @@ impl Flow {
         let sh = self.shares();
         self.release_held(&sh);
         let old_p = self.pressure_by_triangle();
-        let (dom, n) = group_domains(&self.topo, &self.open);
-        self.set_domains(dom, n, p);
-        self.fill(&sh);
-        self.warm_start_from(&old_p);
-        self.derive_pressures();
+        self.install(p, &sh, &old_p);
         self.domain_rebuilds += 1;
     }
 
@@ -546,7 +558,11 @@ impl Flow {
             .tri
             .iter()
             .map(|t| {
-                let (a, b, c) = (p.pos[t[0] as usize], p.pos[t[1] as usize], p.pos[t[2] as usize]);
+                let (a, b, c) = (
+                    p.pos[t[0] as usize],
+                    p.pos[t[1] as usize],
+                    p.pos[t[2] as usize],
+                );
                 [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0]
             })
             .collect();
@@ -589,12 +605,18 @@ impl Flow {
         self.update_areas(p);
         self.update_channels(p, bonds, contacts);
         self.source_tri = OUTSIDE;
+        self.install(p, &new, &new_p);
+        self.retriangulations += 1;
+    }
+
+    /// Group the triangles into domains and fill them with the triangles' shares (pressures of
+    /// the triangles as the solver's warm start).
+    fn install(&mut self, p: &Particles, sh: &Shares, tri_p: &[f64]) {
         let (dom, n) = group_domains(&self.topo, &self.open);
         self.set_domains(dom, n, p);
-        self.fill(&new);
-        self.warm_start_from(&new_p);
+        self.fill(sh);
+        self.warm_start_from(tri_p);
         self.derive_pressures();
-        self.retriangulations += 1;
     }
 
     /// P = Kf max(0, Vf - Vc) / V for free domains; held domains keep their pressure.
@@ -617,7 +639,10 @@ impl Flow {
     fn update_volumes(&mut self) {
         for d in 0..self.domains() {
             let tris = &self.dom_tri[self.dom_offset[d] as usize..self.dom_offset[d + 1] as usize];
-            let v: f64 = tris.iter().map(|&t| self.tri_area[t as usize].max(0.0)).sum();
+            let v: f64 = tris
+                .iter()
+                .map(|&t| self.tri_area[t as usize].max(0.0))
+                .sum();
             self.capacity[d] += v - self.volume[d];
             self.volume[d] = v;
         }
@@ -639,9 +664,11 @@ impl Flow {
             self.attach(p, bonds, contacts);
             // Far from the triangulated positions the Delaunay property is lost: start afresh.
             let lim = (0.5 * self.params.rmin).powi(2);
-            let moved = p.pos.iter().zip(&self.tri_ref).any(|(a, b)| {
-                (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) > lim
-            });
+            let moved = p
+                .pos
+                .iter()
+                .zip(&self.tri_ref)
+                .any(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) > lim);
             if moved {
                 self.update_areas(p);
                 self.update_volumes();
@@ -798,7 +825,11 @@ impl Flow {
         let mut active: Vec<bool> = (0..n)
             .map(|d| {
                 self.held[d].is_nan() && {
-                    let extra = if Some(d) == inj { dt * self.injection_rate } else { 0.0 };
+                    let extra = if Some(d) == inj {
+                        dt * self.injection_rate
+                    } else {
+                        0.0
+                    };
                     self.fluid[d] + extra > self.capacity[d].max(0.0) || self.pressure[d] > 0.0
                 }
             })
@@ -822,7 +853,11 @@ impl Flow {
                     let r = self.row_of[d] as usize;
                     self.sys.diag[r] = self.volume[d] / kf;
                     self.sys.rhs[r] = self.fluid[d] - self.capacity[d].max(0.0)
-                        + if Some(d) == inj { dt * self.injection_rate } else { 0.0 };
+                        + if Some(d) == inj {
+                            dt * self.injection_rate
+                        } else {
+                            0.0
+                        };
                     self.x.push(self.pressure[d]);
                 }
             }
@@ -938,12 +973,7 @@ impl Flow {
             }
             for k in 0..3 {
                 let a = v[k] as usize;
-                let (b, c) = (v[(k + 1) % 3] as usize, v[(k + 2) % 3] as usize);
-                let e1 = unit([p.pos[b][0] - p.pos[a][0], p.pos[b][1] - p.pos[a][1]]);
-                let e2 = unit([p.pos[c][0] - p.pos[a][0], p.pos[c][1] - p.pos[a][1]]);
-                let cos2 = (e1[0] * e2[0] + e1[1] * e2[1]).clamp(-1.0, 1.0);
-                let sin_half = (0.5 * (1.0 - cos2)).sqrt();
-                let u = unit([e1[0] + e2[0], e1[1] + e2[1]]);
+                let (u, sin_half) = corner(&p.pos, *v, k);
                 let mag = 2.0 * pr * p.radius[a] * sin_half;
                 self.force[a][0] -= mag * u[0];
                 self.force[a][1] -= mag * u[1];
@@ -965,7 +995,11 @@ impl Flow {
             let (i, j) = (i as usize, j as usize);
             // Normal of the edge pointing away from the first triangle's third vertex.
             let tv = self.topo.tri[ta as usize];
-            let k = tv.iter().find(|&&v| v as usize != i && v as usize != j).copied().unwrap_or(0) as usize;
+            let k = tv
+                .iter()
+                .find(|&&v| v as usize != i && v as usize != j)
+                .copied()
+                .unwrap_or(0) as usize;
             let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
             let mut n = unit([-d[1], d[0]]);
             let to_k = [p.pos[k][0] - p.pos[i][0], p.pos[k][1] - p.pos[i][1]];
@@ -997,12 +1031,7 @@ impl Flow {
             }
             let mut chord = [0.0; 3];
             for kk in 0..3 {
-                let a = v[kk] as usize;
-                let (b, c) = (v[(kk + 1) % 3] as usize, v[(kk + 2) % 3] as usize);
-                let e1 = unit([p.pos[b][0] - p.pos[a][0], p.pos[b][1] - p.pos[a][1]]);
-                let e2 = unit([p.pos[c][0] - p.pos[a][0], p.pos[c][1] - p.pos[a][1]]);
-                let cos2 = (e1[0] * e2[0] + e1[1] * e2[1]).clamp(-1.0, 1.0);
-                chord[kk] = 2.0 * p.radius[a] * (0.5 * (1.0 - cos2)).sqrt();
+                chord[kk] = 2.0 * p.radius[v[kk] as usize] * corner(&p.pos, *v, kk).1;
             }
             let sum: f64 = chord.iter().sum();
             for kk in 0..3 {
@@ -1035,7 +1064,11 @@ impl Flow {
         for d in 0..n {
             verts.clear();
             for &t in &self.dom_tri[self.dom_offset[d] as usize..self.dom_offset[d + 1] as usize] {
-                verts.extend(self.topo.tri[t as usize].iter().map(|&q| p.id[q as usize].0));
+                verts.extend(
+                    self.topo.tri[t as usize]
+                        .iter()
+                        .map(|&q| p.id[q as usize].0),
+                );
             }
             verts.sort_unstable();
             verts.dedup();
@@ -1053,6 +1086,19 @@ impl Flow {
         }
         fr
     }
+}
+
+/// Corner `k` of triangle `v`: the unit bisector (into the triangle) and sin of half its angle.
+fn corner(pos: &[[f64; 2]], v: [u32; 3], k: usize) -> ([f64; 2], f64) {
+    let a = v[k] as usize;
+    let (b, c) = (v[(k + 1) % 3] as usize, v[(k + 2) % 3] as usize);
+    let e1 = unit([pos[b][0] - pos[a][0], pos[b][1] - pos[a][1]]);
+    let e2 = unit([pos[c][0] - pos[a][0], pos[c][1] - pos[a][1]]);
+    let cos2 = (e1[0] * e2[0] + e1[1] * e2[1]).clamp(-1.0, 1.0);
+    (
+        unit([e1[0] + e2[0], e1[1] + e2[1]]),
+        (0.5 * (1.0 - cos2)).sqrt(),
+    )
 }
 
 fn unit(v: [f64; 2]) -> [f64; 2] {

@@ -186,17 +186,7 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     if s.frozen {
         // Only the fluid advances (the permeameter): the particles are at rest.
         s.forces.events.clear();
-        if let Some(f) = &mut s.flow {
-            f.step(
-                &s.particles,
-                s.bonds.as_ref(),
-                &s.contacts,
-                s.neighbors.builds,
-                s.dt,
-                s.step,
-            )
-            .map_err(Blowup::Fluid)?;
-        }
+        fluid_step(s)?;
         s.step += 1;
         s.time = s.step as f64 * s.dt;
         return Ok(StepOutcome {
@@ -225,16 +215,8 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
         });
     }
     let dt = s.dt;
+    fluid_step(s)?;
     if let Some(f) = &mut s.flow {
-        f.step(
-            &s.particles,
-            s.bonds.as_ref(),
-            &s.contacts,
-            s.neighbors.builds,
-            dt,
-            s.step,
-        )
-        .map_err(Blowup::Fluid)?;
         f.apply_forces(&mut s.particles);
     }
     s.protocol.account_grip_work(&s.particles, dt);
@@ -298,6 +280,23 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     })
 }
 
+/// Advance the pore network over this step at the current positions and forces.
+fn fluid_step(s: &mut Scene) -> Result<(), Blowup> {
+    match &mut s.flow {
+        Some(f) => f
+            .step(
+                &s.particles,
+                s.bonds.as_ref(),
+                &s.contacts,
+                s.neighbors.builds,
+                s.dt,
+                s.step,
+            )
+            .map_err(Blowup::Fluid),
+        None => Ok(()),
+    }
+}
+
 /// The stability guard: finite state, energy bounded by what was put in, particles nearby.
 pub fn guard(s: &Scene, bounds: ([f64; 2], [f64; 2])) -> Result<(), Blowup> {
     let p = &s.particles;
@@ -333,8 +332,7 @@ pub fn guard(s: &Scene, bounds: ([f64; 2], [f64; 2])) -> Result<(), Blowup> {
         });
     }
     let energy = s.total_energy();
-    let input =
-        s.energy.initial + s.energy.wall_work + s.protocol.grip_work + s.energy.fluid_work;
+    let input = s.energy.initial + s.energy.wall_work + s.protocol.grip_work + s.energy.fluid_work;
     // Damping and friction only dissipate; allow a margin for the O(dt^2) oscillation of the
     // leapfrog energy and the lag between half-step velocities and positions.
     if energy > 2.0 * input.max(0.0) + 1e-9 * (1.0 + s.energy.initial.abs()) {

@@ -166,12 +166,7 @@ impl Protocol {
             prestrain: [0.0; 2],
         };
         // Bounds of the packed particles (a disc or rectangle may not reach its outline exactly).
-        let ymin = (0..p.len())
-            .map(|q| p.pos[q][1] - p.radius[q])
-            .fold(f64::INFINITY, f64::min);
-        let ymax = (0..p.len())
-            .map(|q| p.pos[q][1] + p.radius[q])
-            .fold(f64::NEG_INFINITY, f64::max);
+        let (ymin, ymax) = extent(p, 1);
         match pl.scene {
             SceneKind::Ucs | SceneKind::Brazilian => {
                 let span = [-width, 2.0 * width];
@@ -229,25 +224,23 @@ impl Protocol {
                     x[1] *= 1.0 - ey;
                 }
                 proto.prestrain = [ex, ey];
-                let ymin = (0..p.len())
-                    .map(|q| p.pos[q][1] - p.radius[q])
-                    .fold(f64::INFINITY, f64::min);
-                let ymax = (0..p.len())
-                    .map(|q| p.pos[q][1] + p.radius[q])
-                    .fold(f64::NEG_INFINITY, f64::max);
-                let xmin = (0..p.len())
-                    .map(|q| p.pos[q][0] - p.radius[q])
-                    .fold(f64::INFINITY, f64::min);
-                let xmax = (0..p.len())
-                    .map(|q| p.pos[q][0] + p.radius[q])
-                    .fold(f64::NEG_INFINITY, f64::max);
+                let (ymin, ymax) = extent(p, 1);
+                let (xmin, xmax) = extent(p, 0);
                 let fr = pl.loading.wall_friction;
                 let (w, h) = (width, height);
                 // Left and bottom fixed, right and top servo-controlled (fig 5.7a).
-                walls.list.push(platen("left", [xmin, 0.0], [1.0, 0.0], [-h, 2.0 * h], fr));
-                walls.list.push(platen("right", [xmax, 0.0], [-1.0, 0.0], [-2.0 * h, h], fr));
-                walls.list.push(platen("bottom", [0.0, ymin], [0.0, 1.0], [-w, 2.0 * w], fr));
-                walls.list.push(platen("top", [0.0, ymax], [0.0, -1.0], [-2.0 * w, w], fr));
+                walls
+                    .list
+                    .push(platen("left", [xmin, 0.0], [1.0, 0.0], [-h, 2.0 * h], fr));
+                walls
+                    .list
+                    .push(platen("right", [xmax, 0.0], [-1.0, 0.0], [-2.0 * h, h], fr));
+                walls
+                    .list
+                    .push(platen("bottom", [0.0, ymin], [0.0, 1.0], [-w, 2.0 * w], fr));
+                walls
+                    .list
+                    .push(platen("top", [0.0, ymax], [0.0, -1.0], [-2.0 * w, w], fr));
                 proto.servo.push(Servo {
                     wall: 1,
                     span: [2, 3],
@@ -275,7 +268,8 @@ impl Protocol {
         let w = &walls.list[s.wall];
         let (a, b) = (&walls.list[s.span[0]], &walls.list[s.span[1]]);
         // Distance between the two bounding walls along their normal.
-        let len = ((b.point[0] - a.point[0]) * a.normal[0] + (b.point[1] - a.point[1]) * a.normal[1])
+        let len = ((b.point[0] - a.point[0]) * a.normal[0]
+            + (b.point[1] - a.point[1]) * a.normal[1])
             .abs();
         -(w.elastic_force[0] * w.normal[0] + w.elastic_force[1] * w.normal[1])
             / len.max(f64::MIN_POSITIVE)
@@ -288,7 +282,8 @@ impl Protocol {
         for s in &self.servo {
             let sigma = self.wall_stress(walls, s);
             ok &= (sigma - s.target).abs() <= self.confine_tolerance * s.target.max(1.0);
-            let v = (self.servo_gain * (s.target - sigma)).clamp(-self.servo_speed, self.servo_speed);
+            let v =
+                (self.servo_gain * (s.target - sigma)).clamp(-self.servo_speed, self.servo_speed);
             let w = &mut walls.list[s.wall];
             w.velocity = [v * w.normal[0], v * w.normal[1]];
         }
@@ -419,6 +414,14 @@ impl Protocol {
         }
         None
     }
+}
+
+/// Smallest and largest extent of the particles along an axis (0 = x, 1 = y) [m].
+fn extent(p: &Particles, axis: usize) -> (f64, f64) {
+    (0..p.len()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+        let (x, r) = (p.pos[q][axis], p.radius[q]);
+        (lo.min(x - r), hi.max(x + r))
+    })
 }
 
 fn platen(
