@@ -2,8 +2,9 @@
 //!
 //! Modules in the order data flows through them:
 //! cli -> config -> pack -> scene -> state / neighbor / physics -> protocol -> integrate -> record
-//! -> archive.
+//! -> archive -> analyse (which reads archives only).
 
+pub mod analyse;
 pub mod archive;
 pub mod cli;
 pub mod config;

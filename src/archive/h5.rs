@@ -26,7 +26,7 @@ pub fn num_attr<T: H5Type + Copy>(loc: &Location, name: &str, value: T) -> hdf5:
     loc.new_attr::<T>().create(name)?.write_scalar(&value)
 }
 
-fn read_str_attr(loc: &Location, name: &str) -> hdf5::Result<String> {
+pub fn read_str_attr(loc: &Location, name: &str) -> hdf5::Result<String> {
     Ok(loc
         .attr(name)?
         .read_scalar::<VarLenUnicode>()?
@@ -181,6 +181,8 @@ pub struct RunFile {
     n: usize,
     frames: usize,
     velocities: bool,
+    /// Whether `/frames/interactions` is written (record.interactions).
+    interactions: bool,
 }
 
 impl RunFile {
@@ -272,6 +274,7 @@ impl RunFile {
             n,
             frames: 0,
             velocities,
+            interactions: false,
         })
     }
 
@@ -288,6 +291,7 @@ impl RunFile {
         dt: f64,
         frames: bool,
         velocities: bool,
+        interactions: bool,
     ) -> R<RunFile> {
         let tmp = super::tmp_path(path);
         let _ = std::fs::remove_file(&tmp);
@@ -327,6 +331,23 @@ impl RunFile {
                 };
                 new.append_raw(step, step as f64 * dt, &pos, &rot, &vel, &omega)?;
             }
+            if interactions {
+                new.enable_interactions()?;
+                let have = fr.group("interactions").is_ok();
+                for k in 0..frame_steps.len() {
+                    let it = if have {
+                        read_interactions(path, k).map_err(|x| match x {
+                            ArchiveError::Hdf5 { source, .. } => damaged(k, source),
+                            other => other,
+                        })?
+                    } else {
+                        FrameInteractions::default()
+                    };
+                    new.append_interactions(&it)?;
+                }
+            }
+        } else if interactions && frames {
+            new.enable_interactions()?;
         }
         std::fs::rename(&tmp, path).map_err(ArchiveError::io(path))?;
         new.path = path.into();
@@ -335,6 +356,108 @@ impl RunFile {
 
     pub fn frames(&self) -> usize {
         self.frames
+    }
+
+    /// Create `/frames/interactions`: per frame the bond and contact forces, in CSR form
+    /// (`count[F]`, then `i`, `j`, `bonded`, `force[M, 2]` appended frame after frame).
+    pub fn enable_interactions(&mut self) -> R<()> {
+        let e = ArchiveError::h5(&self.path);
+        let fr = self.file.group("frames").map_err(&e)?;
+        let g = fr.create_group("interactions").map_err(&e)?;
+        str_attr(
+            &g,
+            "description",
+            "Bond and contact forces per frame; frame k holds rows sum(count[..k]) .. sum(count[..=k]). Wall contacts are not included.",
+        )
+        .map_err(&e)?;
+        let ds = g
+            .new_dataset::<u64>()
+            .chunk((64,))
+            .shape((0..,))
+            .create("count")
+            .map_err(&e)?;
+        annotate(&ds, "1", "Interactions stored for each frame").map_err(&e)?;
+        let rows = 4096;
+        let ds = g
+            .new_dataset::<u32>()
+            .chunk((rows,))
+            .shape((0..,))
+            .deflate(4)
+            .create("i")
+            .map_err(&e)?;
+        annotate(&ds, "1", "First particle (storage index = id)").map_err(&e)?;
+        let ds = g
+            .new_dataset::<u32>()
+            .chunk((rows,))
+            .shape((0..,))
+            .deflate(4)
+            .create("j")
+            .map_err(&e)?;
+        annotate(&ds, "1", "Second particle").map_err(&e)?;
+        let ds = g
+            .new_dataset::<u8>()
+            .chunk((rows,))
+            .shape((0..,))
+            .deflate(4)
+            .create("bonded")
+            .map_err(&e)?;
+        annotate(&ds, "1", "1 for an intact bond, 0 for an unbonded contact").map_err(&e)?;
+        let ds = g
+            .new_dataset::<f64>()
+            .chunk((rows, 2))
+            .shape((0.., 2))
+            .deflate(4)
+            .create("force")
+            .map_err(&e)?;
+        annotate(
+            &ds,
+            "N/m",
+            "Force on particle i from j (fx, fy), dashpot included; j receives the opposite",
+        )
+        .map_err(&e)?;
+        self.interactions = true;
+        Ok(())
+    }
+
+    /// Append the interactions of the frame just appended (no-op unless enabled).
+    pub fn append_interactions(&mut self, it: &FrameInteractions) -> R<()> {
+        if !self.interactions {
+            return Ok(());
+        }
+        let e = ArchiveError::h5(&self.path);
+        let g = self.file.group("frames/interactions").map_err(&e)?;
+        let count = g.dataset("count").map_err(&e)?;
+        let f = count.size();
+        let m0: u64 = if f == 0 {
+            0
+        } else {
+            count.read_raw::<u64>().map_err(&e)?.iter().sum()
+        };
+        let (m0, m) = (m0 as usize, it.i.len());
+        count.resize((f + 1,)).map_err(&e)?;
+        count.write_slice(&[m as u64], f..f + 1).map_err(&e)?;
+        let put = |name: &str| -> hdf5::Result<hdf5::Dataset> {
+            let ds = g.dataset(name)?;
+            ds.resize((m0 + m,))?;
+            Ok(ds)
+        };
+        if m > 0 {
+            put("i")
+                .and_then(|d| d.write_slice(&it.i, m0..m0 + m))
+                .map_err(&e)?;
+            put("j")
+                .and_then(|d| d.write_slice(&it.j, m0..m0 + m))
+                .map_err(&e)?;
+            put("bonded")
+                .and_then(|d| d.write_slice(&it.bonded, m0..m0 + m))
+                .map_err(&e)?;
+            let ds = g.dataset("force").map_err(&e)?;
+            ds.resize((m0 + m, 2)).map_err(&e)?;
+            let flat: Vec<f64> = it.force.iter().flat_map(|x| [x[0], x[1]]).collect();
+            let a = Array2::from_shape_vec((m, 2), flat).expect("shape");
+            ds.write_slice(&a, (m0..m0 + m, ..)).map_err(&e)?;
+        }
+        self.file.flush().map_err(&e)
     }
 
     /// Append one frame and flush it to disk.
@@ -613,4 +736,62 @@ pub fn read_checkpoint(path: &Path, schema: &str) -> R<Checkpoint> {
     let e = ArchiveError::h5(path);
     let g = f.group("checkpoint").map_err(&e)?;
     Checkpoint::read(&g).map_err(&e)
+}
+
+/// Bond and contact forces of one frame (`/frames/interactions`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FrameInteractions {
+    pub i: Vec<u32>,
+    pub j: Vec<u32>,
+    pub bonded: Vec<u8>,
+    /// Force on i from j [N/m].
+    pub force: Vec<[f64; 2]>,
+}
+
+/// Read the interactions of frame `k` from `run.h5`.
+pub fn read_interactions(path: &Path, k: usize) -> R<FrameInteractions> {
+    let e = ArchiveError::h5(path);
+    let f = File::open(path).map_err(&e)?;
+    let g = f.group("frames/interactions").map_err(&e)?;
+    let count: Vec<u64> = g.dataset("count").and_then(|d| d.read_raw()).map_err(&e)?;
+    if k >= count.len() {
+        return Err(ArchiveError::Format {
+            path: path.into(),
+            message: format!(
+                "/frames/interactions holds {} frames, frame {k} asked for",
+                count.len()
+            ),
+        });
+    }
+    let a = count[..k].iter().sum::<u64>() as usize;
+    let b = a + count[k] as usize;
+    if a == b {
+        return Ok(FrameInteractions::default());
+    }
+    let i: Vec<u32> = g
+        .dataset("i")
+        .and_then(|d| d.read_slice_1d(a..b))
+        .map_err(&e)?
+        .to_vec();
+    let j: Vec<u32> = g
+        .dataset("j")
+        .and_then(|d| d.read_slice_1d(a..b))
+        .map_err(&e)?
+        .to_vec();
+    let bonded: Vec<u8> = g
+        .dataset("bonded")
+        .and_then(|d| d.read_slice_1d(a..b))
+        .map_err(&e)?
+        .to_vec();
+    let fa: Array2<f64> = g
+        .dataset("force")
+        .and_then(|d| d.read_slice((a..b, ..)))
+        .map_err(&e)?;
+    let force = fa.rows().into_iter().map(|r| [r[0], r[1]]).collect();
+    Ok(FrameInteractions {
+        i,
+        j,
+        bonded,
+        force,
+    })
 }

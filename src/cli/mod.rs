@@ -1,4 +1,4 @@
-//! Command line: `dempipe pack | run | inspect | validate`. Parses arguments, resolves the stages
+//! Command line: `dempipe pack | run | analyse | inspect | validate`. Parses arguments, resolves the stages
 //! to build, reports results and errors; no physics here.
 
 mod inspect;
@@ -51,6 +51,12 @@ pub enum Command {
         #[arg(long)]
         resume: bool,
     },
+    /// Analyse a run (a pipeline, run first when its archives are missing or stale, or a run
+    /// directory): writes <run dir>/analysis/ (tables, figures, report.md).
+    Analyse {
+        /// A pipeline YAML or a run directory holding run.h5, events.parquet, series.parquet.
+        path: PathBuf,
+    },
     /// Print what an archive (a run directory or one .h5/.parquet file) holds.
     Inspect { path: PathBuf },
     /// Check a pipeline and report every problem with its key path and line.
@@ -93,6 +99,9 @@ fn run_command(cli: &Cli) -> ExitCode {
             cli.quiet,
             progress,
         ),
+        Command::Analyse { path } => {
+            stages::analyse_cmd(path, cli.out.as_deref(), cli.quiet, progress)
+        }
         Command::Inspect { path } => inspect::inspect(path),
         Command::Validate { pipelines } => stages::validate_cmd(pipelines),
     };

@@ -1,10 +1,12 @@
-//! The staged commands: `pack` and `run` (which builds a missing or stale pack first), `validate`.
+//! The staged commands: `pack`, `run` (which builds a missing or stale pack first, and analyses at
+//! its end when the pipeline has an `analyse` section), `analyse`, `validate`.
 //! Staleness: a stage is fresh when its archive records the SHA-256 of the config it depends on
 //! (plus the schema version) and that equals the current pipeline's.
 
+use crate::analyse;
 use crate::archive::h5::{self, SpecimenInfo};
 use crate::archive::{self, Provenance};
-use crate::config::{self, Pipeline, ShapeKind};
+use crate::config::{self, AnalyseParams, Pipeline, ShapeKind};
 use crate::pack::{self, PackParams, Shape};
 use crate::record::{self, RunOptions, RunPaths};
 use crate::scene::Scene;
@@ -209,6 +211,79 @@ pub fn run_cmd(
     println!("{line}");
     if !quiet {
         eprintln!("run: archives in {}", paths.dir.display());
+    }
+    if let Some(params) = &pl.analyse {
+        analyse_dir(&paths.dir, params, quiet)?;
+    }
+    Ok(())
+}
+
+/// `analyse PIPELINE | RUN_DIR`: a pipeline's run is made first when missing or stale (its
+/// settings come from the pipeline); a run directory is analysed with the settings stored in its
+/// run file (defaults when it has none).
+pub fn analyse_cmd(path: &Path, out: Option<&Path>, quiet: bool, progress: bool) -> Result<()> {
+    if path.is_dir() {
+        let params = analyse::settings_of_run(path)?;
+        return analyse_dir(path, &params, quiet);
+    }
+    let pl = load(path, out)?;
+    let dir = pl.run_dir();
+    let run = dir.join("run.h5");
+    let prov = Provenance::new(
+        "dempipe.run",
+        &pl.source_text,
+        pl.seed,
+        &pl.run_config_text(),
+    );
+    let fresh = matches!(h5::root_attr(&run, "config_sha256"), Ok(h) if h == prov.config_sha256)
+        && dir.join("events.parquet").exists()
+        && dir.join("series.parquet").exists();
+    if fresh {
+        analyse_dir(&dir, &pl.analyse.clone().unwrap_or_default(), quiet)
+    } else {
+        if !quiet {
+            eprintln!("analyse: the run archive is missing or stale, running the pipeline first");
+        }
+        // `run` analyses at its end when the pipeline has an `analyse` section.
+        run_cmd(path, out, false, false, quiet, progress)?;
+        if pl.analyse.is_none() {
+            analyse_dir(&dir, &AnalyseParams::default(), quiet)?;
+        }
+        Ok(())
+    }
+}
+
+fn analyse_dir(dir: &Path, params: &AnalyseParams, quiet: bool) -> Result<()> {
+    let r =
+        analyse::analyse(dir, params).with_context(|| format!("analysing {}", dir.display()))?;
+    let s = &r.summary;
+    let f = |k: &str| s.get(k).map_or("-".to_string(), |v| format!("{v:.3}"));
+    let phases: Vec<String> = r
+        .phases
+        .list
+        .iter()
+        .map(|p| {
+            format!(
+                "{} b = {}",
+                p.name,
+                f(&format!("phase_{}_b_value", p.name.to_lowercase()))
+            )
+        })
+        .collect();
+    println!(
+        "analyse: {} events, b = {} ({}), {} grouped events, {} clusters, in {:.2} s",
+        r.catalog.events.len(),
+        f("b_value"),
+        phases.join(", "),
+        r.groups.len(),
+        f("clusters"),
+        s.wall_seconds
+    );
+    for n in &r.notes {
+        eprintln!("analyse: {n}");
+    }
+    if !quiet {
+        eprintln!("analyse: report in {}", s.dir.join("report.md").display());
     }
     Ok(())
 }

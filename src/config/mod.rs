@@ -4,8 +4,10 @@
 //!
 //! Every error names the file, the key path, the line and column, the value and the allowed range.
 
+pub mod analyse;
 pub mod units;
 
+pub use analyse::{AnalyseParams, BWindow, Completeness, StressMethod};
 use serde::Deserialize;
 use serde_saphyr::Spanned;
 use std::fmt;
@@ -65,6 +67,7 @@ pub struct RawPipeline {
     pub numerics: RawNumerics,
     #[serde(default)]
     pub record: RawRecord,
+    pub analyse: Option<analyse::RawAnalyse>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -134,6 +137,7 @@ pub struct RawRecord {
     pub frames: B,
     pub velocities: B,
     pub mcap: B,
+    pub interactions: B,
 }
 
 /// Which specimen outline the packing fills.
@@ -278,6 +282,9 @@ pub struct RecordParams {
     pub velocities: bool,
     /// Also stream run.mcap. Default: false.
     pub mcap: bool,
+    /// Store each frame's bond and contact forces (`/frames/interactions`, for stress fields).
+    /// Default: false.
+    pub interactions: bool,
 }
 
 /// A resolved pipeline: SI values, defaults applied, ranges checked.
@@ -293,6 +300,8 @@ pub struct Pipeline {
     pub loading: LoadingParams,
     pub numerics: NumericsParams,
     pub record: RecordParams,
+    /// Analyses run at the end of `run` (and by `analyse`); `None` when the section is absent.
+    pub analyse: Option<AnalyseParams>,
     /// The YAML text as read.
     pub source_text: String,
     pub source_path: PathBuf,
@@ -315,6 +324,10 @@ impl Pipeline {
             self.numerics,
             self.record
         )
+    }
+    /// Canonical text of the analysis settings (for the provenance of analysis outputs).
+    pub fn analyse_config_text(&self) -> String {
+        format!("{:?}", self.analyse.clone().unwrap_or_default())
     }
     /// Directory of this pipeline's archives: `<output>/<name>/`.
     pub fn run_dir(&self) -> PathBuf {
@@ -766,7 +779,9 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         frames: rc.frames.as_ref().map(|b| b.value).unwrap_or(true),
         velocities: rc.velocities.as_ref().map(|b| b.value).unwrap_or(true),
         mcap: rc.mcap.as_ref().map(|b| b.value).unwrap_or(false),
+        interactions: rc.interactions.as_ref().map(|b| b.value).unwrap_or(false),
     };
+    let analyse = raw.analyse.as_ref().map(|a| analyse::resolve(&mut r, a));
     if record.checkpoint_every % record.series_every != 0 {
         let loc = rc.checkpoint_every.as_ref().map(|s| s.referenced);
         r.err(
@@ -808,6 +823,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         loading,
         numerics,
         record,
+        analyse,
         source_text: text.to_string(),
         source_path: path.to_path_buf(),
     })

@@ -3,7 +3,7 @@
 //! and leaves every archive readable whatever happens (flushes before reporting an error).
 //! Sits between integrate (which it drives) and archive (which it writes).
 
-use crate::archive::h5::{Checkpoint, RunFile};
+use crate::archive::h5::{Checkpoint, FrameInteractions, RunFile};
 use crate::archive::mcap_stream::McapStream;
 use crate::archive::tables::{self, Column};
 use crate::archive::{ArchiveError, Provenance};
@@ -177,6 +177,7 @@ pub fn run(
             scene.dt,
             rec.frames,
             rec.velocities,
+            rec.interactions,
         )?;
     } else {
         let _ = std::fs::remove_file(&paths.checkpoint);
@@ -187,6 +188,9 @@ pub fn run(
             rec.frames,
             rec.velocities,
         )?;
+        if rec.frames && rec.interactions {
+            file.enable_interactions()?;
+        }
     }
     // The MCAP stream cannot be appended to: a resumed run writes it afresh from the resume point.
     let mut mcap = if rec.mcap {
@@ -205,6 +209,9 @@ pub fn run(
             record_row(scene, &mut log, &mut mcap, &names)?;
             if rec.frames {
                 file.append_frame(scene.step, scene.time, &scene.particles)?;
+                if rec.interactions {
+                    file.append_interactions(&interactions(scene))?;
+                }
                 frame_steps.push(scene.step);
             }
             if let Some(m) = &mut mcap {
@@ -256,6 +263,9 @@ pub fn run(
             }
             if rec.frames && step % rec.frame_every == 0 {
                 file.append_frame(step, scene.time, &scene.particles)?;
+                if rec.interactions {
+                    file.append_interactions(&interactions(scene))?;
+                }
                 frame_steps.push(step);
                 if let Some(m) = &mut mcap {
                     m.particles(
@@ -329,6 +339,30 @@ fn record_row(
     log.steps.push(scene.step);
     log.rows.push(row);
     Ok(reading)
+}
+
+/// The bond and contact forces of the last force computation (wall contacts excluded), for
+/// `/frames/interactions`; interactions carrying no force are left out.
+fn interactions(s: &Scene) -> FrameInteractions {
+    let mut out = FrameInteractions::default();
+    let mut push = |i: u32, j: u32, bonded: u8, f: &[f64; 4]| {
+        if f[0] != 0.0 || f[1] != 0.0 {
+            out.i.push(i);
+            out.j.push(j);
+            out.bonded.push(bonded);
+            out.force.push([f[0], f[1]]);
+        }
+    };
+    if let Some(b) = &s.bonds {
+        for (k, f) in s.forces.bond_buf.iter().enumerate().take(b.len()) {
+            push(b.i[k], b.j[k], 1, f);
+        }
+    }
+    let c = &s.contacts;
+    for (k, f) in s.forces.contact_buf.iter().enumerate().take(c.len()) {
+        push(c.i[k], c.j[k], 0, f);
+    }
+    out
 }
 
 fn write_tables(

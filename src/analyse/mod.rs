@@ -1,0 +1,971 @@
+//! The analyse stage: reads a run directory's archives (never the physics) and writes
+//! `analysis/`: the AE catalog with magnitudes and the completeness rule (thesis 3.4.3), b-values
+//! per loading phase and in sliding windows, the loading phases I/II/III (3.4.2), space-time
+//! grouped AE events, DBSCAN clusters and the correlation dimension, stress fields (appendix),
+//! hydraulic-fracturing pressures when the series has them, figures and `report.md`.
+//!
+//! Sits after archive in the flow (archive -> **analyse**); imports archive and config only, so
+//! any archived run, old or new, can be analysed again with new settings.
+
+pub mod bvalue;
+pub mod catalog;
+pub mod cluster;
+mod figures;
+pub mod input;
+pub mod phases;
+mod report;
+pub mod stress;
+mod table;
+
+use crate::archive::{self, ArchiveError};
+use crate::config::{self, AnalyseParams, BWindow};
+use bvalue::BValue;
+use catalog::Catalog;
+use input::{Archive, Kind};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use table::Table;
+
+#[derive(Debug, thiserror::Error)]
+pub enum AnalyseError {
+    #[error(transparent)]
+    Archive(#[from] ArchiveError),
+    #[error("{0}: missing (run the pipeline first)")]
+    Missing(PathBuf),
+    #[error("{path}: {message}")]
+    Figure { path: PathBuf, message: String },
+}
+
+/// Material figures the analyses need that the archive holds only in its pipeline text.
+#[derive(Debug, Clone, Copy)]
+struct Material {
+    /// [kg/m3]
+    density: f64,
+    /// Particle Young's modulus [Pa] and Poisson's ratio (fallback for the wave speed).
+    young: f64,
+    poisson: f64,
+}
+
+/// The analysis settings stored in a run's pipeline (defaults when it has no `analyse` section
+/// or its text no longer parses), and its material.
+fn stored_settings(a: &Archive) -> (Option<AnalyseParams>, Material, Option<String>) {
+    let d = Material {
+        density: 2620.0,
+        young: 87e9,
+        poisson: 0.3,
+    };
+    match config::parse(&a.pipeline_yaml, Path::new("run.h5:pipeline_yaml")) {
+        Ok(pl) => (
+            pl.analyse.clone(),
+            Material {
+                density: pl.material.density,
+                young: pl.material.young_modulus,
+                poisson: pl.material.poisson_ratio,
+            },
+            None,
+        ),
+        Err(e) => (
+            None,
+            d,
+            Some(format!(
+                "the stored pipeline does not parse with this dempipe ({}); thesis material defaults used",
+                e.first().map(|x| x.message.clone()).unwrap_or_default()
+            )),
+        ),
+    }
+}
+
+/// Settings for `dempipe analyse RUN_DIR`: the run's own `analyse` section, else defaults.
+pub fn settings_of_run(dir: &Path) -> Result<AnalyseParams, AnalyseError> {
+    let run = dir.join("run.h5");
+    if !run.exists() {
+        return Err(AnalyseError::Missing(run));
+    }
+    let text = crate::archive::h5::root_attr(&run, "pipeline_yaml")?;
+    Ok(config::parse(&text, Path::new("run.h5:pipeline_yaml"))
+        .ok()
+        .and_then(|p| p.analyse)
+        .unwrap_or_default())
+}
+
+/// What one analysis found, for the command line and the tests.
+#[derive(Debug, Clone, Default)]
+pub struct Summary {
+    pub dir: PathBuf,
+    /// name -> (value, units, note)
+    pub values: BTreeMap<String, (Option<f64>, String, String)>,
+    pub files: Vec<String>,
+    pub wall_seconds: f64,
+}
+
+impl Summary {
+    fn put(&mut self, name: &str, v: Option<f64>, units: &str, note: &str) {
+        self.values.insert(
+            name.into(),
+            (v.filter(|x| x.is_finite()), units.into(), note.into()),
+        );
+    }
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.values.get(name).and_then(|v| v.0)
+    }
+}
+
+/// A stress field at one frame.
+pub struct FrameField {
+    pub frame: usize,
+    pub step: u64,
+    pub time: f64,
+    pub why: String,
+    pub field: stress::Field,
+    /// Per-particle stresses and positions (for the tests and the table of particle stress).
+    pub particles: Vec<stress::Stress>,
+    pub positions: Vec<[f64; 2]>,
+}
+
+/// Everything computed, handed to the writers.
+pub struct Results {
+    pub archive: Archive,
+    pub params: AnalyseParams,
+    pub catalog: Catalog,
+    pub phases: phases::Phases,
+    /// Per phase: b-value and counts.
+    pub phase_b: Vec<Option<BValue>>,
+    pub b_all: Option<BValue>,
+    pub windows: Vec<bvalue::Window>,
+    pub groups: Vec<cluster::Group>,
+    pub group_distance: f64,
+    pub group_window: f64,
+    pub wave_speed: f64,
+    pub wave_speed_source: String,
+    pub group_cluster: Vec<i64>,
+    pub dbscan_eps: f64,
+    pub correlation: Option<(Vec<(f64, f64)>, f64)>,
+    pub correlation_range: (f64, f64),
+    pub fields: Vec<FrameField>,
+    pub notes: Vec<String>,
+    pub summary: Summary,
+}
+
+/// Analyse the run in `dir` and write `dir/analysis/`.
+pub fn analyse(dir: &Path, params: &AnalyseParams) -> Result<Results, AnalyseError> {
+    let started = std::time::Instant::now();
+    let a = input::open(dir)?;
+    let mut res = compute(a, params)?;
+    let out = dir.join("analysis");
+    std::fs::create_dir_all(&out).map_err(ArchiveError::io(&out))?;
+    let mut files = write_tables(&res, &out)?;
+    files.extend(write_fields(&res, &out)?);
+    if params.figures {
+        match figures::draw_all(&res, &out) {
+            Ok(f) => files.extend(f),
+            Err(why) => res.notes.push(format!("figures not drawn: {why}")),
+        }
+    }
+    files.push(report::write(&res, &out, &files)?);
+    res.summary.files = files;
+    res.summary.dir = out;
+    res.summary.wall_seconds = started.elapsed().as_secs_f64();
+    Ok(res)
+}
+
+/// All analyses, without writing anything.
+pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseError> {
+    let (_, material, note) = stored_settings(&a);
+    let mut notes: Vec<String> = note.into_iter().collect();
+    let span = a
+        .series
+        .get("time")
+        .and_then(|t| match (t.first(), t.last()) {
+            (Some(&x), Some(&y)) => Some((x, y)),
+            _ => None,
+        });
+    let cat = Catalog::build(a.events.clone(), params.completeness, span);
+    let phases = phases::detect(
+        &cat,
+        params.phase_window_events as usize,
+        params.slip_onset_share,
+        params.burst_factor,
+        params.rate_bins as usize,
+    );
+    let min_n = params.b_min_events as usize;
+    let complete_in = |p: Option<usize>| -> Vec<f64> {
+        (0..cat.events.len())
+            .filter(|&k| cat.complete[k])
+            .filter(|&k| p.is_none_or(|p| phases.of(cat.events[k].time) == p))
+            .map(|k| cat.magnitude[k])
+            .collect()
+    };
+    let b_all = bvalue::aki_utsu(complete_in(None), cat.mc, min_n);
+    let phase_b: Vec<Option<BValue>> = (0..phases.list.len())
+        .map(|p| bvalue::aki_utsu(complete_in(Some(p)), cat.mc, min_n))
+        .collect();
+    let windows = bvalue::windows(&cat, params.b_window, min_n);
+
+    // Space-time grouping: distance from the particle size, time from a wave crossing it.
+    let rmax = a.rmax();
+    let group_distance = params.group_distance.unwrap_or(4.0 * rmax);
+    let (wave_speed, wave_speed_source) = match params.wave_speed {
+        Some(c) => (c, "analyse.wave_speed".to_string()),
+        None => {
+            let (e, nu, src) = match (
+                a.results.get("young_modulus_pa"),
+                a.results.get("poisson_ratio"),
+            ) {
+                (Some(&e), Some(&nu)) if e > 0.0 && nu > -1.0 && nu < 0.5 => (
+                    e,
+                    nu,
+                    "the run's measured Young's modulus and Poisson's ratio",
+                ),
+                _ => (
+                    material.young,
+                    material.poisson,
+                    "the particle Young's modulus and Poisson's ratio (the run measured none)",
+                ),
+            };
+            let g = e / (2.0 * (1.0 + nu));
+            (
+                (g / material.density).sqrt(),
+                format!(
+                    "S-wave speed sqrt(G/rho), G = E/(2(1+nu)), from {src} and density {} kg/m3",
+                    material.density
+                ),
+            )
+        }
+    };
+    let group_window = group_distance / wave_speed;
+    let take: Vec<usize> = (0..cat.events.len())
+        .filter(|&k| cat.complete[k] && (params.group_slips || cat.events[k].kind.is_crack()))
+        .collect();
+    let groups = cluster::group(&cat.events, &take, group_distance, group_window);
+    let hypo: Vec<[f64; 2]> = groups.iter().map(|g| [g.x, g.y]).collect();
+    let dbscan_eps = params.dbscan_eps.unwrap_or(8.0 * rmax);
+    let group_cluster = cluster::dbscan(&hypo, dbscan_eps, params.dbscan_min_points as usize);
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in &hypo {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    let r_min = params.correlation_r_min.unwrap_or(4.0 * rmax);
+    let r_max = params
+        .correlation_r_max
+        .unwrap_or(0.25 * (hi[0] - lo[0]).min(hi[1] - lo[1]));
+    let correlation = cluster::correlation_dimension(&hypo, r_min, r_max, 12);
+
+    let fields = stress_fields(&a, params, &mut notes)?;
+    let mut res = Results {
+        archive: a,
+        params: params.clone(),
+        catalog: cat,
+        phases,
+        phase_b,
+        b_all,
+        windows,
+        groups,
+        group_distance,
+        group_window,
+        wave_speed,
+        wave_speed_source,
+        group_cluster,
+        dbscan_eps,
+        correlation,
+        correlation_range: (r_min, r_max),
+        fields,
+        notes,
+        summary: Summary::default(),
+    };
+    summarize(&mut res);
+    Ok(res)
+}
+
+/// Frame indices to draw stress at, with the reason for each.
+fn stress_frames(a: &Archive, params: &AnalyseParams) -> Vec<(usize, String)> {
+    let nf = a.frame_step.len() as i64;
+    let mut out: Vec<(usize, String)> = Vec::new();
+    let mut add = |k: usize, why: String| {
+        if !out.iter().any(|(f, _)| *f == k) {
+            out.push((k, why));
+        }
+    };
+    if nf == 0 {
+        return out;
+    }
+    if params.stress_at_peak {
+        if let (Some((name, s)), Some(steps)) = (a.series.stress_column(), a.series.get("step")) {
+            if let Some(pk) = (0..s.len()).max_by(|&x, &y| s[x].total_cmp(&s[y])) {
+                let step = steps[pk] as i64;
+                let k = (0..a.frame_step.len())
+                    .min_by_key(|&k| (a.frame_step[k] as i64 - step).abs())
+                    .unwrap_or(0);
+                add(k, format!("frame nearest the peak of {name}"));
+            }
+        }
+    }
+    for &f in &params.stress_frames {
+        let k = if f < 0 { nf + f } else { f };
+        if (0..nf).contains(&k) {
+            add(k as usize, format!("analyse.stress_frames entry {f}"));
+        }
+    }
+    out.sort_by_key(|(k, _)| *k);
+    out
+}
+
+fn stress_fields(
+    a: &Archive,
+    params: &AnalyseParams,
+    notes: &mut Vec<String>,
+) -> Result<Vec<FrameField>, AnalyseError> {
+    let frames = stress_frames(a, params);
+    if frames.is_empty() {
+        return Ok(Vec::new());
+    }
+    if !a.has_interactions {
+        notes.push(
+            "no stress fields: the run did not record interaction forces (set record.interactions: true)"
+                .into(),
+        );
+        return Ok(Vec::new());
+    }
+    let rmax = a.rmax();
+    let spacing = params.grid_spacing.unwrap_or(2.0 * rmax);
+    let mut out = Vec::new();
+    for (k, why) in frames {
+        let pos = input::read_positions(a, k)?;
+        let it = input::read_interactions(a, k)?;
+        let ps = stress::particle_stress(&pos, &a.radius, &it, a.porosity, params.stress_method);
+        let field = stress::idw(
+            &pos,
+            &ps,
+            spacing,
+            params.idw_radius * rmax,
+            params.idw_power,
+            None,
+        );
+        out.push(FrameField {
+            frame: k,
+            step: a.frame_step[k],
+            time: a.frame_time[k],
+            why,
+            field,
+            particles: ps,
+            positions: pos,
+        });
+    }
+    Ok(out)
+}
+
+fn summarize(r: &mut Results) {
+    let mut s = Summary::default();
+    let cat = &r.catalog;
+    let n = |k: Kind| cat.count(k) as f64;
+    s.put(
+        "events",
+        Some(cat.events.len() as f64),
+        "1",
+        "cracks and slips in events.parquet",
+    );
+    s.put("events_tensile", Some(n(Kind::Tensile)), "1", "");
+    s.put("events_shear", Some(n(Kind::Shear)), "1", "");
+    s.put("events_slip", Some(n(Kind::Slip)), "1", "");
+    let complete = cat.complete.iter().filter(|&&c| c).count();
+    s.put("events_complete", Some(complete as f64), "1", &cat.rule);
+    s.put(
+        "completeness_magnitude",
+        Some(cat.mc),
+        "1",
+        "Mc = log10(E / (1 J/m))",
+    );
+    if let Some(b) = r.b_all {
+        s.put(
+            "b_value",
+            Some(b.b),
+            "1",
+            "Aki-Utsu, eq 3.5, all complete events",
+        );
+        s.put("b_value_se_aki", Some(b.se_aki), "1", "b / sqrt(n)");
+        s.put("b_value_se_shi_bolt", Some(b.se_shi_bolt), "1", "");
+    }
+    let energy = |k: Kind| -> Vec<f64> {
+        cat.events
+            .iter()
+            .filter(|e| e.kind == k)
+            .map(|e| e.energy)
+            .collect()
+    };
+    for k in [Kind::Tensile, Kind::Shear, Kind::Slip] {
+        let e = energy(k);
+        if !e.is_empty() {
+            let mean = e.iter().sum::<f64>() / e.len() as f64;
+            s.put(
+                &format!("mean_energy_{}_j_per_m", k.name()),
+                Some(mean),
+                "J/m",
+                "",
+            );
+            let mut m = e.clone();
+            m.sort_by(f64::total_cmp);
+            s.put(
+                &format!("median_energy_{}_j_per_m", k.name()),
+                Some(m[m.len() / 2]),
+                "J/m",
+                "",
+            );
+        }
+    }
+    for (p, ph) in r.phases.list.iter().enumerate() {
+        let inp = |e: &input::Event| r.phases.of(e.time) == p;
+        let all: Vec<&input::Event> = cat.events.iter().filter(|e| inp(e)).collect();
+        let slips = all.iter().filter(|e| e.kind == Kind::Slip).count();
+        let name = ph.name.to_lowercase();
+        s.put(
+            &format!("phase_{name}_time_start_s"),
+            Some(ph.time_start),
+            "s",
+            "",
+        );
+        s.put(
+            &format!("phase_{name}_events"),
+            Some(all.len() as f64),
+            "1",
+            "",
+        );
+        if !all.is_empty() {
+            s.put(
+                &format!("phase_{name}_slip_share"),
+                Some(slips as f64 / all.len() as f64),
+                "1",
+                "slips among all events of the phase",
+            );
+        }
+        if let Some(b) = r.phase_b[p] {
+            s.put(&format!("phase_{name}_b_value"), Some(b.b), "1", "");
+            s.put(
+                &format!("phase_{name}_b_value_se_aki"),
+                Some(b.se_aki),
+                "1",
+                "",
+            );
+        }
+    }
+    // Tensile share of cracks before phase III (thesis: about 72%).
+    let t3 = r
+        .phases
+        .list
+        .iter()
+        .find(|p| p.name == "III")
+        .map_or(f64::INFINITY, |p| p.time_start);
+    let before: Vec<&input::Event> = cat
+        .events
+        .iter()
+        .filter(|e| e.kind.is_crack() && e.time < t3)
+        .collect();
+    if !before.is_empty() {
+        let t = before.iter().filter(|e| e.kind == Kind::Tensile).count();
+        s.put(
+            "tensile_share_of_cracks_before_phase_iii",
+            Some(t as f64 / before.len() as f64),
+            "1",
+            "",
+        );
+    }
+    s.put(
+        "grouped_events",
+        Some(r.groups.len() as f64),
+        "1",
+        "space-time groups of cracks",
+    );
+    s.put("group_distance_m", Some(r.group_distance), "m", "");
+    s.put(
+        "group_window_s",
+        Some(r.group_window),
+        "s",
+        "distance / wave speed",
+    );
+    s.put(
+        "wave_speed_m_per_s",
+        Some(r.wave_speed),
+        "m/s",
+        &r.wave_speed_source,
+    );
+    let nclusters = r.group_cluster.iter().copied().max().map_or(0, |m| m + 1);
+    s.put(
+        "clusters",
+        Some(nclusters as f64),
+        "1",
+        "DBSCAN over grouped-event hypocentres",
+    );
+    s.put("dbscan_eps_m", Some(r.dbscan_eps), "m", "");
+    s.put(
+        "dbscan_min_points",
+        Some(r.params.dbscan_min_points as f64),
+        "1",
+        "",
+    );
+    s.put(
+        "correlation_dimension",
+        r.correlation.as_ref().map(|c| c.1),
+        "1",
+        "slope of log C(r) against log r",
+    );
+    s.put("correlation_r_min_m", Some(r.correlation_range.0), "m", "");
+    s.put("correlation_r_max_m", Some(r.correlation_range.1), "m", "");
+    if let Some((name, col)) = r.archive.series.stress_column() {
+        let pk = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        s.put(&format!("peak_{name}"), Some(pk), "Pa", "");
+    }
+    hydrofrac(r, &mut s);
+    r.summary = s;
+}
+
+/// Crack initiation and breakdown pressure when the series records a borehole pressure.
+fn hydrofrac(r: &Results, s: &mut Summary) {
+    let series = &r.archive.series;
+    let (Some(p), Some(t)) = (series.get("borehole_pressure_pa"), series.get("time")) else {
+        return;
+    };
+    if let Some(k) = (0..p.len()).max_by(|&a, &b| p[a].total_cmp(&p[b])) {
+        s.put(
+            "breakdown_pressure_pa",
+            Some(p[k]),
+            "Pa",
+            "peak borehole pressure",
+        );
+        s.put("breakdown_time_s", Some(t[k]), "s", "");
+    }
+    if let Some(e) = r.catalog.events.iter().find(|e| e.kind.is_crack()) {
+        s.put(
+            "initiation_pressure_pa",
+            series.at_time("borehole_pressure_pa", e.time),
+            "Pa",
+            "borehole pressure at the first crack",
+        );
+        s.put("initiation_time_s", Some(e.time), "s", "");
+    }
+    if let Some(v) = series
+        .get("injected_volume_m3_per_m")
+        .and_then(|v| v.last().copied())
+    {
+        s.put(
+            "injected_volume_m3_per_m",
+            Some(v),
+            "m3/m",
+            "at the end of the record",
+        );
+    }
+}
+
+/// Metadata written with every analysis table.
+fn provenance(r: &Results) -> BTreeMap<String, String> {
+    let a = &r.archive;
+    let mut m = BTreeMap::new();
+    let attr = |k: &str| a.attrs.get(k).cloned().unwrap_or_default();
+    m.insert(
+        "analysed_run".into(),
+        a.dir
+            .file_name()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default(),
+    );
+    m.insert("archive_schema_version".into(), attr("schema_version"));
+    m.insert("archive_dempipe_version".into(), attr("dempipe_version"));
+    m.insert("archive_pipeline_sha256".into(), attr("pipeline_sha256"));
+    m.insert("archive_config_sha256".into(), attr("config_sha256"));
+    m.insert("archive_created_utc".into(), attr("created_utc"));
+    m.insert(
+        "inputs_sha256".into(),
+        serde_json::to_string(&a.inputs_sha256).unwrap_or_default(),
+    );
+    let settings = format!("{:?}", r.params);
+    m.insert(
+        "analyse_settings_sha256".into(),
+        archive::sha256_hex(settings.as_bytes()),
+    );
+    m.insert("analyse_settings".into(), settings);
+    m.insert("completeness_rule".into(), r.catalog.rule.clone());
+    m.insert(
+        "magnitude".into(),
+        "M = log10(E / (1 J/m)) (thesis eq 3.4); continuous, no binning, so no bin correction in the b-value".into(),
+    );
+    m
+}
+
+fn write_tables(r: &Results, out: &Path) -> Result<Vec<String>, AnalyseError> {
+    let meta = provenance(r);
+    let with = |extra: &[(&str, String)]| {
+        let mut m = meta.clone();
+        for (k, v) in extra {
+            m.insert(k.to_string(), v.clone());
+        }
+        m
+    };
+    let cat = &r.catalog;
+    let ev = &cat.events;
+    let mut files = Vec::new();
+    let mut group_of = vec![-1i64; ev.len()];
+    for (g, gr) in r.groups.iter().enumerate() {
+        for &m in &gr.members {
+            group_of[m] = g as i64;
+        }
+    }
+    let phase_name = |t: f64| r.phases.list[r.phases.of(t)].name;
+    Table::default()
+        .u64("step", "1", ev.iter().map(|e| e.step))
+        .f64("time", "s", ev.iter().map(|e| e.time))
+        .str("kind", ev.iter().map(|e| e.kind.name()))
+        .f64("x", "m", ev.iter().map(|e| e.x))
+        .f64("y", "m", ev.iter().map(|e| e.y))
+        .f64("energy_j", "J/m", ev.iter().map(|e| e.energy))
+        .opt_f64(
+            "magnitude",
+            "1",
+            cat.magnitude.iter().map(|&m| m.is_finite().then_some(m)),
+        )
+        .bool("complete", cat.complete.iter().copied())
+        .str("phase", ev.iter().map(|e| phase_name(e.time)))
+        .i64("event_id", "1", group_of.iter().copied())
+        .write(&out.join("catalog.parquet"), "catalog", &meta)?;
+    files.push("catalog.parquet".into());
+
+    let w = &r.windows;
+    let how = match r.params.b_window {
+        BWindow::Count { events, step } => format!("{events} complete events advanced by {step}"),
+        BWindow::Time { span } => format!(
+            "time windows of {} advanced by half their span",
+            span.map_or("a tenth of the record".into(), |s| format!("{s:e} s"))
+        ),
+    };
+    let stress_at = |t: f64| {
+        r.archive
+            .series
+            .stress_column()
+            .and_then(|(n, _)| r.archive.series.at_time(n, t))
+    };
+    Table::default()
+        .u64("window", "1", w.iter().map(|x| x.index as u64))
+        .u64("step_start", "1", w.iter().map(|x| x.step_start))
+        .u64("step_end", "1", w.iter().map(|x| x.step_end))
+        .f64("time_start", "s", w.iter().map(|x| x.time_start))
+        .f64("time_end", "s", w.iter().map(|x| x.time_end))
+        .u64("n", "1", w.iter().map(|x| x.n as u64))
+        .opt_f64("b", "1", w.iter().map(|x| x.value.map(|v| v.b)))
+        .opt_f64("se_aki", "1", w.iter().map(|x| x.value.map(|v| v.se_aki)))
+        .opt_f64(
+            "se_shi_bolt",
+            "1",
+            w.iter().map(|x| x.value.map(|v| v.se_shi_bolt)),
+        )
+        .f64("mc", "1", w.iter().map(|_| cat.mc))
+        .opt_f64("stress_pa", "Pa", w.iter().map(|x| stress_at(x.time_end)))
+        .str("phase", w.iter().map(|x| phase_name(x.time_end)))
+        .write(
+            &out.join("bvalue_windows.parquet"),
+            "bvalue_windows",
+            &with(&[("windows", how)]),
+        )?;
+    files.push("bvalue_windows.parquet".into());
+
+    let ph = &r.phases.list;
+    let in_phase = |p: usize, f: &dyn Fn(usize) -> bool| -> Vec<usize> {
+        (0..ev.len())
+            .filter(|&k| r.phases.of(ev[k].time) == p && f(k))
+            .collect()
+    };
+    let count = |p: usize, kind: Kind| in_phase(p, &|k| ev[k].kind == kind).len() as u64;
+    let esum = |p: usize, kind: Kind| -> f64 {
+        in_phase(p, &|k| ev[k].kind == kind)
+            .iter()
+            .map(|&k| ev[k].energy)
+            .sum()
+    };
+    let steps_at = |t: f64| -> u64 {
+        r.archive
+            .series
+            .at_time("step", t)
+            .map_or(0, |s| s.round() as u64)
+    };
+    let pb = &r.phase_b;
+    Table::default()
+        .str("phase", ph.iter().map(|p| p.name))
+        .f64("time_start", "s", ph.iter().map(|p| p.time_start))
+        .f64("time_end", "s", ph.iter().map(|p| p.time_end))
+        .u64("step_start", "1", ph.iter().map(|p| steps_at(p.time_start)))
+        .u64("step_end", "1", ph.iter().map(|p| steps_at(p.time_end)))
+        .u64(
+            "tensile",
+            "1",
+            (0..ph.len()).map(|p| count(p, Kind::Tensile)),
+        )
+        .u64("shear", "1", (0..ph.len()).map(|p| count(p, Kind::Shear)))
+        .u64("slip", "1", (0..ph.len()).map(|p| count(p, Kind::Slip)))
+        .u64(
+            "complete",
+            "1",
+            (0..ph.len()).map(|p| in_phase(p, &|k| cat.complete[k]).len() as u64),
+        )
+        .f64(
+            "energy_tensile_j",
+            "J/m",
+            (0..ph.len()).map(|p| esum(p, Kind::Tensile)),
+        )
+        .f64(
+            "energy_shear_j",
+            "J/m",
+            (0..ph.len()).map(|p| esum(p, Kind::Shear)),
+        )
+        .f64(
+            "energy_slip_j",
+            "J/m",
+            (0..ph.len()).map(|p| esum(p, Kind::Slip)),
+        )
+        .opt_f64("b", "1", pb.iter().map(|b| b.map(|v| v.b)))
+        .opt_f64("se_aki", "1", pb.iter().map(|b| b.map(|v| v.se_aki)))
+        .opt_f64(
+            "se_shi_bolt",
+            "1",
+            pb.iter().map(|b| b.map(|v| v.se_shi_bolt)),
+        )
+        .u64("b_n", "1", pb.iter().map(|b| b.map_or(0, |v| v.n as u64)))
+        .f64("mc", "1", ph.iter().map(|_| cat.mc))
+        .opt_f64(
+            "stress_start_pa",
+            "Pa",
+            ph.iter().map(|p| stress_at(p.time_start)),
+        )
+        .opt_f64(
+            "stress_end_pa",
+            "Pa",
+            ph.iter().map(|p| stress_at(p.time_end)),
+        )
+        .write(
+            &out.join("phases.parquet"),
+            "phases",
+            &with(&[("phase_rule", r.phases.rule.clone())]),
+        )?;
+    files.push("phases.parquet".into());
+
+    // Cumulative frequency-magnitude table, all complete events and per phase.
+    let (mut fp, mut fm, mut fn_) = (Vec::new(), Vec::new(), Vec::new());
+    let mut sets: Vec<(&str, Option<usize>)> = vec![("all", None)];
+    for (p, x) in ph.iter().enumerate() {
+        sets.push((x.name, Some(p)));
+    }
+    for (name, p) in sets {
+        let mags: Vec<f64> = (0..ev.len())
+            .filter(|&k| cat.complete[k] && p.is_none_or(|p| r.phases.of(ev[k].time) == p))
+            .map(|k| cat.magnitude[k])
+            .collect();
+        for (m, c) in bvalue::cumulative(&mags, 0.1) {
+            fp.push(name);
+            fm.push(m);
+            fn_.push(c);
+        }
+    }
+    Table::default()
+        .str("phase", fp)
+        .f64("magnitude", "1", fm)
+        .u64("cumulative_count", "1", fn_)
+        .write(
+            &out.join("frequency_magnitude.parquet"),
+            "frequency_magnitude",
+            &with(&[(
+                "table",
+                "N(M >= magnitude) of complete events on a 0.1 grid".into(),
+            )]),
+        )?;
+    files.push("frequency_magnitude.parquet".into());
+
+    let g = &r.groups;
+    let grouping = format!(
+        "cracks within {:e} m of a member of an open event, and within {:e} s of its latest member (distance / wave speed {:.1} m/s: {}), join it; energies add; slips grouped: {}",
+        r.group_distance, r.group_window, r.wave_speed, r.wave_speed_source, r.params.group_slips
+    );
+    Table::default()
+        .u64("event_id", "1", 0..g.len() as u64)
+        .u64("step_start", "1", g.iter().map(|x| x.step_start))
+        .u64("step_end", "1", g.iter().map(|x| x.step_end))
+        .f64("time_start", "s", g.iter().map(|x| x.time_start))
+        .f64("time_end", "s", g.iter().map(|x| x.time_end))
+        .f64("x", "m", g.iter().map(|x| x.x))
+        .f64("y", "m", g.iter().map(|x| x.y))
+        .f64("energy_j", "J/m", g.iter().map(|x| x.energy))
+        .opt_f64(
+            "magnitude",
+            "1",
+            g.iter().map(|x| (x.energy > 0.0).then(|| x.energy.log10())),
+        )
+        .u64("cracks", "1", g.iter().map(|x| x.size()))
+        .u64("tensile", "1", g.iter().map(|x| x.tensile))
+        .u64("shear", "1", g.iter().map(|x| x.shear))
+        .u64("slip", "1", g.iter().map(|x| x.slip))
+        .str("kind", g.iter().map(|x| x.kind(ev).name()))
+        .str("phase", g.iter().map(|x| phase_name(x.time_start)))
+        .i64("cluster", "1", r.group_cluster.iter().copied())
+        .write(
+            &out.join("events_grouped.parquet"),
+            "events_grouped",
+            &with(&[("grouping", grouping)]),
+        )?;
+    files.push("events_grouped.parquet".into());
+
+    let nclusters = r.group_cluster.iter().copied().max().map_or(0, |m| m + 1) as usize;
+    // Per cluster: events, centroid x, y, rms radius, energy, first and last time, cracks.
+    type Row = (u64, f64, f64, f64, f64, f64, f64, u64);
+    let mut rows: Vec<Row> = Vec::new();
+    for c in 0..nclusters {
+        let mem: Vec<usize> = (0..g.len())
+            .filter(|&k| r.group_cluster[k] == c as i64)
+            .collect();
+        let n = mem.len() as f64;
+        let cx = mem.iter().map(|&k| g[k].x).sum::<f64>() / n;
+        let cy = mem.iter().map(|&k| g[k].y).sum::<f64>() / n;
+        let rms = (mem
+            .iter()
+            .map(|&k| (g[k].x - cx).powi(2) + (g[k].y - cy).powi(2))
+            .sum::<f64>()
+            / n)
+            .sqrt();
+        let e: f64 = mem.iter().map(|&k| g[k].energy).sum();
+        let t0 = mem
+            .iter()
+            .map(|&k| g[k].time_start)
+            .fold(f64::INFINITY, f64::min);
+        let t1 = mem
+            .iter()
+            .map(|&k| g[k].time_end)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let cracks: u64 = mem.iter().map(|&k| g[k].size()).sum();
+        rows.push((mem.len() as u64, cx, cy, rms, e, t0, t1, cracks));
+    }
+    let noise = r.group_cluster.iter().filter(|&&c| c < 0).count();
+    Table::default()
+        .u64("cluster", "1", 0..rows.len() as u64)
+        .u64("events", "1", rows.iter().map(|x| x.0))
+        .u64("cracks", "1", rows.iter().map(|x| x.7))
+        .f64("x", "m", rows.iter().map(|x| x.1))
+        .f64("y", "m", rows.iter().map(|x| x.2))
+        .f64("rms_radius_m", "m", rows.iter().map(|x| x.3))
+        .f64("energy_j", "J/m", rows.iter().map(|x| x.4))
+        .f64("time_start", "s", rows.iter().map(|x| x.5))
+        .f64("time_end", "s", rows.iter().map(|x| x.6))
+        .write(
+            &out.join("clusters.parquet"),
+            "clusters",
+            &with(&[(
+                "dbscan",
+                format!(
+                    "DBSCAN over grouped-event hypocentres: eps = {:e} m, min_points = {} (the point itself included); {noise} events are noise",
+                    r.dbscan_eps, r.params.dbscan_min_points
+                ),
+            )]),
+        )?;
+    files.push("clusters.parquet".into());
+
+    let corr = r
+        .correlation
+        .as_ref()
+        .map(|c| c.0.clone())
+        .unwrap_or_default();
+    Table::default()
+        .f64("r_m", "m", corr.iter().map(|c| c.0))
+        .f64("c_r", "1", corr.iter().map(|c| c.1))
+        .write(
+            &out.join("correlation.parquet"),
+            "correlation",
+            &with(&[(
+                "correlation_dimension",
+                r.correlation
+                    .as_ref()
+                    .map_or("not computed (fewer than 10 hypocentres)".into(), |c| {
+                        format!("{:.4}", c.1)
+                    }),
+            )]),
+        )?;
+    files.push("correlation.parquet".into());
+
+    let s = &r.summary.values;
+    Table::default()
+        .str("name", s.keys())
+        .opt_f64("value", "see units", s.values().map(|v| v.0))
+        .str("units", s.values().map(|v| v.1.as_str()))
+        .str("note", s.values().map(|v| v.2.as_str()))
+        .write(
+            &out.join("summary.parquet"),
+            "summary",
+            &with(&[("phase_rule", r.phases.rule.clone())]),
+        )?;
+    files.push("summary.parquet".into());
+    Ok(files)
+}
+
+/// Stress grids in `analysis/fields.h5`: one group per frame.
+fn write_fields(r: &Results, out: &Path) -> Result<Vec<String>, AnalyseError> {
+    if r.fields.is_empty() {
+        return Ok(Vec::new());
+    }
+    use crate::archive::h5::{num_attr, str_attr};
+    let path = out.join("fields.h5");
+    archive::write_atomic(&path, |tmp| {
+        let e = ArchiveError::h5(&path);
+        let f = hdf5::File::create(tmp).map_err(&e)?;
+        let meta = provenance(r);
+        str_attr(&f, "schema", "dempipe.analysis.fields").map_err(&e)?;
+        str_attr(&f, "schema_version", archive::SCHEMA_VERSION).map_err(&e)?;
+        for (k, v) in &meta {
+            str_attr(&f, k, v).map_err(&e)?;
+        }
+        str_attr(&f, "stress_method", r.params.stress_method.name()).map_err(&e)?;
+        num_attr(&f, "idw_radius_m", r.params.idw_radius * r.archive.rmax()).map_err(&e)?;
+        num_attr(&f, "idw_power", r.params.idw_power).map_err(&e)?;
+        num_attr(&f, "porosity", r.archive.porosity).map_err(&e)?;
+        str_attr(&f, "sign", "compression positive").map_err(&e)?;
+        for ff in &r.fields {
+            let g = f
+                .create_group(&format!("frame_{:05}", ff.frame))
+                .map_err(&e)?;
+            num_attr(&g, "frame", ff.frame as u64).map_err(&e)?;
+            num_attr(&g, "step", ff.step).map_err(&e)?;
+            num_attr(&g, "time", ff.time).map_err(&e)?;
+            str_attr(&g, "why", &ff.why).map_err(&e)?;
+            let fl = &ff.field;
+            num_attr(&g, "x0", fl.x0).map_err(&e)?;
+            num_attr(&g, "y0", fl.y0).map_err(&e)?;
+            num_attr(&g, "spacing", fl.spacing).map_err(&e)?;
+            let [s1, s3, th, tm] = fl.principal();
+            let grids: [(&str, &Vec<f64>, &str, &str); 7] = [
+                ("sigma_xx", &fl.xx, "Pa", "Normal stress along x"),
+                ("sigma_yy", &fl.yy, "Pa", "Normal stress along y"),
+                ("tau_xy", &fl.xy, "Pa", "Shear stress"),
+                ("sigma_1", &s1, "Pa", "Major principal stress"),
+                ("sigma_3", &s3, "Pa", "Minor principal stress"),
+                (
+                    "theta_1",
+                    &th,
+                    "rad",
+                    "Direction of sigma_1 from the x axis",
+                ),
+                (
+                    "tau_max",
+                    &tm,
+                    "Pa",
+                    "Maximum shear stress (sigma_1 - sigma_3)/2",
+                ),
+            ];
+            for (name, v, units, desc) in grids {
+                let a =
+                    ndarray::Array2::from_shape_vec((fl.ny, fl.nx), v.clone()).expect("grid shape");
+                let ds = g
+                    .new_dataset_builder()
+                    .with_data(&a)
+                    .create(name)
+                    .map_err(&e)?;
+                str_attr(&ds, "units", units).map_err(&e)?;
+                str_attr(&ds, "description", desc).map_err(&e)?;
+            }
+        }
+        f.flush().map_err(&e)?;
+        Ok(())
+    })?;
+    Ok(vec!["fields.h5".into()])
+}
