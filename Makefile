@@ -1,5 +1,6 @@
 # One entry point for set-up, the main job and the tests. Each target installs what is missing
-# (pip's cmake >= 3.26 for the vendored HDF5, the Python readers, h5dump) before calling cargo.
+# (pip's cmake >= 3.26 for the vendored HDF5, the Python readers, h5dump, a font for the figures)
+# before calling cargo.
 
 SHELL := /bin/bash
 VENV ?= .venv
@@ -24,6 +25,9 @@ $(VENV)/.test-ok: $(VENV)/.build-ok requirements-test.txt
 	@command -v h5dump >/dev/null 2>&1 || { \
 	  (apt-get update -qq && apt-get install -y -qq hdf5-tools) >/dev/null 2>&1 || \
 	  echo "warning: could not install h5dump (apt hdf5-tools); its round-trip test will fail"; }
+	@test -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf || { \
+	  (apt-get update -qq && apt-get install -y -qq fonts-dejavu-core) >/dev/null 2>&1 || \
+	  echo "warning: could not install fonts-dejavu-core; analysis figures (and their test) need a font"; }
 	touch $@
 
 setup-build: $(VENV)/.build-ok

@@ -131,6 +131,16 @@ fn run_with_an_analyse_section_writes_tables_figures_and_report() {
         run.to_str().unwrap(),
     ]);
     assert!(text.contains(" 0 failed"), "{text}");
+    // The run file with interaction forces still meets the archive contract.
+    let text = py(&[
+        repo()
+            .join("tests/python/check_archive.py")
+            .to_str()
+            .unwrap(),
+        run.to_str().unwrap(),
+        "--dry",
+    ]);
+    assert!(text.contains(" 0 failed"), "{text}");
     let report = std::fs::read_to_string(an.join("report.md")).unwrap();
     assert!(report.contains("## Loading phases") && report.contains("(crack_map.png)"));
     // The catalog is the archive's events, one for one.
@@ -458,4 +468,17 @@ fn kirsch(x: f64, y: f64, a: f64, s: f64) -> analyse::stress::Stress {
         yy: comp(1, 1),
         xy: comp(0, 1),
     }
+}
+
+#[test]
+fn analyse_of_a_fresh_pipeline_does_not_run_it_again() {
+    let run = ucs_run();
+    let dir = run.parent().unwrap().parent().unwrap();
+    let before = std::fs::read(run.join("run.h5")).unwrap();
+    let out = dempipe(&["--out", "out", "analyse", "p.yaml"], dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(!err.contains("running the pipeline first"), "{err}");
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("analyse: "));
+    assert!(before == std::fs::read(run.join("run.h5")).unwrap());
 }

@@ -222,7 +222,8 @@ fn resumed_run_equals_uninterrupted_run() {
         .replace("max_steps: 3000", "max_steps: 60000")
         .replace("checkpoint_every: 1000", "checkpoint_every: 2000")
         .replace("velocity: 0.5 m/s", "velocity: 0.05 m/s")
-        .replace("  mcap: true\n", "");
+        // Interaction forces recorded too: a resume must carry them over frame for frame.
+        .replace("  mcap: true\n", "  interactions: true\n");
     let full = tempfile::tempdir().unwrap();
     assert!(run_tiny(full.path(), &yaml, 2).status.success());
     // Interrupt a second run hard once it has written a checkpoint, then resume it.

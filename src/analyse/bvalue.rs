@@ -229,6 +229,49 @@ mod tests {
     }
 
     #[test]
+    fn windows_by_count_and_by_time_cover_the_catalog() {
+        use crate::analyse::catalog::Catalog;
+        use crate::analyse::input::{Event, Kind};
+        use crate::config::Completeness;
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let m = synthetic(1.0, 0.0, 1000, &mut rng);
+        let events: Vec<Event> = m
+            .iter()
+            .enumerate()
+            .map(|(k, &mag)| Event {
+                step: k as u64,
+                time: k as f64 * 1e-3,
+                kind: Kind::Tensile,
+                x: 0.0,
+                y: 0.0,
+                energy: 10f64.powf(mag),
+                i: 0,
+                j: Some(1),
+            })
+            .collect();
+        let cat = Catalog::build(events, Completeness::Magnitude(0.0), Some((0.0, 1.0)));
+        let w = windows(
+            &cat,
+            BWindow::Count {
+                events: 200,
+                step: 100,
+            },
+            30,
+        );
+        // Starts 0, 100, ..., 800 (the last reaches the end).
+        assert_eq!(w.len(), 9);
+        assert!(w.iter().all(|x| x.n == 200 && x.value.is_some()));
+        for x in &w {
+            let v = x.value.unwrap();
+            assert!((v.b - 1.0).abs() < 3.0 * v.se_aki, "{x:?}");
+        }
+        let t = windows(&cat, BWindow::Time { span: Some(0.25) }, 30);
+        // Starts every 0.125 s up to the last event; each holds about 250 events.
+        assert_eq!(t.len(), 8);
+        assert!(t[0].n == 250 && t[1].n == 250, "{:?}", &t[..2]);
+    }
+
+    #[test]
     fn cumulative_counts_fall_with_magnitude() {
         let t = cumulative(&[0.05, 0.12, 0.31, 0.31], 0.1);
         assert_eq!(t[0], (0.0, 4));
