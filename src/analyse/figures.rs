@@ -485,7 +485,10 @@ where
     let (t0, t1) = range(t.iter().copied());
     let (p0, p1) = range(p.iter().copied());
     let mut ch = ChartBuilder::on(root)
-        .caption("borehole pressure", ("sans-serif", 20))
+        .caption(
+            "borehole pressure (initiation: red, breakdown: black)",
+            ("sans-serif", 20),
+        )
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(60)

@@ -238,7 +238,7 @@ pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseErr
         .collect();
     let groups = cluster::group(&cat.events, &take, group_distance, group_window);
     let hypo: Vec<[f64; 2]> = groups.iter().map(|g| [g.x, g.y]).collect();
-    let dbscan_eps = params.dbscan_eps.unwrap_or(8.0 * rmax);
+    let dbscan_eps = params.dbscan_eps.unwrap_or(4.0 * rmax);
     let group_cluster = cluster::dbscan(&hypo, dbscan_eps, params.dbscan_min_points as usize);
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in &hypo {
@@ -519,39 +519,86 @@ fn summarize(r: &mut Results) {
     r.summary = s;
 }
 
-/// Crack initiation and breakdown pressure when the series records a borehole pressure.
+/// Hydraulic-fracturing measures when the series records a borehole pressure: injection start
+/// (first row with `injecting` > 0, else the record's start), breakdown pressure (the peak
+/// borehole pressure while injecting), initiation pressure (the borehole pressure at the first
+/// crack after injection began), and the cracks and their energies since injection began.
 fn hydrofrac(r: &Results, s: &mut Summary) {
     let series = &r.archive.series;
     let (Some(p), Some(t)) = (series.get("borehole_pressure_pa"), series.get("time")) else {
         return;
     };
-    if let Some(k) = (0..p.len()).max_by(|&a, &b| p[a].total_cmp(&p[b])) {
+    let injecting = series.get("injecting");
+    let on = |k: usize| injecting.is_none_or(|c| c[k] > 0.0);
+    let Some(first) = (0..p.len()).find(|&k| on(k)) else {
+        return;
+    };
+    let t_inj = t[first];
+    s.put(
+        "injection_start_time_s",
+        Some(t_inj),
+        "s",
+        "first row with injecting > 0",
+    );
+    if let Some(k) = (first..p.len())
+        .filter(|&k| on(k))
+        .max_by(|&a, &b| p[a].total_cmp(&p[b]))
+    {
         s.put(
             "breakdown_pressure_pa",
             Some(p[k]),
             "Pa",
-            "peak borehole pressure",
+            "peak borehole pressure while injecting",
         );
         s.put("breakdown_time_s", Some(t[k]), "s", "");
     }
-    if let Some(e) = r.catalog.events.iter().find(|e| e.kind.is_crack()) {
+    let ev = &r.catalog.events;
+    if let Some(e) = ev.iter().find(|e| e.kind.is_crack() && e.time >= t_inj) {
         s.put(
             "initiation_pressure_pa",
             series.at_time("borehole_pressure_pa", e.time),
             "Pa",
-            "borehole pressure at the first crack",
+            "borehole pressure at the first crack after injection began",
         );
         s.put("initiation_time_s", Some(e.time), "s", "");
     }
+    for kind in [Kind::Tensile, Kind::Shear] {
+        let sel: Vec<&input::Event> = ev
+            .iter()
+            .filter(|e| e.kind == kind && e.time >= t_inj)
+            .collect();
+        s.put(
+            &format!("injection_cracks_{}", kind.name()),
+            Some(sel.len() as f64),
+            "1",
+            "since injection began",
+        );
+        s.put(
+            &format!("injection_energy_{}_j_per_m", kind.name()),
+            Some(sel.iter().map(|e| e.energy).sum()),
+            "J/m",
+            "since injection began",
+        );
+    }
+    for name in ["initiation_pressure_pa", "breakdown_pressure_pa"] {
+        if let Some(&v) = r.archive.results.get(name) {
+            s.put(
+                &format!("run_{name}"),
+                Some(v),
+                "Pa",
+                "as the run itself recorded it",
+            );
+        }
+    }
     if let Some(v) = series
-        .get("injected_volume_m3_per_m")
+        .get("injected_volume_m2")
         .and_then(|v| v.last().copied())
     {
         s.put(
-            "injected_volume_m3_per_m",
+            "injected_volume_m2",
             Some(v),
-            "m3/m",
-            "at the end of the record",
+            "m2",
+            "per metre of thickness, at the end of the record",
         );
     }
 }
@@ -968,4 +1015,91 @@ fn write_fields(r: &Results, out: &Path) -> Result<Vec<String>, AnalyseError> {
         Ok(())
     })?;
     Ok(vec!["fields.h5".into()])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use input::{Event, Series};
+
+    fn archive(series: Series, events: Vec<Event>) -> Archive {
+        Archive {
+            dir: PathBuf::from("synthetic"),
+            events,
+            series,
+            radius: vec![1e-3],
+            group: vec![0],
+            frame_step: Vec::new(),
+            frame_time: Vec::new(),
+            has_interactions: false,
+            results: BTreeMap::new(),
+            result_texts: BTreeMap::new(),
+            attrs: BTreeMap::new(),
+            pipeline_yaml: String::new(),
+            porosity: 0.2,
+            inputs_sha256: BTreeMap::new(),
+        }
+    }
+
+    #[test]
+    fn breakdown_and_initiation_pressure_come_from_the_borehole_pressure_while_injecting() {
+        // Pressure rises at 1 MPa/s from injection at t = 2 s to 10 MPa at t = 12 s, then drops.
+        let t: Vec<f64> = (0..200).map(|k| 0.1 * k as f64).collect();
+        let p: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                if t < 2.0 {
+                    0.0
+                } else if t <= 12.0 {
+                    1e6 * (t - 2.0)
+                } else {
+                    2e6
+                }
+            })
+            .collect();
+        let inj: Vec<f64> = t
+            .iter()
+            .map(|&t| if t >= 2.0 { 1.0 } else { 0.0 })
+            .collect();
+        let series = Series {
+            names: vec![
+                "step".into(),
+                "time".into(),
+                "borehole_pressure_pa".into(),
+                "injecting".into(),
+            ],
+            units: vec!["1".into(), "s".into(), "Pa".into(), "1".into()],
+            columns: vec![(0..200).map(|k| k as f64).collect(), t, p, inj],
+        };
+        let crack = |time: f64, kind| Event {
+            step: (time * 10.0) as u64,
+            time,
+            kind,
+            x: 0.0,
+            y: 0.0,
+            energy: 1e-3,
+            i: 0,
+            j: Some(1),
+        };
+        // A crack before injection (from confinement) does not count as initiation.
+        let events = vec![
+            crack(1.0, Kind::Shear),
+            crack(9.05, Kind::Tensile),
+            crack(12.5, Kind::Tensile),
+        ];
+        let r = compute(archive(series, events), &AnalyseParams::default()).unwrap();
+        let s = &r.summary;
+        assert!((s.get("breakdown_pressure_pa").unwrap() - 10e6).abs() < 1.0);
+        assert!((s.get("breakdown_time_s").unwrap() - 12.0).abs() < 1e-9);
+        assert!((s.get("initiation_pressure_pa").unwrap() - 7.05e6).abs() < 1.0);
+        assert_eq!(s.get("injection_cracks_tensile"), Some(2.0));
+        assert_eq!(s.get("injection_cracks_shear"), Some(0.0));
+        // No borehole pressure in the series: no such measures.
+        let r = compute(
+            archive(Series::default(), Vec::new()),
+            &AnalyseParams::default(),
+        )
+        .unwrap();
+        assert!(r.summary.get("breakdown_pressure_pa").is_none());
+    }
 }

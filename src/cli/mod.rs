@@ -56,6 +56,10 @@ pub enum Command {
     Analyse {
         /// A pipeline YAML or a run directory holding run.h5, events.parquet, series.parquet.
         path: PathBuf,
+        /// Take the settings from the `analyse` section of this YAML file instead (other keys
+        /// are ignored, so any pipeline file serves).
+        #[arg(long)]
+        settings: Option<PathBuf>,
     },
     /// Print what an archive (a run directory or one .h5/.parquet file) holds.
     Inspect { path: PathBuf },
@@ -99,9 +103,13 @@ fn run_command(cli: &Cli) -> ExitCode {
             cli.quiet,
             progress,
         ),
-        Command::Analyse { path } => {
-            stages::analyse_cmd(path, cli.out.as_deref(), cli.quiet, progress)
-        }
+        Command::Analyse { path, settings } => stages::analyse_cmd(
+            path,
+            settings.as_deref(),
+            cli.out.as_deref(),
+            cli.quiet,
+            progress,
+        ),
         Command::Inspect { path } => inspect::inspect(path),
         Command::Validate { pipelines } => stages::validate_cmd(pipelines),
     };

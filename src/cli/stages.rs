@@ -221,12 +221,34 @@ pub fn run_cmd(
 /// `analyse PIPELINE | RUN_DIR`: a pipeline's run is made first when missing or stale (its
 /// settings come from the pipeline); a run directory is analysed with the settings stored in its
 /// run file (defaults when it has none).
-pub fn analyse_cmd(path: &Path, out: Option<&Path>, quiet: bool, progress: bool) -> Result<()> {
+pub fn analyse_cmd(
+    path: &Path,
+    settings: Option<&Path>,
+    out: Option<&Path>,
+    quiet: bool,
+    progress: bool,
+) -> Result<()> {
+    let chosen = match settings {
+        None => None,
+        Some(f) => Some(config::analyse::load_settings(f).map_err(|errors| {
+            let list: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
+            anyhow::anyhow!("invalid analysis settings:\n  {}", list.join("\n  "))
+        })?),
+    };
     if path.is_dir() {
-        let params = analyse::settings_of_run(path)?;
+        let params = match chosen {
+            Some(p) => p,
+            None => analyse::settings_of_run(path)?,
+        };
         return analyse_dir(path, &params, quiet);
     }
-    let pl = load(path, out)?;
+    let mut pl = load(path, out)?;
+    // `run` analyses at its end with the pipeline's own section, if it has one.
+    let run_analyses = pl.analyse.is_some();
+    let replaced = chosen.is_some();
+    if replaced {
+        pl.analyse = chosen;
+    }
     let dir = pl.run_dir();
     let run = dir.join("run.h5");
     let prov = Provenance::new(
@@ -244,10 +266,9 @@ pub fn analyse_cmd(path: &Path, out: Option<&Path>, quiet: bool, progress: bool)
         if !quiet {
             eprintln!("analyse: the run archive is missing or stale, running the pipeline first");
         }
-        // `run` analyses at its end when the pipeline has an `analyse` section.
         run_cmd(path, out, false, false, quiet, progress)?;
-        if pl.analyse.is_none() {
-            analyse_dir(&dir, &AnalyseParams::default(), quiet)?;
+        if replaced || !run_analyses {
+            analyse_dir(&dir, &pl.analyse.clone().unwrap_or_default(), quiet)?;
         }
         Ok(())
     }
@@ -276,7 +297,7 @@ fn analyse_dir(dir: &Path, params: &AnalyseParams, quiet: bool) -> Result<()> {
         f("b_value"),
         phases.join(", "),
         r.groups.len(),
-        f("clusters"),
+        s.get("clusters").unwrap_or(0.0),
         s.wall_seconds
     );
     for n in &r.notes {

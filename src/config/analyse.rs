@@ -3,9 +3,10 @@
 //! power 1 of the appendix); lengths left unset here are derived from the archive (its rmax).
 
 use super::units::Dim;
-use super::{Range, Resolver, B, Q, S, U};
+use super::{ConfigError, Range, Resolver, B, Q, S, U};
 use serde::Deserialize;
 use serde_saphyr::Spanned;
+use std::path::Path;
 
 #[derive(Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -104,7 +105,7 @@ pub struct AnalyseParams {
     pub wave_speed: Option<f64>,
     /// Group slip events with the cracks. Default: false (cracks only).
     pub group_slips: bool,
-    /// DBSCAN neighbourhood radius [m] over grouped-event hypocentres. Default: 8 rmax.
+    /// DBSCAN neighbourhood radius [m] over grouped-event hypocentres. Default: 4 rmax.
     pub dbscan_eps: Option<f64>,
     /// DBSCAN core-point count (the point itself included). Default: 5.
     pub dbscan_min_points: u64,
@@ -281,5 +282,43 @@ pub(super) fn resolve(r: &mut Resolver, a: &RawAnalyse) -> AnalyseParams {
         ),
         grid_spacing: opt(r, &a.grid_spacing, "grid_spacing", Dim::Length),
         figures: flag(&a.figures, true),
+    }
+}
+
+/// A settings file for re-analysing an archive: its `analyse` section is read (every other
+/// top-level key is ignored, so a whole pipeline file also serves).
+#[derive(Debug, Deserialize, Default)]
+struct RawSettings {
+    analyse: Option<RawAnalyse>,
+}
+
+/// Read the `analyse` section of a YAML file (defaults when it has none).
+pub fn load_settings(path: &Path) -> Result<AnalyseParams, Vec<ConfigError>> {
+    let file = path.display().to_string();
+    let fail = |message: String| {
+        vec![ConfigError {
+            file: file.clone(),
+            path: String::new(),
+            line: 0,
+            column: 0,
+            message,
+        }]
+    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| fail(format!("cannot read the settings: {e}")))?;
+    let raw: RawSettings = serde_saphyr::from_str(&text).map_err(|e| fail(e.to_string()))?;
+    let mut r = Resolver {
+        file: &file,
+        errors: Vec::new(),
+    };
+    let params = raw
+        .analyse
+        .as_ref()
+        .map(|a| resolve(&mut r, a))
+        .unwrap_or_default();
+    if r.errors.is_empty() {
+        Ok(params)
+    } else {
+        Err(r.errors)
     }
 }
