@@ -8,6 +8,7 @@ pub mod analyse;
 pub mod archive;
 pub mod cli;
 pub mod config;
+pub mod flow;
 pub mod integrate;
 pub mod neighbor;
 pub mod pack;
