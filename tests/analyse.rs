@@ -403,7 +403,15 @@ record:
         .iter()
         .map(|p| kirsch(p[0] - cx, p[1] - cy, a_hole, s_far))
         .collect();
-    let g = analyse::stress::idw(&ff.positions, &kirsch, f.spacing, 4.0 * rmax, 1.0, None);
+    let g = analyse::stress::idw(
+        &ff.positions,
+        &kirsch,
+        f.spacing,
+        4.0 * rmax,
+        1.0,
+        1.5 * rmax,
+        None,
+    );
     let k_side = 0.5
         * (box_mean(&g, &g.yy, (cx + a_hole, cx + a_hole + 3.0 * rmax), band)
             + box_mean(&g, &g.yy, (cx - a_hole - 3.0 * rmax, cx - a_hole), band));
@@ -428,6 +436,7 @@ record:
         0.25 * rmax,
         1.5 * rmax,
         1.0,
+        1.5 * rmax,
         None,
     );
     let edge = 0.5
@@ -481,4 +490,49 @@ fn analyse_of_a_fresh_pipeline_does_not_run_it_again() {
     assert!(!err.contains("running the pipeline first"), "{err}");
     assert!(String::from_utf8_lossy(&out.stdout).starts_with("analyse: "));
     assert!(before == std::fs::read(run.join("run.h5")).unwrap());
+}
+
+#[test]
+fn a_hydraulic_fracturing_archive_gives_the_runs_initiation_and_breakdown_pressures() {
+    let run = run_pipeline(
+        "hydrofrac",
+        "name: hf
+seed: 2
+specimen:
+  shape: borehole
+  width: 40 mm
+  height: 40 mm
+  borehole_radius: 4 mm
+scene: hydrofrac_rock
+loading:
+  confining_x: 3 MPa
+  confining_y: 2 MPa
+  max_steps: 300000
+fluid:
+  pressurization_rate: 80000 MPa/s
+record:
+  series_every: 500
+  frame_every: 20000
+  checkpoint_every: 50000
+  interactions: true
+analyse:
+  b_min_events: 10
+",
+    );
+    let a = input::open(&run).unwrap();
+    let r = analyse::compute(a, &stress_frame_params()).unwrap();
+    let s = &r.summary;
+    for name in ["breakdown_pressure_pa", "initiation_pressure_pa"] {
+        let (ours, theirs) = (s.get(name), r.archive.results.get(name).copied());
+        let (Some(ours), Some(theirs)) = (ours, theirs) else {
+            panic!("{name}: ours {ours:?}, the run's {theirs:?}");
+        };
+        // The run measures at the step itself, the analysis between series rows.
+        assert!(
+            (ours / theirs - 1.0).abs() < 0.01,
+            "{name}: {ours:e} vs {theirs:e}"
+        );
+    }
+    assert!(s.get("injection_cracks_tensile").unwrap() > 0.0);
+    assert!(run.join("analysis/pressure_time.png").is_file());
 }

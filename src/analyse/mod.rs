@@ -292,7 +292,12 @@ fn stress_frames(a: &Archive, params: &AnalyseParams) -> Vec<(usize, String)> {
         return out;
     }
     if params.stress_at_peak {
-        if let (Some((name, s)), Some(steps)) = (a.series.stress_column(), a.series.get("step")) {
+        let peak_of = a.series.stress_column().or_else(|| {
+            a.series
+                .get("borehole_pressure_pa")
+                .map(|c| ("borehole_pressure_pa", c))
+        });
+        if let (Some((name, s)), Some(steps)) = (peak_of, a.series.get("step")) {
             if let Some(pk) = (0..s.len()).max_by(|&x, &y| s[x].total_cmp(&s[y])) {
                 let step = steps[pk] as i64;
                 let k = (0..a.frame_step.len())
@@ -335,12 +340,15 @@ fn stress_fields(
         let pos = input::read_positions(a, k)?;
         let it = input::read_interactions(a, k)?;
         let ps = stress::particle_stress(&pos, &a.radius, &it, a.porosity, params.stress_method);
+        // A node farther than 1.5 rmax from every centre is in a pore no packing leaves open:
+        // a borehole, a crack's opening, or outside the specimen.
         let field = stress::idw(
             &pos,
             &ps,
             spacing,
             params.idw_radius * rmax,
             params.idw_power,
+            1.5 * rmax,
             None,
         );
         out.push(FrameField {

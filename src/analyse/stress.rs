@@ -160,12 +160,15 @@ impl Field {
 
 /// Inverse distance weighting (eq A.10) of particle stresses onto a grid of spacing `h` over the
 /// particles' bounding box: Z = sum Z_i d_i^-m / sum d_i^-m over particles within `radius`.
+/// Nodes farther than `void` from every particle centre lie in a hole or outside the specimen
+/// and are NaN (pass `radius` to fill every node the search reaches).
 pub fn idw(
     pos: &[[f64; 2]],
     values: &[Stress],
     spacing: f64,
     radius: f64,
     power: f64,
+    void: f64,
     mask: Option<&[bool]>,
 ) -> Field {
     let use_p = |k: usize| mask.is_none_or(|m| m[k]);
@@ -208,10 +211,12 @@ pub fn idw(
                     let (a, b) = (((x - lo[0]) / cell) as isize, ((y - lo[1]) / cell) as isize);
                     let (mut w, mut z) = (0.0, [0.0f64; 3]);
                     let mut exact = None;
+                    let mut nearest = f64::INFINITY;
                     for bb in (b - 1).max(0)..=(b + 1).min(cy as isize - 1) {
                         for aa in (a - 1).max(0)..=(a + 1).min(cx as isize - 1) {
                             for &k in &bins[bb as usize * cx + aa as usize] {
                                 let d = ((pos[k][0] - x).powi(2) + (pos[k][1] - y).powi(2)).sqrt();
+                                nearest = nearest.min(d);
                                 if d > radius {
                                     continue;
                                 }
@@ -227,7 +232,9 @@ pub fn idw(
                             }
                         }
                     }
-                    if let Some(k) = exact {
+                    if nearest > void {
+                        [f64::NAN; 3]
+                    } else if let Some(k) = exact {
                         [values[k].xx, values[k].yy, values[k].xy]
                     } else if w > 0.0 {
                         [z[0] / w, z[1] / w, z[2] / w]
@@ -335,12 +342,15 @@ mod tests {
             };
             4
         ];
-        let f = idw(&pos, &v, 0.5, 1.2, 1.0, None);
+        let f = idw(&pos, &v, 0.5, 1.2, 1.0, 1.2, None);
         let s = f.at(1, 1);
         assert!((s.xx - 2.0).abs() < 1e-12 && (s.yy - 3.0).abs() < 1e-12);
         assert!(f.at(5, 5).xx.is_nan(), "no particle within the radius");
         // Power m changes weights, not a constant field.
-        let g = idw(&pos, &v, 0.5, 1.2, 3.0, None);
+        let g = idw(&pos, &v, 0.5, 1.2, 3.0, 1.2, None);
+        // A node 0.7 from the nearest centre is void when `void` is 0.5.
+        let h = idw(&pos, &v, 0.5, 1.2, 1.0, 0.5, None);
+        assert!(h.at(1, 1).xx.is_nan() && h.at(0, 0).xx == 2.0);
         assert!((g.at(1, 1).xy - 0.5).abs() < 1e-12);
     }
 }
