@@ -535,4 +535,20 @@ analyse:
     }
     assert!(s.get("injection_cracks_tensile").unwrap() > 0.0);
     assert!(run.join("analysis/pressure_time.png").is_file());
+    // The pore network is read too: the borehole and the invaded channels are saturated.
+    let area = s.get("saturated_area_m2").unwrap();
+    let hole = std::f64::consts::PI * 4e-3 * 4e-3;
+    assert!(
+        area > 0.1 * hole && area < 0.5 * 40e-3 * 40e-3,
+        "{area:e} m2"
+    );
+    assert!(!r.flows.is_empty());
+    let names: Vec<String> = std::fs::read_dir(run.join("analysis"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert!(
+        names.iter().any(|n| n.starts_with("pressure_map_frame_")),
+        "{names:?}"
+    );
 }

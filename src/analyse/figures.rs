@@ -112,6 +112,12 @@ fn draw_inner(r: &Results, out: &Path, files: &mut Vec<String>) -> Fallible {
         let name = format!("stress_map_frame_{:05}", ff.frame);
         both!(out, files, name, (1200, 700), |root| stress_map(root, ff));
     }
+    for (k, step, fl) in &r.flows {
+        let name = format!("pressure_map_frame_{k:05}");
+        both!(out, files, name, (800, 800), |root| pressure_map(
+            root, *step, fl
+        ));
+    }
     if s.get("borehole_pressure_pa").is_some() {
         both!(out, files, "pressure_time", (1000, 500), |root| {
             pressure_time(root, r)
@@ -519,5 +525,44 @@ where
         .border_style(BLACK)
         .background_style(WHITE.mix(0.8))
         .draw()?;
+    Ok(())
+}
+
+fn pressure_map<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    step: u64,
+    fl: &super::input::FlowFrame,
+) -> Fallible
+where
+    DB::ErrorType: 'static,
+{
+    let (x0, x1) = range(fl.centroid.iter().map(|c| c[0]));
+    let (y0, y1) = range(fl.centroid.iter().map(|c| c[1]));
+    let (lo, hi) = range(fl.pressure.iter().copied());
+    let mut ch = ChartBuilder::on(root)
+        .caption(
+            format!(
+                "pore pressure [MPa], step {step}: {:.2} (blue) .. {:.2} (red)",
+                lo / 1e6,
+                hi / 1e6
+            ),
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(50)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    ch.configure_mesh()
+        .x_desc("x [m]")
+        .y_desc("y [m]")
+        .disable_mesh()
+        .draw()?;
+    ch.draw_series(
+        fl.centroid
+            .iter()
+            .zip(&fl.pressure)
+            .filter(|(c, _)| c[0].is_finite())
+            .map(|(c, &p)| Circle::new((c[0], c[1]), 3, heat(p, lo, hi).filled())),
+    )?;
     Ok(())
 }

@@ -122,6 +122,8 @@ pub struct Archive {
     pub frame_time: Vec<f64>,
     /// Whether `/frames/interactions` exists.
     pub has_interactions: bool,
+    /// Whether `/flow` (the pore network per frame) exists.
+    pub has_flow: bool,
     /// `/results` numbers and texts.
     pub results: BTreeMap<String, f64>,
     pub result_texts: BTreeMap<String, String>,
@@ -322,6 +324,7 @@ pub fn open(dir: &Path) -> H5R<Archive> {
         ),
         Err(_) => (Vec::new(), Vec::new(), false),
     };
+    let has_flow = file.group("flow").is_ok();
     let mut results = BTreeMap::new();
     let mut result_texts = BTreeMap::new();
     if let Ok(g) = file.group("results") {
@@ -352,6 +355,7 @@ pub fn open(dir: &Path) -> H5R<Archive> {
         frame_step,
         frame_time,
         has_interactions,
+        has_flow,
         results,
         result_texts,
         attrs,
@@ -415,4 +419,72 @@ pub fn read_positions(a: &Archive, k: usize) -> H5R<Vec<[f64; 2]>> {
 pub fn read_interactions(a: &Archive, k: usize) -> H5R<Interactions> {
     let path = a.run_h5();
     h5::read_interactions(&path, k).map_err(AnalyseError::Archive)
+}
+
+/// The pore network of one frame: per domain its centroid (mean of its bounding particles'
+/// centres) [m], pressure [Pa], saturation and volume [m2 per metre].
+#[derive(Debug, Clone, Default)]
+pub struct FlowFrame {
+    pub centroid: Vec<[f64; 2]>,
+    pub pressure: Vec<f64>,
+    pub saturation: Vec<f64>,
+    pub volume: Vec<f64>,
+}
+
+/// Read `/flow` at frame `k` (flow frames are written with the particle frames).
+pub fn read_flow(a: &Archive, k: usize, pos: &[[f64; 2]]) -> H5R<FlowFrame> {
+    let path = a.run_h5();
+    let e = ArchiveError::h5(&path);
+    let f = hdf5::File::open(&path).map_err(&e)?;
+    let g = f.group("flow").map_err(&e)?;
+    let off = |name: &str| -> Result<(usize, usize), AnalyseError> {
+        let v: Vec<u64> = g.dataset(name).and_then(|d| d.read_raw()).map_err(&e)?;
+        if k + 1 >= v.len() {
+            return Err(fmt_err(&path, format!("/flow/{name} holds no frame {k}")));
+        }
+        Ok((v[k] as usize, v[k + 1] as usize))
+    };
+    let (d0, d1) = off("frame_domain_offset")?;
+    let (v0, v1) = off("frame_vertex_offset")?;
+    let d = g.group("domain").map_err(&e)?;
+    let f64s = |name: &str| -> Result<Vec<f64>, AnalyseError> {
+        Ok(d.dataset(name)
+            .and_then(|x| x.read_slice_1d::<f64, _>(d0..d1))
+            .map_err(&e)?
+            .to_vec())
+    };
+    let count: Vec<u32> = d
+        .dataset("vertex_count")
+        .and_then(|x| x.read_slice_1d::<u32, _>(d0..d1))
+        .map_err(&e)?
+        .to_vec();
+    let vertices: Vec<u32> = d
+        .dataset("vertices")
+        .and_then(|x| x.read_slice_1d::<u32, _>(v0..v1))
+        .map_err(&e)?
+        .to_vec();
+    let mut centroid = Vec::with_capacity(count.len());
+    let mut at = 0usize;
+    for &c in &count {
+        let (mut x, mut y, mut n) = (0.0, 0.0, 0.0);
+        for &v in vertices.get(at..at + c as usize).unwrap_or(&[]) {
+            if let Some(p) = pos.get(v as usize) {
+                x += p[0];
+                y += p[1];
+                n += 1.0;
+            }
+        }
+        at += c as usize;
+        centroid.push(if n > 0.0 {
+            [x / n, y / n]
+        } else {
+            [f64::NAN; 2]
+        });
+    }
+    Ok(FlowFrame {
+        centroid,
+        pressure: f64s("pressure")?,
+        saturation: f64s("saturation")?,
+        volume: f64s("volume")?,
+    })
 }

@@ -142,6 +142,8 @@ pub struct Results {
     pub correlation: Option<(Vec<(f64, f64)>, f64)>,
     pub correlation_range: (f64, f64),
     pub fields: Vec<FrameField>,
+    /// Pore pressure per domain at the stress frames (fluid runs).
+    pub flows: Vec<(usize, u64, input::FlowFrame)>,
     pub notes: Vec<String>,
     pub summary: Summary,
 }
@@ -254,6 +256,13 @@ pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseErr
     let correlation = cluster::correlation_dimension(&hypo, r_min, r_max, 12);
 
     let fields = stress_fields(&a, params, &mut notes)?;
+    let mut flows = Vec::new();
+    if a.has_flow {
+        for (k, _) in stress_frames(&a, params) {
+            let pos = input::read_positions(&a, k)?;
+            flows.push((k, a.frame_step[k], input::read_flow(&a, k, &pos)?));
+        }
+    }
     let mut res = Results {
         archive: a,
         params: params.clone(),
@@ -272,6 +281,7 @@ pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseErr
         correlation,
         correlation_range: (r_min, r_max),
         fields,
+        flows,
         notes,
         summary: Summary::default(),
     };
@@ -597,6 +607,23 @@ fn hydrofrac(r: &Results, s: &mut Summary) {
                 "as the run itself recorded it",
             );
         }
+    }
+    if let Some((k, _, fl)) = r.flows.last() {
+        let area: f64 = fl
+            .saturation
+            .iter()
+            .zip(&fl.volume)
+            .filter(|(s, _)| **s >= 0.999)
+            .map(|(_, v)| v)
+            .sum();
+        s.put(
+            "saturated_area_m2",
+            Some(area),
+            "m2",
+            &format!(
+                "apparent volume of saturated domains at frame {k}, borehole included, per metre"
+            ),
+        );
     }
     if let Some(v) = series
         .get("injected_volume_m2")
@@ -1040,6 +1067,7 @@ mod tests {
             frame_step: Vec::new(),
             frame_time: Vec::new(),
             has_interactions: false,
+            has_flow: false,
             results: BTreeMap::new(),
             result_texts: BTreeMap::new(),
             attrs: BTreeMap::new(),

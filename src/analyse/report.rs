@@ -144,9 +144,22 @@ pub fn write(r: &Results, out: &Path, files: &[String]) -> Result<String, Analys
         );
         let _ = writeln!(
             t,
-            "- breakdown pressure {} MPa at {} s (peak borehole pressure)\n",
+            "- breakdown pressure {} MPa at {} s (peak borehole pressure while injecting)",
             num(s.get("breakdown_pressure_pa").map(|v| v / 1e6), 3),
             num(s.get("breakdown_time_s"), 6)
+        );
+        let _ = writeln!(
+            t,
+            "- the run's own: initiation {} MPa, breakdown {} MPa",
+            num(s.get("run_initiation_pressure_pa").map(|v| v / 1e6), 3),
+            num(s.get("run_breakdown_pressure_pa").map(|v| v / 1e6), 3)
+        );
+        let _ = writeln!(
+            t,
+            "- cracks since injection began: {} tensile, {} shear; saturated area {} m2 per metre\n",
+            num(s.get("injection_cracks_tensile"), 0),
+            num(s.get("injection_cracks_shear"), 0),
+            s.get("saturated_area_m2").map_or("-".into(), |v| format!("{v:.3e}"))
         );
     }
     if !r.notes.is_empty() {
