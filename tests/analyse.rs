@@ -552,3 +552,77 @@ analyse:
         "{names:?}"
     );
 }
+
+#[test]
+fn biaxial_compression_of_a_bonded_plate_returns_the_wall_stresses_across_its_sections() {
+    // Servo walls hold 10 MPa along x and 5 MPa along y around a plate with a small (1.5 mm)
+    // borehole, at rest before any injection.
+    let run = run_pipeline(
+        "biaxial",
+        "name: bi
+seed: 3
+specimen:
+  shape: borehole
+  width: 40 mm
+  height: 40 mm
+  borehole_radius: 1.5 mm
+scene: hydrofrac_rock
+loading:
+  confining_x: 10 MPa
+  confining_y: 5 MPa
+  max_steps: 150000
+fluid:
+  pressurization_rate: 1 Pa/s
+record:
+  series_every: 500
+  frame_every: 10000
+  checkpoint_every: 50000
+  interactions: true
+",
+    );
+    let a = input::open(&run).unwrap();
+    let r = analyse::compute(a, &stress_frame_params()).unwrap();
+    let ff = &r.fields[0];
+    let sx = r.archive.series.at_time("confining_x_pa", ff.time).unwrap();
+    let sy = r.archive.series.at_time("confining_y_pa", ff.time).unwrap();
+    assert!(
+        (sx / 10e6 - 1.0).abs() < 0.01 && (sy / 5e6 - 1.0).abs() < 0.01,
+        "{sx} {sy}"
+    );
+    let f = &ff.field;
+    let (w, a_hole) = (40e-3, 1.5e-3);
+    // The servo walls set the force across every full section: sigma_xx averaged down whole
+    // columns, sigma_yy along whole rows, taken clear of the hole (beyond 3 radii of its axis).
+    // (The boundary rows of the packing are stiffer and carry more than the interior, so a box in
+    // the interior alone reads a few percent off; the section average is what the walls apply.)
+    let clear = |v: f64| (v - 0.5 * w).abs() > 3.0 * a_hole && v > 0.2 * w && v < 0.8 * w;
+    let (mut nx, mut xx, mut ny, mut yy, mut xy) = (0, 0.0, 0, 0.0, 0.0);
+    for row in 0..f.ny {
+        for c in 0..f.nx {
+            let s = f.at(row, c);
+            if !s.xx.is_finite() {
+                continue;
+            }
+            if clear(f.x(c)) {
+                nx += 1;
+                xx += s.xx;
+                xy += s.xy;
+            }
+            if clear(f.y(row)) {
+                ny += 1;
+                yy += s.yy;
+            }
+        }
+    }
+    let (xx, yy, xy) = (xx / nx as f64, yy / ny as f64, xy / nx as f64);
+    eprintln!("walls {sx:.4e} / {sy:.4e} Pa; section means sigma_xx {xx:.4e}, sigma_yy {yy:.4e}, tau_xy {xy:.4e}");
+    assert!(
+        (xx / sx - 1.0).abs() < 0.05,
+        "sigma_xx {xx:e} against {sx:e}"
+    );
+    assert!(
+        (yy / sy - 1.0).abs() < 0.05,
+        "sigma_yy {yy:e} against {sy:e}"
+    );
+    assert!(xy.abs() < 0.05 * sy, "tau_xy {xy:e}");
+}
