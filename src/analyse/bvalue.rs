@@ -199,6 +199,7 @@ mod tests {
                     }
                 }
                 let cover = hits as f64 / trials as f64;
+                eprintln!("b = {b}, n = {n}: the 95% interval covered b in {cover:.3} of {trials}");
                 assert!(
                     (0.90..=0.99).contains(&cover),
                     "b = {b}, n = {n}: coverage {cover}"
