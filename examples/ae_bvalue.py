@@ -9,8 +9,8 @@ Aki-Utsu b-value (thesis eq 3.5) with its standard error (Aki 1965, b / sqrt(n))
 
     b = log10(e) / (mean(M) - Mc),   M = log10(E / 1 J/m),   Mc = log10(smallest crack energy)
 
-Magnitudes are continuous, so no half-bin correction is applied to Mc. With --plot (needs
-matplotlib) it draws the cumulative frequency-magnitude curve and the axial stress record.
+Magnitudes are continuous, so no half-bin correction is applied to Mc. With --plot (matplotlib,
+in the test requirements) it draws the cumulative frequency-magnitude curve and the axial stress record.
 When RUN_DIR/analysis/summary.parquet exists, the b-value dempipe wrote is printed beside ours.
 """
 import argparse

@@ -258,10 +258,15 @@ for n in ('events', 'series'):
 #[test]
 fn the_python_example_recomputes_the_b_value_under_polars() {
     let run = ucs_run();
+    let plot = tmp_root().join("example_b_value.png");
+    let _ = std::fs::remove_file(&plot);
     let text = py(&[
         repo().join("examples/ae_bvalue.py").to_str().unwrap(),
         run.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
     ]);
+    assert!(std::fs::metadata(&plot).unwrap().len() > 1000, "{text}");
     let grab = |prefix: &str| -> f64 {
         let line = text
             .lines()

@@ -1,0 +1,424 @@
+//! Writing the analysis: the Parquet tables (each with units and the provenance of the archive
+//! analysed) and the stress grids in `fields.h5`.
+
+use super::input::Kind;
+use super::table::Table;
+use super::{bvalue, AnalyseError, Results};
+use crate::archive::{self, ArchiveError};
+use crate::config::BWindow;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Metadata written with every analysis table.
+pub fn provenance(r: &Results) -> BTreeMap<String, String> {
+    let a = &r.archive;
+    let mut m = BTreeMap::new();
+    let attr = |k: &str| a.attrs.get(k).cloned().unwrap_or_default();
+    m.insert(
+        "analysed_run".into(),
+        a.dir
+            .file_name()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default(),
+    );
+    m.insert("archive_schema_version".into(), attr("schema_version"));
+    m.insert("archive_dempipe_version".into(), attr("dempipe_version"));
+    m.insert("archive_pipeline_sha256".into(), attr("pipeline_sha256"));
+    m.insert("archive_config_sha256".into(), attr("config_sha256"));
+    m.insert("archive_created_utc".into(), attr("created_utc"));
+    m.insert(
+        "inputs_sha256".into(),
+        serde_json::to_string(&a.inputs_sha256).unwrap_or_default(),
+    );
+    let settings = format!("{:?}", r.params);
+    m.insert(
+        "analyse_settings_sha256".into(),
+        archive::sha256_hex(settings.as_bytes()),
+    );
+    m.insert("analyse_settings".into(), settings);
+    m.insert("completeness_rule".into(), r.catalog.rule.clone());
+    m.insert(
+        "magnitude".into(),
+        "M = log10(E / (1 J/m)) (thesis eq 3.4); continuous, no binning, so no bin correction in the b-value".into(),
+    );
+    m
+}
+
+pub fn write_tables(r: &Results, out: &Path) -> Result<Vec<String>, AnalyseError> {
+    let meta = provenance(r);
+    let with = |extra: &[(&str, String)]| {
+        let mut m = meta.clone();
+        for (k, v) in extra {
+            m.insert(k.to_string(), v.clone());
+        }
+        m
+    };
+    let cat = &r.catalog;
+    let ev = &cat.events;
+    let mut files = Vec::new();
+    let mut group_of = vec![-1i64; ev.len()];
+    for (g, gr) in r.groups.iter().enumerate() {
+        for &m in &gr.members {
+            group_of[m] = g as i64;
+        }
+    }
+    let phase_name = |t: f64| r.phases.list[r.phases.of(t)].name;
+    Table::default()
+        .u64("step", "1", ev.iter().map(|e| e.step))
+        .f64("time", "s", ev.iter().map(|e| e.time))
+        .str("kind", ev.iter().map(|e| e.kind.name()))
+        .f64("x", "m", ev.iter().map(|e| e.x))
+        .f64("y", "m", ev.iter().map(|e| e.y))
+        .f64("energy_j", "J/m", ev.iter().map(|e| e.energy))
+        .opt_f64(
+            "magnitude",
+            "1",
+            cat.magnitude.iter().map(|&m| m.is_finite().then_some(m)),
+        )
+        .bool("complete", cat.complete.iter().copied())
+        .str("phase", ev.iter().map(|e| phase_name(e.time)))
+        .i64("event_id", "1", group_of.iter().copied())
+        .write(&out.join("catalog.parquet"), "catalog", &meta)?;
+    files.push("catalog.parquet".into());
+
+    let w = &r.windows;
+    let how = match r.params.b_window {
+        BWindow::Count { events, step } => format!("{events} complete events advanced by {step}"),
+        BWindow::Time { span } => format!(
+            "time windows of {} advanced by half their span",
+            span.map_or("a tenth of the record".into(), |s| format!("{s:e} s"))
+        ),
+    };
+    let stress_at = |t: f64| {
+        r.archive
+            .series
+            .stress_column()
+            .and_then(|(n, _)| r.archive.series.at_time(n, t))
+    };
+    Table::default()
+        .u64("window", "1", w.iter().map(|x| x.index as u64))
+        .u64("step_start", "1", w.iter().map(|x| x.step_start))
+        .u64("step_end", "1", w.iter().map(|x| x.step_end))
+        .f64("time_start", "s", w.iter().map(|x| x.time_start))
+        .f64("time_end", "s", w.iter().map(|x| x.time_end))
+        .u64("n", "1", w.iter().map(|x| x.n as u64))
+        .opt_f64("b", "1", w.iter().map(|x| x.value.map(|v| v.b)))
+        .opt_f64("se_aki", "1", w.iter().map(|x| x.value.map(|v| v.se_aki)))
+        .opt_f64(
+            "se_shi_bolt",
+            "1",
+            w.iter().map(|x| x.value.map(|v| v.se_shi_bolt)),
+        )
+        .f64("mc", "1", w.iter().map(|_| cat.mc))
+        .opt_f64("stress_pa", "Pa", w.iter().map(|x| stress_at(x.time_end)))
+        .str("phase", w.iter().map(|x| phase_name(x.time_end)))
+        .write(
+            &out.join("bvalue_windows.parquet"),
+            "bvalue_windows",
+            &with(&[("windows", how)]),
+        )?;
+    files.push("bvalue_windows.parquet".into());
+
+    let ph = &r.phases.list;
+    let in_phase = |p: usize, f: &dyn Fn(usize) -> bool| -> Vec<usize> {
+        (0..ev.len())
+            .filter(|&k| r.phases.of(ev[k].time) == p && f(k))
+            .collect()
+    };
+    let count = |p: usize, kind: Kind| in_phase(p, &|k| ev[k].kind == kind).len() as u64;
+    let esum = |p: usize, kind: Kind| -> f64 {
+        in_phase(p, &|k| ev[k].kind == kind)
+            .iter()
+            .map(|&k| ev[k].energy)
+            .sum()
+    };
+    let steps_at = |t: f64| -> u64 {
+        r.archive
+            .series
+            .at_time("step", t)
+            .map_or(0, |s| s.round() as u64)
+    };
+    let pb = &r.phase_b;
+    Table::default()
+        .str("phase", ph.iter().map(|p| p.name))
+        .f64("time_start", "s", ph.iter().map(|p| p.time_start))
+        .f64("time_end", "s", ph.iter().map(|p| p.time_end))
+        .u64("step_start", "1", ph.iter().map(|p| steps_at(p.time_start)))
+        .u64("step_end", "1", ph.iter().map(|p| steps_at(p.time_end)))
+        .u64(
+            "tensile",
+            "1",
+            (0..ph.len()).map(|p| count(p, Kind::Tensile)),
+        )
+        .u64("shear", "1", (0..ph.len()).map(|p| count(p, Kind::Shear)))
+        .u64("slip", "1", (0..ph.len()).map(|p| count(p, Kind::Slip)))
+        .u64(
+            "complete",
+            "1",
+            (0..ph.len()).map(|p| in_phase(p, &|k| cat.complete[k]).len() as u64),
+        )
+        .f64(
+            "energy_tensile_j",
+            "J/m",
+            (0..ph.len()).map(|p| esum(p, Kind::Tensile)),
+        )
+        .f64(
+            "energy_shear_j",
+            "J/m",
+            (0..ph.len()).map(|p| esum(p, Kind::Shear)),
+        )
+        .f64(
+            "energy_slip_j",
+            "J/m",
+            (0..ph.len()).map(|p| esum(p, Kind::Slip)),
+        )
+        .opt_f64("b", "1", pb.iter().map(|b| b.map(|v| v.b)))
+        .opt_f64("se_aki", "1", pb.iter().map(|b| b.map(|v| v.se_aki)))
+        .opt_f64(
+            "se_shi_bolt",
+            "1",
+            pb.iter().map(|b| b.map(|v| v.se_shi_bolt)),
+        )
+        .u64("b_n", "1", pb.iter().map(|b| b.map_or(0, |v| v.n as u64)))
+        .f64("mc", "1", ph.iter().map(|_| cat.mc))
+        .opt_f64(
+            "stress_start_pa",
+            "Pa",
+            ph.iter().map(|p| stress_at(p.time_start)),
+        )
+        .opt_f64(
+            "stress_end_pa",
+            "Pa",
+            ph.iter().map(|p| stress_at(p.time_end)),
+        )
+        .write(
+            &out.join("phases.parquet"),
+            "phases",
+            &with(&[("phase_rule", r.phases.rule.clone())]),
+        )?;
+    files.push("phases.parquet".into());
+
+    // Cumulative frequency-magnitude table, all complete events and per phase.
+    let (mut fp, mut fm, mut fn_) = (Vec::new(), Vec::new(), Vec::new());
+    let mut sets: Vec<(&str, Option<usize>)> = vec![("all", None)];
+    for (p, x) in ph.iter().enumerate() {
+        sets.push((x.name, Some(p)));
+    }
+    for (name, p) in sets {
+        let mags: Vec<f64> = (0..ev.len())
+            .filter(|&k| cat.complete[k] && p.is_none_or(|p| r.phases.of(ev[k].time) == p))
+            .map(|k| cat.magnitude[k])
+            .collect();
+        for (m, c) in bvalue::cumulative(&mags, 0.1) {
+            fp.push(name);
+            fm.push(m);
+            fn_.push(c);
+        }
+    }
+    Table::default()
+        .str("phase", fp)
+        .f64("magnitude", "1", fm)
+        .u64("cumulative_count", "1", fn_)
+        .write(
+            &out.join("frequency_magnitude.parquet"),
+            "frequency_magnitude",
+            &with(&[(
+                "table",
+                "N(M >= magnitude) of complete events on a 0.1 grid".into(),
+            )]),
+        )?;
+    files.push("frequency_magnitude.parquet".into());
+
+    let g = &r.groups;
+    let grouping = format!(
+        "cracks within {:e} m of a member of an open event, and within {:e} s of its latest member (distance / wave speed {:.1} m/s: {}), join it; energies add; slips grouped: {}",
+        r.group_distance, r.group_window, r.wave_speed, r.wave_speed_source, r.params.group_slips
+    );
+    Table::default()
+        .u64("event_id", "1", 0..g.len() as u64)
+        .u64("step_start", "1", g.iter().map(|x| x.step_start))
+        .u64("step_end", "1", g.iter().map(|x| x.step_end))
+        .f64("time_start", "s", g.iter().map(|x| x.time_start))
+        .f64("time_end", "s", g.iter().map(|x| x.time_end))
+        .f64("x", "m", g.iter().map(|x| x.x))
+        .f64("y", "m", g.iter().map(|x| x.y))
+        .f64("energy_j", "J/m", g.iter().map(|x| x.energy))
+        .opt_f64(
+            "magnitude",
+            "1",
+            g.iter().map(|x| (x.energy > 0.0).then(|| x.energy.log10())),
+        )
+        .u64("cracks", "1", g.iter().map(|x| x.size()))
+        .u64("tensile", "1", g.iter().map(|x| x.tensile))
+        .u64("shear", "1", g.iter().map(|x| x.shear))
+        .u64("slip", "1", g.iter().map(|x| x.slip))
+        .str("kind", g.iter().map(|x| x.kind(ev).name()))
+        .str("phase", g.iter().map(|x| phase_name(x.time_start)))
+        .i64("cluster", "1", r.group_cluster.iter().copied())
+        .write(
+            &out.join("events_grouped.parquet"),
+            "events_grouped",
+            &with(&[("grouping", grouping)]),
+        )?;
+    files.push("events_grouped.parquet".into());
+
+    let nclusters = r.group_cluster.iter().copied().max().map_or(0, |m| m + 1) as usize;
+    // Per cluster: events, centroid x, y, rms radius, energy, first and last time, cracks.
+    type Row = (u64, f64, f64, f64, f64, f64, f64, u64);
+    let mut rows: Vec<Row> = Vec::new();
+    for c in 0..nclusters {
+        let mem: Vec<usize> = (0..g.len())
+            .filter(|&k| r.group_cluster[k] == c as i64)
+            .collect();
+        let n = mem.len() as f64;
+        let cx = mem.iter().map(|&k| g[k].x).sum::<f64>() / n;
+        let cy = mem.iter().map(|&k| g[k].y).sum::<f64>() / n;
+        let rms = (mem
+            .iter()
+            .map(|&k| (g[k].x - cx).powi(2) + (g[k].y - cy).powi(2))
+            .sum::<f64>()
+            / n)
+            .sqrt();
+        let e: f64 = mem.iter().map(|&k| g[k].energy).sum();
+        let t0 = mem
+            .iter()
+            .map(|&k| g[k].time_start)
+            .fold(f64::INFINITY, f64::min);
+        let t1 = mem
+            .iter()
+            .map(|&k| g[k].time_end)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let cracks: u64 = mem.iter().map(|&k| g[k].size()).sum();
+        rows.push((mem.len() as u64, cx, cy, rms, e, t0, t1, cracks));
+    }
+    let noise = r.group_cluster.iter().filter(|&&c| c < 0).count();
+    Table::default()
+        .u64("cluster", "1", 0..rows.len() as u64)
+        .u64("events", "1", rows.iter().map(|x| x.0))
+        .u64("cracks", "1", rows.iter().map(|x| x.7))
+        .f64("x", "m", rows.iter().map(|x| x.1))
+        .f64("y", "m", rows.iter().map(|x| x.2))
+        .f64("rms_radius_m", "m", rows.iter().map(|x| x.3))
+        .f64("energy_j", "J/m", rows.iter().map(|x| x.4))
+        .f64("time_start", "s", rows.iter().map(|x| x.5))
+        .f64("time_end", "s", rows.iter().map(|x| x.6))
+        .write(
+            &out.join("clusters.parquet"),
+            "clusters",
+            &with(&[(
+                "dbscan",
+                format!(
+                    "DBSCAN over grouped-event hypocentres: eps = {:e} m, min_points = {} (the point itself included); {noise} events are noise",
+                    r.dbscan_eps, r.params.dbscan_min_points
+                ),
+            )]),
+        )?;
+    files.push("clusters.parquet".into());
+
+    let corr = r
+        .correlation
+        .as_ref()
+        .map(|c| c.0.clone())
+        .unwrap_or_default();
+    Table::default()
+        .f64("r_m", "m", corr.iter().map(|c| c.0))
+        .f64("c_r", "1", corr.iter().map(|c| c.1))
+        .write(
+            &out.join("correlation.parquet"),
+            "correlation",
+            &with(&[(
+                "correlation_dimension",
+                r.correlation
+                    .as_ref()
+                    .map_or("not computed (fewer than 10 hypocentres)".into(), |c| {
+                        format!("{:.4}", c.1)
+                    }),
+            )]),
+        )?;
+    files.push("correlation.parquet".into());
+
+    let s = &r.summary.values;
+    Table::default()
+        .str("name", s.keys())
+        .opt_f64("value", "see units", s.values().map(|v| v.0))
+        .str("units", s.values().map(|v| v.1.as_str()))
+        .str("note", s.values().map(|v| v.2.as_str()))
+        .write(
+            &out.join("summary.parquet"),
+            "summary",
+            &with(&[("phase_rule", r.phases.rule.clone())]),
+        )?;
+    files.push("summary.parquet".into());
+    Ok(files)
+}
+
+/// Stress grids in `analysis/fields.h5`: one group per frame.
+pub fn write_fields(r: &Results, out: &Path) -> Result<Vec<String>, AnalyseError> {
+    if r.fields.is_empty() {
+        return Ok(Vec::new());
+    }
+    use crate::archive::h5::{num_attr, str_attr};
+    let path = out.join("fields.h5");
+    archive::write_atomic(&path, |tmp| {
+        let e = ArchiveError::h5(&path);
+        let f = hdf5::File::create(tmp).map_err(&e)?;
+        let meta = provenance(r);
+        str_attr(&f, "schema", "dempipe.analysis.fields").map_err(&e)?;
+        str_attr(&f, "schema_version", archive::SCHEMA_VERSION).map_err(&e)?;
+        for (k, v) in &meta {
+            str_attr(&f, k, v).map_err(&e)?;
+        }
+        str_attr(&f, "stress_method", r.params.stress_method.name()).map_err(&e)?;
+        num_attr(&f, "idw_radius_m", r.params.idw_radius * r.archive.rmax()).map_err(&e)?;
+        num_attr(&f, "idw_power", r.params.idw_power).map_err(&e)?;
+        num_attr(&f, "porosity", r.archive.porosity).map_err(&e)?;
+        str_attr(&f, "sign", "compression positive").map_err(&e)?;
+        for ff in &r.fields {
+            let g = f
+                .create_group(&format!("frame_{:05}", ff.frame))
+                .map_err(&e)?;
+            num_attr(&g, "frame", ff.frame as u64).map_err(&e)?;
+            num_attr(&g, "step", ff.step).map_err(&e)?;
+            num_attr(&g, "time", ff.time).map_err(&e)?;
+            str_attr(&g, "why", &ff.why).map_err(&e)?;
+            let fl = &ff.field;
+            num_attr(&g, "x0", fl.x0).map_err(&e)?;
+            num_attr(&g, "y0", fl.y0).map_err(&e)?;
+            num_attr(&g, "spacing", fl.spacing).map_err(&e)?;
+            let [s1, s3, th, tm] = fl.principal();
+            let grids: [(&str, &Vec<f64>, &str, &str); 7] = [
+                ("sigma_xx", &fl.xx, "Pa", "Normal stress along x"),
+                ("sigma_yy", &fl.yy, "Pa", "Normal stress along y"),
+                ("tau_xy", &fl.xy, "Pa", "Shear stress"),
+                ("sigma_1", &s1, "Pa", "Major principal stress"),
+                ("sigma_3", &s3, "Pa", "Minor principal stress"),
+                (
+                    "theta_1",
+                    &th,
+                    "rad",
+                    "Direction of sigma_1 from the x axis",
+                ),
+                (
+                    "tau_max",
+                    &tm,
+                    "Pa",
+                    "Maximum shear stress (sigma_1 - sigma_3)/2",
+                ),
+            ];
+            for (name, v, units, desc) in grids {
+                let a =
+                    ndarray::Array2::from_shape_vec((fl.ny, fl.nx), v.clone()).expect("grid shape");
+                let ds = g
+                    .new_dataset_builder()
+                    .with_data(&a)
+                    .create(name)
+                    .map_err(&e)?;
+                str_attr(&ds, "units", units).map_err(&e)?;
+                str_attr(&ds, "description", desc).map_err(&e)?;
+            }
+        }
+        f.flush().map_err(&e)?;
+        Ok(())
+    })?;
+    Ok(vec!["fields.h5".into()])
+}
