@@ -71,9 +71,12 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
     d.iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// SHA-256 of a file, read in a stream (run files of long runs are large).
 pub fn file_sha256(path: &Path) -> Result<String, ArchiveError> {
-    let bytes = std::fs::read(path).map_err(ArchiveError::io(path))?;
-    Ok(sha256_hex(&bytes))
+    let mut f = std::fs::File::open(path).map_err(ArchiveError::io(path))?;
+    let mut h = Sha256::new();
+    std::io::copy(&mut f, &mut h).map_err(ArchiveError::io(path))?;
+    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
 
 /// What every archive file records about how it was made.
