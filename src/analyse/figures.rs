@@ -3,8 +3,9 @@
 //! frequency-magnitude per phase with the b-value record (fig 3.7), stress maps (figs 3.8, 5.14,
 //! 6.17) and pressure-time when the run recorded a borehole pressure.
 //!
-//! Text needs a TrueType font, read at run time from the usual system places (DejaVu or
-//! Liberation); without one the figures are skipped and the report says so.
+//! Text needs a TrueType font, read at run time from `DEMPIPE_FONT` when set, else from the usual
+//! system places (DejaVu or Liberation); without one the figures are skipped and the report says
+//! so.
 
 use super::input::Kind;
 use super::Results;
@@ -25,7 +26,8 @@ const FONTS: [&str; 4] = [
 fn font_ready() -> bool {
     static READY: OnceLock<bool> = OnceLock::new();
     *READY.get_or_init(|| {
-        for p in FONTS {
+        let chosen = std::env::var("DEMPIPE_FONT").ok();
+        for p in chosen.iter().map(|s| s.as_str()).chain(FONTS) {
             if let Ok(bytes) = std::fs::read(p) {
                 // Registered once for the whole process, so leaking it is the intended lifetime.
                 let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
