@@ -141,11 +141,7 @@ fn lattice_permeability_matches_the_analytic_network_conductance() {
     let q = 0.5 * (f.boundary_in + f.boundary_out);
     let k = 1e-3 * q / rows_height / slope.abs();
     let err = (k - k_exact).abs() / k_exact;
-    assert!(
-        err < 0.01,
-        "k = {k:e} m2, analytic {k_exact:e} m2 ({:.3}%)",
-        100.0 * err
-    );
+    assert!(err < 0.01, "k = {k:e} m2, analytic {k_exact:e} m2 ({:.3}%)", 100.0 * err);
     // Eq 5.12 with the nominal specimen size includes the inlet and outlet rows: close, not exact.
     let dp = 0.1e6;
     let k512 = q * 1e-3 * (hi[0] - lo[0]) / ((hi[1] - lo[1]) * dp);
@@ -187,8 +183,7 @@ fn mass_balance_is_exact_across_network_rebuilds() {
             }
             builds += 1;
         }
-        f.step(&p, None, &contacts, builds, dt, step)
-            .expect("flow step");
+        f.step(&p, None, &contacts, builds, dt, step).expect("flow step");
         let lhs = f.injected - f.drained;
         let rhs = f.stored() - stored0;
         let scale = f.injected.max(stored0);
@@ -221,8 +216,7 @@ fn an_unsaturated_domain_keeps_zero_pressure_until_full() {
     let mut filled = 0;
     let mut was_dry = vec![false; f.domains()];
     for step in 0..3000u64 {
-        f.step(&p, None, &contacts, 0, 1e-4, step)
-            .expect("flow step");
+        f.step(&p, None, &contacts, 0, 1e-4, step).expect("flow step");
         for d in 0..f.domains() {
             if d == src {
                 continue;
@@ -250,14 +244,7 @@ fn an_unsaturated_domain_keeps_zero_pressure_until_full() {
     assert!(f.borehole_pressure() > 0.0);
 }
 
-fn borehole_history(
-    solver: FluidSolver,
-    kf: f64,
-    mu: f64,
-    dt: f64,
-    steps: u64,
-    substeps: bool,
-) -> Result<(Vec<f64>, u32), String> {
+fn borehole_history(solver: FluidSolver, kf: f64, mu: f64, dt: f64, steps: u64, substeps: bool) -> Result<(Vec<f64>, u32), String> {
     let (pack, c) = lattice_with_hole(24, 24, 3.0 * R);
     let (p, _) = particles(&pack);
     let (lo, hi) = extent(&pack);
@@ -275,8 +262,7 @@ fn borehole_history(
     f.injecting = true;
     let mut h = Vec::new();
     for step in 0..steps {
-        f.step(&p, None, &contacts, 0, dt, step)
-            .map_err(|e| e.to_string())?;
+        f.step(&p, None, &contacts, 0, dt, step).map_err(|e| e.to_string())?;
         h.push(f.borehole_pressure());
     }
     Ok((h, f.substeps))
@@ -290,10 +276,7 @@ fn implicit_and_explicit_agree_where_explicit_is_stable() {
     let pmax = imp.iter().cloned().fold(0.0, f64::max);
     assert!(pmax > 1e4, "borehole pressure {pmax}");
     for (k, (a, b)) in imp.iter().zip(&exp).enumerate().skip(40) {
-        assert!(
-            (a - b).abs() <= 0.01 * a.abs().max(0.05 * pmax),
-            "step {k}: implicit {a:e} explicit {b:e}"
-        );
+        assert!((a - b).abs() <= 0.01 * a.abs().max(0.05 * pmax), "step {k}: implicit {a:e} explicit {b:e}");
     }
 }
 
@@ -305,10 +288,7 @@ fn implicit_is_stable_for_real_water_where_explicit_needs_substeps() {
     let (imp, _) = borehole_history(FluidSolver::Implicit, kf, mu, dt, 200, true).unwrap();
     assert!(imp.iter().all(|p| p.is_finite() && *p >= 0.0 && *p < 1e8));
     let err = borehole_history(FluidSolver::Explicit, kf, mu, dt, 200, false).unwrap_err();
-    assert!(
-        err.contains("unstable") && err.contains("fluid_substeps"),
-        "{err}"
-    );
+    assert!(err.contains("unstable") && err.contains("fluid_substeps"), "{err}");
     // With sub-steps, explicit takes the number the stability formula predicts and agrees.
     let (pack, c) = lattice_with_hole(24, 24, 3.0 * R);
     let (p, _) = particles(&pack);
@@ -365,18 +345,12 @@ fn uniform_pressure_in_a_ring_gives_zero_net_force_and_the_hoop_load() {
     let pr = 5e6;
     f.pressure[0] = pr;
     f.apply_forces(&mut p);
-    let net = p
-        .force
-        .iter()
-        .fold([0.0, 0.0], |a, x| [a[0] + x[0], a[1] + x[1]]);
+    let net = p.force.iter().fold([0.0, 0.0], |a, x| [a[0] + x[0], a[1] + x[1]]);
     let radial = 2.0 * pr * r * (std::f64::consts::PI / n as f64).cos();
     assert!(net[0].hypot(net[1]) < 1e-9 * radial, "net force {net:?}");
     for (k, x) in p.pos.iter().enumerate() {
         let fr = (p.force[k][0] * x[0] + p.force[k][1] * x[1]) / big_r;
-        assert!(
-            (fr - radial).abs() < 1e-9 * radial,
-            "particle {k}: {fr} vs {radial}"
-        );
+        assert!((fr - radial).abs() < 1e-9 * radial, "particle {k}: {fr} vs {radial}");
     }
     // The resultant on the upper half equals P times the wetted span, 2 R cos^2(pi/N): twice the
     // hoop load the ring's bonds must carry.
@@ -395,9 +369,7 @@ fn uniform_pressure_in_a_ring_gives_zero_net_force_and_the_hoop_load() {
 fn a_dry_scene_has_no_fluid() {
     let pack = lattice::hexagonal(10, 10, R);
     let s = Scene::build(
-        &pipeline(
-            "scene: relax\nspecimen: {width: 21 mm, height: 18 mm, rmin: 1 mm, rmax: 1 mm}\n",
-        ),
+        &pipeline("scene: relax\nspecimen: {width: 21 mm, height: 18 mm, rmin: 1 mm, rmax: 1 mm}\n"),
         &pack,
     )
     .expect("scene");
@@ -407,9 +379,5 @@ fn a_dry_scene_has_no_fluid() {
         std::path::Path::new("dry.yaml"),
     )
     .unwrap_err();
-    assert!(
-        err[0].to_string().contains("has no pore network"),
-        "{}",
-        err[0]
-    );
+    assert!(err[0].to_string().contains("has no pore network"), "{}", err[0]);
 }

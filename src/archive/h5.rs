@@ -473,97 +473,36 @@ impl RunFile {
              channels frame_channel_offset[k]..[k+1] (channel/*)",
         )
         .map_err(&e)?;
-        let mk =
-            |g: &hdf5::Group, name: &str, kind: u8, units: &str, desc: &str| -> hdf5::Result<()> {
-                let ds = match kind {
-                    0 => g
-                        .new_dataset::<f64>()
-                        .chunk(4096)
-                        .shape((0..,))
-                        .deflate(4)
-                        .create(name)?,
-                    1 => g
-                        .new_dataset::<u32>()
-                        .chunk(4096)
-                        .shape((0..,))
-                        .deflate(4)
-                        .create(name)?,
-                    _ => g
-                        .new_dataset::<u64>()
-                        .chunk(64)
-                        .shape((0..,))
-                        .create(name)?,
-                };
-                annotate(&ds, units, desc)
+        let mk = |g: &hdf5::Group, name: &str, kind: u8, units: &str, desc: &str| -> hdf5::Result<()> {
+            let ds = match kind {
+                0 => g.new_dataset::<f64>().chunk(4096).shape((0..,)).deflate(4).create(name)?,
+                1 => g.new_dataset::<u32>().chunk(4096).shape((0..,)).deflate(4).create(name)?,
+                _ => g.new_dataset::<u64>().chunk(64).shape((0..,)).create(name)?,
             };
+            annotate(&ds, units, desc)
+        };
         let run = || -> hdf5::Result<()> {
             mk(&g, "step", 2, "1", "Step of each flow frame")?;
             for (name, desc) in [
-                (
-                    "frame_domain_offset",
-                    "Start of each frame's domains; one more entry than frames",
-                ),
-                (
-                    "frame_vertex_offset",
-                    "Start of each frame's domain vertices",
-                ),
+                ("frame_domain_offset", "Start of each frame's domains; one more entry than frames"),
+                ("frame_vertex_offset", "Start of each frame's domain vertices"),
                 ("frame_channel_offset", "Start of each frame's channels"),
             ] {
-                let ds = g
-                    .new_dataset::<u64>()
-                    .chunk(64)
-                    .shape((1..,))
-                    .create(name)?;
+                let ds = g.new_dataset::<u64>().chunk(64).shape((1..,)).create(name)?;
                 ds.write_slice(&[0u64], 0..1)?;
                 annotate(&ds, "1", desc)?;
             }
             let d = g.create_group("domain")?;
             mk(&d, "pressure", 0, "Pa", "Fluid pressure of the domain")?;
-            mk(
-                &d,
-                "saturation",
-                0,
-                "1",
-                "Saturation Vf/(po V) (eq 5.10; 1 for held domains)",
-            )?;
-            mk(
-                &d,
-                "volume",
-                0,
-                "m2",
-                "Apparent domain volume V per metre of thickness",
-            )?;
-            mk(
-                &d,
-                "vertex_count",
-                1,
-                "1",
-                "Number of particles bounding the domain",
-            )?;
-            mk(
-                &d,
-                "vertices",
-                1,
-                "1",
-                "Particle ids bounding each domain (corners of its triangles)",
-            )?;
+            mk(&d, "saturation", 0, "1", "Saturation Vf/(po V) (eq 5.10; 1 for held domains)")?;
+            mk(&d, "volume", 0, "m2", "Apparent domain volume V per metre of thickness")?;
+            mk(&d, "vertex_count", 1, "1", "Number of particles bounding the domain")?;
+            mk(&d, "vertices", 1, "1", "Particle ids bounding each domain (corners of its triangles)")?;
             let c = g.create_group("channel")?;
             mk(&c, "i", 1, "1", "First particle id of the channel")?;
             mk(&c, "j", 1, "1", "Second particle id of the channel")?;
-            mk(
-                &c,
-                "aperture",
-                0,
-                "m",
-                "Channel aperture w (eq 5.3, or w0 + gap)",
-            )?;
-            mk(
-                &c,
-                "flow_rate",
-                0,
-                "m2/s",
-                "Flow across the channel in the last step, per metre of thickness",
-            )?;
+            mk(&c, "aperture", 0, "m", "Channel aperture w (eq 5.3, or w0 + gap)")?;
+            mk(&c, "flow_rate", 0, "m2/s", "Flow across the channel in the last step, per metre of thickness")?;
             Ok(())
         };
         run().map_err(&e)?;

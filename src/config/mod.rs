@@ -1070,10 +1070,7 @@ fn resolve_fluid(
         &f.injection,
         "fluid.injection",
         "pressure_rate",
-        &[
-            ("pressure_rate", "pressure_rate"),
-            ("flow_rate", "flow_rate"),
-        ],
+        &[("pressure_rate", "pressure_rate"), ("flow_rate", "flow_rate")],
     );
     let injection = if injection == "pressure_rate" {
         Injection::PressureRate(r.q(
@@ -1111,9 +1108,7 @@ fn resolve_fluid(
         r.err(
             "fluid.inlet_pressure",
             loc,
-            format!(
-                "{inlet_pressure:e} Pa must exceed fluid.outlet_pressure ({outlet_pressure:e} Pa)"
-            ),
+            format!("{inlet_pressure:e} Pa must exceed fluid.outlet_pressure ({outlet_pressure:e} Pa)"),
         );
     }
     Some(FluidParams {

@@ -246,9 +246,7 @@ impl Flow {
             f.borehole_volume = f.volume[d as usize];
         }
         f.injection_rate = match f.params.injection {
-            Some(Injection::PressureRate(q)) => {
-                q * f.params.time_compression * f.borehole_volume / kf
-            }
+            Some(Injection::PressureRate(q)) => q * f.params.time_compression * f.borehole_volume / kf,
             Some(Injection::FlowRate(q)) => q * f.params.time_compression,
             None => 0.0,
         };
@@ -317,12 +315,7 @@ impl Flow {
     }
 
     /// Channel rule, apertures and conductances; returns whether the domain grouping changed.
-    fn update_channels(
-        &mut self,
-        p: &Particles,
-        bonds: Option<&Bonds>,
-        contacts: &Contacts,
-    ) -> bool {
+    fn update_channels(&mut self, p: &Particles, bonds: Option<&Bonds>, contacts: &Contacts) -> bool {
         let ne = self.topo.edge.len();
         let prm = &self.params;
         if self.forced_open.len() != ne {
@@ -525,11 +518,7 @@ impl Flow {
             .tri
             .iter()
             .map(|t| {
-                let (a, b, c) = (
-                    p.pos[t[0] as usize],
-                    p.pos[t[1] as usize],
-                    p.pos[t[2] as usize],
-                );
+                let (a, b, c) = (p.pos[t[0] as usize], p.pos[t[1] as usize], p.pos[t[2] as usize]);
                 [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0]
             })
             .collect();
@@ -600,10 +589,7 @@ impl Flow {
     fn update_volumes(&mut self) {
         for d in 0..self.domains() {
             let tris = &self.dom_tri[self.dom_offset[d] as usize..self.dom_offset[d + 1] as usize];
-            let v: f64 = tris
-                .iter()
-                .map(|&t| self.tri_area[t as usize].max(0.0))
-                .sum();
+            let v: f64 = tris.iter().map(|&t| self.tri_area[t as usize].max(0.0)).sum();
             self.capacity[d] += v - self.volume[d];
             self.volume[d] = v;
         }
@@ -625,11 +611,9 @@ impl Flow {
             self.attach(p, bonds, contacts);
             // Far from the triangulated positions the Delaunay property is lost: start afresh.
             let lim = (0.5 * self.params.rmin).powi(2);
-            let moved = p
-                .pos
-                .iter()
-                .zip(&self.tri_ref)
-                .any(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) > lim);
+            let moved = p.pos.iter().zip(&self.tri_ref).any(|(a, b)| {
+                (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) > lim
+            });
             if moved {
                 self.update_areas(p);
                 self.update_volumes();
@@ -786,11 +770,7 @@ impl Flow {
         let mut active: Vec<bool> = (0..n)
             .map(|d| {
                 self.held[d].is_nan() && {
-                    let extra = if Some(d) == inj {
-                        dt * self.injection_rate
-                    } else {
-                        0.0
-                    };
+                    let extra = if Some(d) == inj { dt * self.injection_rate } else { 0.0 };
                     self.fluid[d] + extra > self.capacity[d].max(0.0) || self.pressure[d] > 0.0
                 }
             })
@@ -813,11 +793,7 @@ impl Flow {
                     let r = self.row_of[d] as usize;
                     self.sys.diag[r] = self.volume[d] / kf;
                     self.sys.rhs[r] = self.fluid[d] - self.capacity[d].max(0.0)
-                        + if Some(d) == inj {
-                            dt * self.injection_rate
-                        } else {
-                            0.0
-                        };
+                        + if Some(d) == inj { dt * self.injection_rate } else { 0.0 };
                     self.x.push(self.pressure[d]);
                 }
             }
@@ -960,11 +936,7 @@ impl Flow {
             let (i, j) = (i as usize, j as usize);
             // Normal of the edge pointing away from the first triangle's third vertex.
             let tv = self.topo.tri[ta as usize];
-            let k = tv
-                .iter()
-                .find(|&&v| v as usize != i && v as usize != j)
-                .copied()
-                .unwrap_or(0) as usize;
+            let k = tv.iter().find(|&&v| v as usize != i && v as usize != j).copied().unwrap_or(0) as usize;
             let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
             let mut n = unit([-d[1], d[0]]);
             let to_k = [p.pos[k][0] - p.pos[i][0], p.pos[k][1] - p.pos[i][1]];
@@ -1034,11 +1006,7 @@ impl Flow {
         for d in 0..n {
             verts.clear();
             for &t in &self.dom_tri[self.dom_offset[d] as usize..self.dom_offset[d + 1] as usize] {
-                verts.extend(
-                    self.topo.tri[t as usize]
-                        .iter()
-                        .map(|&q| p.id[q as usize].0),
-                );
+                verts.extend(self.topo.tri[t as usize].iter().map(|&q| p.id[q as usize].0));
             }
             verts.sort_unstable();
             verts.dedup();

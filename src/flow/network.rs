@@ -77,8 +77,7 @@ pub fn triangulate(pos: &[[f64; 2]], bounds: ([f64; 2], [f64; 2])) -> (Topology,
     let locate = move |x: [f64; 2]| -> u32 {
         let face = match dt.locate(Point2::new(x[0], x[1])) {
             PositionInTriangulation::OnFace(f) => Some(f.index()),
-            PositionInTriangulation::OnEdge(e)
-            | PositionInTriangulation::OutsideOfConvexHull(e) => {
+            PositionInTriangulation::OnEdge(e) | PositionInTriangulation::OutsideOfConvexHull(e) => {
                 let e = dt.directed_edge(e);
                 e.face()
                     .as_inner()
@@ -169,16 +168,13 @@ impl Topology {
 
     /// The triangle containing `x`, if any (brute force; used once per rebuild).
     pub fn containing(&self, pos: &[[f64; 2]], x: [f64; 2]) -> Option<u32> {
-        self.tri
-            .iter()
-            .position(|t| {
-                let p = [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]];
-                (0..3).all(|k| {
-                    let (a, b) = (p[k], p[(k + 1) % 3]);
-                    (b[0] - a[0]) * (x[1] - a[1]) - (b[1] - a[1]) * (x[0] - a[0]) >= 0.0
-                })
+        self.tri.iter().position(|t| {
+            let p = [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]];
+            (0..3).all(|k| {
+                let (a, b) = (p[k], p[(k + 1) % 3]);
+                (b[0] - a[0]) * (x[1] - a[1]) - (b[1] - a[1]) * (x[0] - a[0]) >= 0.0
             })
-            .map(|t| t as u32)
+        }).map(|t| t as u32)
     }
 }
 

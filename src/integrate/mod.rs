@@ -333,7 +333,8 @@ pub fn guard(s: &Scene, bounds: ([f64; 2], [f64; 2])) -> Result<(), Blowup> {
         });
     }
     let energy = s.total_energy();
-    let input = s.energy.initial + s.energy.wall_work + s.protocol.grip_work + s.energy.fluid_work;
+    let input =
+        s.energy.initial + s.energy.wall_work + s.protocol.grip_work + s.energy.fluid_work;
     // Damping and friction only dissipate; allow a margin for the O(dt^2) oscillation of the
     // leapfrog energy and the lag between half-step velocities and positions.
     if energy > 2.0 * input.max(0.0) + 1e-9 * (1.0 + s.energy.initial.abs()) {

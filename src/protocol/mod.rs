@@ -244,18 +244,10 @@ impl Protocol {
                 let fr = pl.loading.wall_friction;
                 let (w, h) = (width, height);
                 // Left and bottom fixed, right and top servo-controlled (fig 5.7a).
-                walls
-                    .list
-                    .push(platen("left", [xmin, 0.0], [1.0, 0.0], [-h, 2.0 * h], fr));
-                walls
-                    .list
-                    .push(platen("right", [xmax, 0.0], [-1.0, 0.0], [-2.0 * h, h], fr));
-                walls
-                    .list
-                    .push(platen("bottom", [0.0, ymin], [0.0, 1.0], [-w, 2.0 * w], fr));
-                walls
-                    .list
-                    .push(platen("top", [0.0, ymax], [0.0, -1.0], [-2.0 * w, w], fr));
+                walls.list.push(platen("left", [xmin, 0.0], [1.0, 0.0], [-h, 2.0 * h], fr));
+                walls.list.push(platen("right", [xmax, 0.0], [-1.0, 0.0], [-2.0 * h, h], fr));
+                walls.list.push(platen("bottom", [0.0, ymin], [0.0, 1.0], [-w, 2.0 * w], fr));
+                walls.list.push(platen("top", [0.0, ymax], [0.0, -1.0], [-2.0 * w, w], fr));
                 proto.servo.push(Servo {
                     wall: 1,
                     span: [2, 3],
@@ -283,8 +275,7 @@ impl Protocol {
         let w = &walls.list[s.wall];
         let (a, b) = (&walls.list[s.span[0]], &walls.list[s.span[1]]);
         // Distance between the two bounding walls along their normal.
-        let len = ((b.point[0] - a.point[0]) * a.normal[0]
-            + (b.point[1] - a.point[1]) * a.normal[1])
+        let len = ((b.point[0] - a.point[0]) * a.normal[0] + (b.point[1] - a.point[1]) * a.normal[1])
             .abs();
         -(w.elastic_force[0] * w.normal[0] + w.elastic_force[1] * w.normal[1])
             / len.max(f64::MIN_POSITIVE)
@@ -297,8 +288,7 @@ impl Protocol {
         for s in &self.servo {
             let sigma = self.wall_stress(walls, s);
             ok &= (sigma - s.target).abs() <= self.confine_tolerance * s.target.max(1.0);
-            let v =
-                (self.servo_gain * (s.target - sigma)).clamp(-self.servo_speed, self.servo_speed);
+            let v = (self.servo_gain * (s.target - sigma)).clamp(-self.servo_speed, self.servo_speed);
             let w = &mut walls.list[s.wall];
             w.velocity = [v * w.normal[0], v * w.normal[1]];
         }

@@ -110,17 +110,11 @@ fn series_row(s: &Scene, r: &crate::protocol::Reading) -> Vec<f64> {
             r.pressure,
             r.confining_x,
             r.confining_y,
-            if s.protocol.injection_step.is_some() {
-                1.0
-            } else {
-                0.0
-            },
+            if s.protocol.injection_step.is_some() { 1.0 } else { 0.0 },
         ]),
-        SceneKind::Permeability => v.extend([
-            r.inflow,
-            r.outflow,
-            permeability(s, 0.5 * (r.inflow + r.outflow)),
-        ]),
+        SceneKind::Permeability => {
+            v.extend([r.inflow, r.outflow, permeability(s, 0.5 * (r.inflow + r.outflow))])
+        }
         SceneKind::Relax => {}
     }
     if let Some(f) = &s.flow {
@@ -397,12 +391,9 @@ fn record_row(
     mcap: &mut Option<McapStream>,
     names: &[&str],
 ) -> Result<crate::protocol::Reading, RunError> {
-    let reading = scene.protocol.read(
-        &scene.particles,
-        &scene.walls,
-        scene.flow.as_ref(),
-        scene.time,
-    );
+    let reading = scene
+        .protocol
+        .read(&scene.particles, &scene.walls, scene.flow.as_ref(), scene.time);
     let row = series_row(scene, &reading);
     if let Some(m) = mcap {
         m.scalars(scene.step, scene.time, names, &row)?;
@@ -562,10 +553,7 @@ fn summarize(
                     .iter()
                     .filter(|e| e.kind != EventKind::Slip && e.step >= st)
                     .collect();
-                let tensile = cracks
-                    .iter()
-                    .filter(|e| e.kind == EventKind::Tensile)
-                    .count();
+                let tensile = cracks.iter().filter(|e| e.kind == EventKind::Tensile).count();
                 numbers.push(("injection_cracks_tensile", tensile as f64));
                 numbers.push(("injection_cracks_shear", (cracks.len() - tensile) as f64));
                 if let Some(a) = measure::principal_axis(cracks.iter().map(|e| [e.x, e.y])) {
@@ -583,10 +571,7 @@ fn summarize(
                 let k = permeability(s, 0.5 * (a + b));
                 numbers.push(("permeability_m2", k));
                 numbers.push(("permeability_md", k / 9.869_233e-16));
-                numbers.push((
-                    "flow_imbalance",
-                    (a - b).abs() / a.abs().max(f64::MIN_POSITIVE),
-                ));
+                numbers.push(("flow_imbalance", (a - b).abs() / a.abs().max(f64::MIN_POSITIVE)));
             }
         }
         SceneKind::Relax => {}

@@ -120,12 +120,9 @@ impl Scene {
         let f_ref = 4.0 * m.tensile_strength.max(m.shear_strength) * 2.0 * pl.specimen.rmax;
         let flow = pl.fluid.as_ref().map(|fl| {
             let sides = match (pl.scene, fl.boundary) {
-                (SceneKind::Permeability, _) => [
-                    Some(fl.inlet_pressure),
-                    Some(fl.outlet_pressure),
-                    None,
-                    None,
-                ],
+                (SceneKind::Permeability, _) => {
+                    [Some(fl.inlet_pressure), Some(fl.outlet_pressure), None, None]
+                }
                 (_, FluidBoundary::Drained) => [Some(0.0); 4],
                 (_, FluidBoundary::Sealed) => [None; 4],
             };
@@ -138,11 +135,7 @@ impl Scene {
                 porosity: fl.assumed_porosity,
                 // The permeameter starts saturated at the outlet pressure (only the steady state
                 // is measured).
-                initial_saturation: if permeameter {
-                    1.0
-                } else {
-                    fl.initial_saturation
-                },
+                initial_saturation: if permeameter { 1.0 } else { fl.initial_saturation },
                 initial_pressure: if permeameter { fl.outlet_pressure } else { 0.0 },
                 gap_max: fl.gap_max,
                 rmin: pl.specimen.rmin,
@@ -157,13 +150,7 @@ impl Scene {
                 injection: (pl.scene == SceneKind::HydrofracRock).then_some(fl.injection),
                 time_compression: fl.time_compression,
             };
-            Flow::build(
-                params,
-                &particles,
-                bonds.as_ref(),
-                &contacts,
-                neighbors.builds,
-            )
+            Flow::build(params, &particles, bonds.as_ref(), &contacts, neighbors.builds)
         });
         let fluid_k = flow.as_ref().map(|f| f.stiffness(&particles));
         let (crit, worst) = integrate::critical_dt(
