@@ -1,4 +1,4 @@
-//! Command line: `dempipe pack | run | inspect | validate`. Parses arguments, resolves the stages
+//! Command line: `dempipe pack | run | analyse | inspect | validate`. Parses arguments, resolves the stages
 //! to build, reports results and errors; no physics here.
 
 mod inspect;
@@ -51,6 +51,16 @@ pub enum Command {
         #[arg(long)]
         resume: bool,
     },
+    /// Analyse a run (a pipeline, run first when its archives are missing or stale, or a run
+    /// directory): writes <run dir>/analysis/ (tables, figures, report.md).
+    Analyse {
+        /// A pipeline YAML or a run directory holding run.h5, events.parquet, series.parquet.
+        path: PathBuf,
+        /// Take the settings from the `analyse` section of this YAML file instead (other keys
+        /// are ignored, so any pipeline file serves).
+        #[arg(long)]
+        settings: Option<PathBuf>,
+    },
     /// Print what an archive (a run directory or one .h5/.parquet file) holds.
     Inspect { path: PathBuf },
     /// Check a pipeline and report every problem with its key path and line.
@@ -90,6 +100,13 @@ fn run_command(cli: &Cli) -> ExitCode {
             cli.out.as_deref(),
             *force,
             *resume,
+            cli.quiet,
+            progress,
+        ),
+        Command::Analyse { path, settings } => stages::analyse_cmd(
+            path,
+            settings.as_deref(),
+            cli.out.as_deref(),
             cli.quiet,
             progress,
         ),

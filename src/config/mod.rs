@@ -4,8 +4,10 @@
 //!
 //! Every error names the file, the key path, the line and column, the value and the allowed range.
 
+pub mod analyse;
 pub mod units;
 
+pub use analyse::{AnalyseParams, BWindow, Completeness, StressMethod};
 use serde::Deserialize;
 use serde_saphyr::Spanned;
 use std::fmt;
@@ -65,6 +67,7 @@ pub struct RawPipeline {
     pub numerics: RawNumerics,
     #[serde(default)]
     pub record: RawRecord,
+    pub analyse: Option<analyse::RawAnalyse>,
     pub fluid: Option<RawFluid>,
 }
 
@@ -166,6 +169,7 @@ pub struct RawRecord {
     pub frames: B,
     pub velocities: B,
     pub mcap: B,
+    pub interactions: B,
 }
 
 /// Which specimen outline the packing fills.
@@ -401,6 +405,9 @@ pub struct RecordParams {
     pub velocities: bool,
     /// Also stream run.mcap. Default: false.
     pub mcap: bool,
+    /// Store each frame's bond and contact forces (`/frames/interactions`, for stress fields).
+    /// Default: false.
+    pub interactions: bool,
 }
 
 /// A resolved pipeline: SI values, defaults applied, ranges checked.
@@ -416,6 +423,8 @@ pub struct Pipeline {
     pub loading: LoadingParams,
     pub numerics: NumericsParams,
     pub record: RecordParams,
+    /// Analyses run at the end of `run` (and by `analyse`); `None` when the section is absent.
+    pub analyse: Option<AnalyseParams>,
     /// The fluid; present exactly when the scene has a pore network.
     pub fluid: Option<FluidParams>,
     /// The YAML text as read.
@@ -441,6 +450,10 @@ impl Pipeline {
             self.record,
             self.fluid
         )
+    }
+    /// Canonical text of the analysis settings (for the provenance of analysis outputs).
+    pub fn analyse_config_text(&self) -> String {
+        format!("{:?}", self.analyse.clone().unwrap_or_default())
     }
     /// Directory of this pipeline's archives: `<output>/<name>/`.
     pub fn run_dir(&self) -> PathBuf {
@@ -973,7 +986,9 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         frames: rc.frames.as_ref().map(|b| b.value).unwrap_or(true),
         velocities: rc.velocities.as_ref().map(|b| b.value).unwrap_or(true),
         mcap: rc.mcap.as_ref().map(|b| b.value).unwrap_or(false),
+        interactions: rc.interactions.as_ref().map(|b| b.value).unwrap_or(false),
     };
+    let analyse = raw.analyse.as_ref().map(|a| analyse::resolve(&mut r, a));
     if record.checkpoint_every % record.series_every != 0 {
         let loc = rc.checkpoint_every.as_ref().map(|s| s.referenced);
         r.err(
@@ -1023,6 +1038,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         loading,
         numerics,
         record,
+        analyse,
         fluid,
         source_text: text.to_string(),
         source_path: path.to_path_buf(),
