@@ -1,6 +1,7 @@
 """Error against run time of the pressure solvers (explicit sub-stepped vs implicit backward Euler):
-the permeability test over several fluid time steps and bulk moduli, and the breakdown pressure of
-hydrofrac case B1_small with both solvers. Writes a Markdown table and a figure.
+the permeability test (pipelines/permeability_granite.yaml at half size, 100 x 50 mm) over several
+fluid time steps and bulk moduli, and the breakdown pressure of hydrofrac case B1_small with both
+solvers. Writes a Markdown table and a figure.
 
     .venv/bin/python benches/flow_solvers.py [OUT_DIR]     (default out/flow_solvers)
 """
@@ -30,6 +31,7 @@ def run(name, text):
 
 def variant(kf, solver, dt=None, tol="1e-6"):
     t = base.replace("bulk_modulus: 2 GPa", f"bulk_modulus: {kf}")
+    t = t.replace("width: 200 mm", "width: 100 mm").replace("height: 100 mm", "height: 50 mm")
     t = t.replace("steady_tolerance: 1e-6", f"steady_tolerance: {tol}")
     t = t.replace("max_steps: 100000", "max_steps: 2000000")
     t = t.replace("series_every: 1", "series_every: 10").replace("frame_every: 1000", "frame_every: 1000000")
@@ -43,7 +45,7 @@ ref, _ = run("perm_reference", variant("2 GPa", "implicit", "1e4 s", "1e-9"))
 k_ref = ref["permeability_m2"]
 rows = []
 for kf in ["0.02 GPa", "0.2 GPa", "2.1 GPa"]:
-    cases = [("explicit", None)] + [("implicit", dt) for dt in ["1e-2 s", "1 s", "1e2 s", "1e4 s"]]
+    cases = [("explicit", None)] + [("implicit", dt) for dt in ["1 s", "1e2 s", "1e4 s"]]
     for solver, dt in cases:
         name = f"perm_{solver}_{kf.split()[0]}_{(dt or 'auto').split()[0]}"
         r, wall = run(name, variant(kf, solver, dt))
