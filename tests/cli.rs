@@ -90,11 +90,12 @@ fn run_tiny(dir: &Path, yaml: &str, threads: usize) -> std::process::Output {
         .unwrap()
 }
 
-fn check_archive(run_dir: &Path) {
+/// Check a run directory against `schemas/` with the real readers (`flags` of check_archive.py).
+fn check_archive(run_dir: &Path, flags: &[&str]) {
     let out = Command::new(python())
         .arg(repo().join("tests/python/check_archive.py"))
         .arg(run_dir)
-        .args(["--dry", "--h5dump", "--mcap"])
+        .args(flags)
         .output()
         .unwrap();
     let text = format!(
@@ -129,7 +130,7 @@ fn pack_run_inspect_and_archives_match_the_schema() {
         !run_dir.join("checkpoint.h5").exists(),
         "a finished run keeps no checkpoint file"
     );
-    check_archive(&run_dir);
+    check_archive(&run_dir, &["--dry", "--h5dump", "--mcap"]);
     let insp = Command::new(bin())
         .arg("inspect")
         .arg(&run_dir)
@@ -366,18 +367,7 @@ fn hydrofrac_archive_has_a_consistent_flow_group() {
         String::from_utf8_lossy(&out.stderr)
     );
     let run_dir = tmp.path().join("out/tiny_hf");
-    let chk = Command::new(python())
-        .arg(repo().join("tests/python/check_archive.py"))
-        .arg(&run_dir)
-        .arg("--h5dump")
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&chk.stdout);
-    assert!(
-        chk.status.success() && text.contains(" 0 failed"),
-        "{text}{}",
-        String::from_utf8_lossy(&chk.stderr)
-    );
+    check_archive(&run_dir, &["--h5dump"]);
     let script = r#"
 import sys, h5py, numpy as np, polars as pl
 d = sys.argv[1]
