@@ -90,6 +90,16 @@ fn run_tiny(dir: &Path, yaml: &str, threads: usize) -> std::process::Output {
         .unwrap()
 }
 
+/// `run_tiny` that must succeed (its stderr is the failure message).
+fn run_tiny_ok(dir: &Path, yaml: &str, threads: usize) {
+    let out = run_tiny(dir, yaml, threads);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// Check a run directory against `schemas/` with the real readers (`flags` of check_archive.py).
 fn check_archive(run_dir: &Path, flags: &[&str]) {
     let out = Command::new(python())
@@ -110,12 +120,7 @@ fn check_archive(run_dir: &Path, flags: &[&str]) {
 #[test]
 fn pack_run_inspect_and_archives_match_the_schema() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = run_tiny(tmp.path(), TINY, 2);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_tiny_ok(tmp.path(), TINY, 2);
     let run_dir = tmp.path().join("out/tiny");
     for f in [
         "pack.h5",
@@ -209,8 +214,8 @@ print(h.hexdigest())
 fn one_and_two_threads_give_bit_identical_archives() {
     let a = tempfile::tempdir().unwrap();
     let b = tempfile::tempdir().unwrap();
-    assert!(run_tiny(a.path(), TINY, 1).status.success());
-    assert!(run_tiny(b.path(), TINY, 2).status.success());
+    run_tiny_ok(a.path(), TINY, 1);
+    run_tiny_ok(b.path(), TINY, 2);
     assert_eq!(
         fingerprint(&a.path().join("out/tiny")),
         fingerprint(&b.path().join("out/tiny"))
@@ -226,7 +231,7 @@ fn resumed_run_equals_uninterrupted_run() {
         // Interaction forces recorded too: a resume must carry them over frame for frame.
         .replace("  mcap: true\n", "  interactions: true\n");
     let full = tempfile::tempdir().unwrap();
-    assert!(run_tiny(full.path(), &yaml, 2).status.success());
+    run_tiny_ok(full.path(), &yaml, 2);
     // Interrupt a second run hard once it has written a checkpoint, then resume it.
     let cut = tempfile::tempdir().unwrap();
     let p = cut.path().join("tiny.yaml");
@@ -360,12 +365,7 @@ record: {series_every: 100, frame_every: 10000, checkpoint_every: 10000}
 #[test]
 fn hydrofrac_archive_has_a_consistent_flow_group() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = run_tiny(tmp.path(), TINY_HYDROFRAC, 2);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_tiny_ok(tmp.path(), TINY_HYDROFRAC, 2);
     let run_dir = tmp.path().join("out/tiny_hf");
     check_archive(&run_dir, &["--h5dump"]);
     let script = r#"
@@ -406,7 +406,7 @@ print('ok')
     );
     // The same scene on one thread is bit-identical.
     let one = tempfile::tempdir().unwrap();
-    assert!(run_tiny(one.path(), TINY_HYDROFRAC, 1).status.success());
+    run_tiny_ok(one.path(), TINY_HYDROFRAC, 1);
     assert_eq!(
         fingerprint(&run_dir),
         fingerprint(&one.path().join("out/tiny_hf"))
