@@ -14,6 +14,9 @@ pub mod group {
     /// Moved kinematically by the tension protocol.
     pub const GRIP_BOTTOM: u8 = 3;
     pub const GRIP_TOP: u8 = 4;
+    /// The casing ring around the borehole of the sand scene (moves as one rigid body; its
+    /// slit faces +x).
+    pub const CASING: u8 = 5;
 }
 
 /// Discs of unit thickness (1 m): mass = rho pi r^2 [kg per metre], inertia = m r^2 / 2.
