@@ -33,6 +33,7 @@ fn params(solver: FluidSolver) -> FlowParams {
         source: None,
         injection: None,
         time_compression: 1.0,
+        casing: None,
     }
 }
 

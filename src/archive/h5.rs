@@ -733,13 +733,13 @@ pub struct Checkpoint {
     pub bond_broken: Vec<i64>,
     /// Contact pairs and history (fn, fs, kn, slip energy, slip x, slip y) and slip start.
     pub contact_ij: Vec<[u32; 2]>,
-    pub contact_h: Vec<[f64; 6]>,
+    pub contact_h: Vec<[f64; 7]>,
     pub contact_slip: Vec<i64>,
     /// Per wall: point, velocity, work, candidates with history.
     pub wall_point: Vec<[f64; 2]>,
     pub wall_work: Vec<f64>,
     pub wall_cand: Vec<Vec<u32>>,
-    pub wall_h: Vec<Vec<[f64; 6]>>,
+    pub wall_h: Vec<Vec<[f64; 7]>>,
     pub wall_slip: Vec<Vec<i64>>,
     /// Neighbour list reference state.
     pub ref_pos: Vec<[f64; 2]>,

@@ -7,7 +7,7 @@ use crate::analyse;
 use crate::archive::h5::{self, SpecimenInfo};
 use crate::archive::{self, Provenance};
 use crate::config::{self, AnalyseParams, Pipeline, ShapeKind};
-use crate::pack::{self, PackParams, Shape};
+use crate::pack::{self, PackParams};
 use crate::record::{self, RunOptions, RunPaths};
 use crate::scene::Scene;
 use anyhow::{bail, Context, Result};
@@ -57,33 +57,6 @@ pub fn validate_cmd(paths: &[PathBuf]) -> Result<()> {
     Ok(())
 }
 
-fn pack_params(pl: &Pipeline) -> PackParams {
-    let s = &pl.specimen;
-    let shape = match s.shape {
-        ShapeKind::Rectangle => Shape::Rectangle {
-            width: s.width,
-            height: s.height,
-        },
-        ShapeKind::Disc => Shape::Disc {
-            diameter: s.diameter,
-        },
-        ShapeKind::Borehole => Shape::RectangleWithBorehole {
-            width: s.width,
-            height: s.height,
-            borehole_radius: s.borehole_radius,
-            lining_radius: s.lining_radius,
-            centre: [0.5 * s.width, 0.5 * s.height],
-        },
-    };
-    PackParams {
-        shape,
-        rmin: s.rmin,
-        rmax: s.rmax,
-        seed: pl.seed,
-        touch_tolerance: s.touch_tolerance,
-    }
-}
-
 fn pack_provenance(pl: &Pipeline) -> Provenance {
     Provenance::new(
         "dempipe.pack",
@@ -115,7 +88,7 @@ fn ensure_pack(pl: &Pipeline, force: bool, quiet: bool) -> Result<PathBuf> {
         }
     }
     let t = std::time::Instant::now();
-    let packing = pack::pack(&pack_params(pl))
+    let packing = pack::pack(&PackParams::of(pl))
         .with_context(|| format!("{}: specimen", pl.source_path.display()))?;
     let s = &pl.specimen;
     let (w, h) = if s.shape == ShapeKind::Disc {
@@ -127,6 +100,7 @@ fn ensure_pack(pl: &Pipeline, force: bool, quiet: bool) -> Result<PathBuf> {
         ShapeKind::Rectangle => "rectangle",
         ShapeKind::Disc => "disc",
         ShapeKind::Borehole => "borehole",
+        ShapeKind::Casing => "casing",
     };
     let info = SpecimenInfo {
         shape: shape.into(),

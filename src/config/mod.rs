@@ -80,6 +80,10 @@ pub struct RawSpecimen {
     pub diameter: Q,
     pub borehole_radius: Q,
     pub lining_radius: Q,
+    pub casing_thickness: Q,
+    pub slit_width: Q,
+    pub borehole_offset_x: Q,
+    pub borehole_offset_y: Q,
     pub rmin: Q,
     pub rmax: Q,
     pub touch_tolerance: Q,
@@ -95,6 +99,9 @@ pub struct RawMaterial {
     pub tensile_strength: Q,
     pub friction: Q,
     pub poisson_ratio: Q,
+    pub bond: S,
+    pub bond_max_stress: Q,
+    pub bond_max_strain: Q,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -121,6 +128,9 @@ pub struct RawLoading {
     pub wall_friction: Q,
     pub steady_tolerance: Q,
     pub servo_gain: Q,
+    pub wall_support: S,
+    pub wall_support_modulus: Q,
+    pub settle_steps: U,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -158,6 +168,9 @@ pub struct RawFluid {
     pub inlet_pressure: Q,
     pub outlet_pressure: Q,
     pub time_compression: Q,
+    pub thesis_rate: Q,
+    pub thesis_step: Q,
+    pub compressed_rate: Q,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -178,6 +191,8 @@ pub enum ShapeKind {
     Rectangle,
     Disc,
     Borehole,
+    /// Rectangle with a borehole held open by a rigid casing ring with a slit facing +x (fig 6.12).
+    Casing,
 }
 
 /// The test or process a run simulates.
@@ -195,6 +210,10 @@ pub enum SceneKind {
     Permeability,
     /// Fluid injection into a borehole of a confined rock specimen (fig 5.7).
     HydrofracRock,
+    /// Biaxial compression between platens with servo side walls (fig 6.8).
+    Biaxial,
+    /// Fluid injection through the slit of a cased borehole in unconsolidated sand (fig 6.12).
+    HydrofracSand,
 }
 
 impl SceneKind {
@@ -206,11 +225,20 @@ impl SceneKind {
             SceneKind::Relax => "relax",
             SceneKind::Permeability => "permeability",
             SceneKind::HydrofracRock => "hydrofrac_rock",
+            SceneKind::Biaxial => "biaxial",
+            SceneKind::HydrofracSand => "hydrofrac_sand",
         }
     }
     /// Whether the scene has a pore network.
     pub fn has_fluid(self) -> bool {
-        matches!(self, SceneKind::Permeability | SceneKind::HydrofracRock)
+        matches!(
+            self,
+            SceneKind::Permeability | SceneKind::HydrofracRock | SceneKind::HydrofracSand
+        )
+    }
+    /// Whether fluid is injected into a borehole.
+    pub fn injects(self) -> bool {
+        matches!(self, SceneKind::HydrofracRock | SceneKind::HydrofracSand)
     }
 }
 
@@ -267,6 +295,31 @@ pub struct FluidParams {
     /// Physical-time compression c (DESIGN section 6): injection rate x c and viscosity / c, so
     /// that injection against leak-off and mobility keep their ratios. Default: 1.
     pub time_compression: f64,
+    /// Length of one thesis time step [s], for rates given in MPa per 1e7 steps (chapter 6):
+    /// `fluid.thesis_rate` q means a pressurization rate of q MPa / (1e7 thesis_step). Default:
+    /// 3.6e-8 s (the stable step of the thesis's sand model, table 6.2, by our time-step rule).
+    /// `fluid.compressed_rate` Q sets time_compression = Q / thesis_rate, so that every cell of a
+    /// rate sweep loads the mechanics equally fast.
+    pub thesis_step: f64,
+}
+
+/// How touching particles are bonded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BondKind {
+    /// Rock: normal, shear and rotational springs that break for good (eqs 2.1-2.13).
+    Rock,
+    /// Unconsolidated sand: one tensile spring per touching pair that breaks at a strain and
+    /// forms again whenever the pair touches (eqs 6.1-6.7); no rotational springs.
+    Sand,
+}
+
+/// How the confining walls are held once the confining stresses are reached.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WallSupport {
+    /// Servo control keeps the set stress whatever the specimen does (thesis 5.3.1).
+    Servo,
+    /// Springs: the wall gives way in proportion to the extra force (thesis 6.4.2).
+    Spring,
 }
 
 /// Unbonded contact law.
@@ -292,6 +345,12 @@ pub struct SpecimenParams {
     pub borehole_radius: f64,
     /// Radius of the equal particles lining the borehole [m]. Default: rmin.
     pub lining_radius: f64,
+    /// Casing wall thickness = diameter of its equal particles [m] (shape casing). Default: 2 mm.
+    pub casing_thickness: f64,
+    /// Clear width of the casing slit facing +x [m]. Default: 0.5 mm (thesis 6.2.1).
+    pub slit_width: f64,
+    /// Borehole centre relative to the specimen centre [m]. Default: 0, 0.
+    pub borehole_offset: [f64; 2],
     /// Particle radii are uniform in [rmin, rmax] [m]. Default: 0.5 mm and 1.0 mm.
     pub rmin: f64,
     pub rmax: f64,
@@ -316,6 +375,12 @@ pub struct MaterialParams {
     pub friction: f64,
     /// Particle Poisson's ratio nu_p. Default: 0.3.
     pub poisson_ratio: f64,
+    /// Bond model. Default: rock (sand for the hydrofrac_sand scene).
+    pub bond: BondKind,
+    /// Sand bond: tensile strength sigma_max [Pa] and breaking strain eps_max (eqs 6.1-6.7).
+    /// Defaults: 0.3 MPa and 0.01 (table 6.2).
+    pub bond_max_stress: f64,
+    pub bond_max_strain: f64,
 }
 
 /// Loading platens (thesis table 3.1: steel).
@@ -347,17 +412,27 @@ pub struct LoadingParams {
     /// Confining stresses held by servo walls (hydrofrac_rock) [Pa]. Default: 10 MPa, 5 MPa.
     pub confining_x: f64,
     pub confining_y: f64,
-    /// Speed limit of the servo walls [m/s]. Default: 0.5 m/s.
+    /// Speed limit of the servo walls [m/s]. Default: 0.5 m/s (1 m/s for sand scenes and biaxial).
     pub confine_velocity: f64,
     /// Injection starts when both confining stresses are within this fraction of their targets.
     /// Default: 0.02.
     pub confine_tolerance: f64,
     /// Friction of the confining walls. Default: 0 (thesis 5.3.1).
     pub wall_friction: f64,
-    /// Servo gain as a multiple of 1/sqrt(Ep rho) [m/(s Pa)]. Default: 1.
+    /// Servo gain as a multiple of 1/sqrt(Ep rho) [m/(s Pa)]. Default: 1 (4 for sand scenes and biaxial).
     pub servo_gain: f64,
     /// Permeability test: steady when |Q_in - Q_out| <= this fraction of Q_in. Default: 1e-6.
     pub steady_tolerance: f64,
+    /// How confining walls are held after the confining stresses are reached. Default: servo
+    /// (spring for hydrofrac_sand).
+    pub wall_support: WallSupport,
+    /// Spring walls: modulus of the material that backs each wall [Pa]; a wall's spring is this
+    /// modulus times its length over the specimen's extent normal to it. Default: 100 MPa (the
+    /// sand's Young's modulus, table 6.2).
+    pub wall_support_modulus: f64,
+    /// Steps the confined specimen settles on its walls before injection or axial loading.
+    /// Default: 0 (hydrofrac_rock), 2,000 (sand scenes, biaxial).
+    pub settle_steps: u64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -653,7 +728,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             r.err(
                 "scene",
                 None,
-                "is required: one of ucs, tension, brazilian, relax, permeability, hydrofrac_rock"
+                "is required: one of ucs, tension, brazilian, relax, permeability, hydrofrac_rock, biaxial, hydrofrac_sand"
                     .into(),
             );
             SceneKind::Ucs
@@ -669,14 +744,18 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
                 ("relax", SceneKind::Relax),
                 ("permeability", SceneKind::Permeability),
                 ("hydrofrac_rock", SceneKind::HydrofracRock),
+                ("biaxial", SceneKind::Biaxial),
+                ("hydrofrac_sand", SceneKind::HydrofracSand),
             ],
         ),
     };
+    let sand_scene = scene == SceneKind::HydrofracSand;
 
     let sp = &raw.specimen;
     let default_shape = match scene {
         SceneKind::Brazilian => ShapeKind::Disc,
         SceneKind::HydrofracRock => ShapeKind::Borehole,
+        SceneKind::HydrofracSand => ShapeKind::Casing,
         _ => ShapeKind::Rectangle,
     };
     let shape = r.choice(
@@ -687,6 +766,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             ("rectangle", ShapeKind::Rectangle),
             ("disc", ShapeKind::Disc),
             ("borehole", ShapeKind::Borehole),
+            ("casing", ShapeKind::Casing),
         ],
     );
     let rmin = r.q(&sp.rmin, "specimen.rmin", Dim::Length, 0.5e-3, POSITIVE);
@@ -703,7 +783,13 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
     let size_range = Range::new(10.0 * rmax, false, f64::INFINITY, true);
     let specimen = SpecimenParams {
         shape,
-        width: r.q(&sp.width, "specimen.width", Dim::Length, 0.1, size_range),
+        width: r.q(
+            &sp.width,
+            "specimen.width",
+            Dim::Length,
+            if sand_scene { 0.2 } else { 0.1 },
+            size_range,
+        ),
         height: r.q(&sp.height, "specimen.height", Dim::Length, 0.2, size_range),
         diameter: r.q(
             &sp.diameter,
@@ -726,6 +812,36 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             rmin,
             POSITIVE,
         ),
+        casing_thickness: r.q(
+            &sp.casing_thickness,
+            "specimen.casing_thickness",
+            Dim::Length,
+            2e-3,
+            POSITIVE,
+        ),
+        slit_width: r.q(
+            &sp.slit_width,
+            "specimen.slit_width",
+            Dim::Length,
+            0.5e-3,
+            Range::new(0.0, true, 2.0 * rmin, true),
+        ),
+        borehole_offset: [
+            r.q(
+                &sp.borehole_offset_x,
+                "specimen.borehole_offset_x",
+                Dim::Length,
+                0.0,
+                Range::new(f64::NEG_INFINITY, true, f64::INFINITY, true),
+            ),
+            r.q(
+                &sp.borehole_offset_y,
+                "specimen.borehole_offset_y",
+                Dim::Length,
+                0.0,
+                Range::new(f64::NEG_INFINITY, true, f64::INFINITY, true),
+            ),
+        ],
         rmin,
         rmax,
         touch_tolerance: r.q(
@@ -738,19 +854,31 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
     };
 
     let m = &raw.material;
+    let bond = r.choice(
+        &m.bond,
+        "material.bond",
+        if sand_scene {
+            BondKind::Sand
+        } else {
+            BondKind::Rock
+        },
+        &[("rock", BondKind::Rock), ("sand", BondKind::Sand)],
+    );
+    // Sand defaults are the thesis's sand model (table 6.2), rock defaults its granite (table 3.1).
+    let sand = bond == BondKind::Sand;
     let material = MaterialParams {
         density: r.q(
             &m.density,
             "material.density",
             Dim::Density,
-            2620.0,
+            if sand { 2660.0 } else { 2620.0 },
             POSITIVE,
         ),
         young_modulus: r.q(
             &m.young_modulus,
             "material.young_modulus",
             Dim::Pressure,
-            87e9,
+            if sand { 500e6 } else { 87e9 },
             POSITIVE,
         ),
         stiffness_ratio: r.q(
@@ -778,15 +906,30 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             &m.friction,
             "material.friction",
             Dim::Dimensionless,
-            0.3,
+            if sand { 2.5 } else { 0.3 },
             NON_NEGATIVE,
         ),
         poisson_ratio: r.q(
             &m.poisson_ratio,
             "material.poisson_ratio",
             Dim::Dimensionless,
-            0.3,
+            if sand { 0.2 } else { 0.3 },
             POISSON,
+        ),
+        bond,
+        bond_max_stress: r.q(
+            &m.bond_max_stress,
+            "material.bond_max_stress",
+            Dim::Pressure,
+            0.3e6,
+            NON_NEGATIVE,
+        ),
+        bond_max_strain: r.q(
+            &m.bond_max_strain,
+            "material.bond_max_strain",
+            Dim::Dimensionless,
+            0.01,
+            Range::new(0.0, true, 0.5, false),
         ),
     };
     let p = &raw.platen;
@@ -814,6 +957,9 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         ),
     };
     let l = &raw.loading;
+    // Loose sand is far softer than its grains: its servo walls may move faster (the gain is
+    // scaled by the grains' modulus) without outrunning the specimen's response.
+    let sand_or_biaxial = matches!(scene, SceneKind::HydrofracSand | SceneKind::Biaxial);
     let loading = LoadingParams {
         velocity: r.q(
             &l.velocity,
@@ -854,21 +1000,28 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             &l.confining_x,
             "loading.confining_x",
             Dim::Pressure,
-            10e6,
+            match scene {
+                SceneKind::HydrofracSand | SceneKind::Biaxial => 3e6,
+                _ => 10e6,
+            },
             NON_NEGATIVE,
         ),
         confining_y: r.q(
             &l.confining_y,
             "loading.confining_y",
             Dim::Pressure,
-            5e6,
+            match scene {
+                SceneKind::HydrofracSand => 2e6,
+                SceneKind::Biaxial => 3e6,
+                _ => 5e6,
+            },
             NON_NEGATIVE,
         ),
         confine_velocity: r.q(
             &l.confine_velocity,
             "loading.confine_velocity",
             Dim::Velocity,
-            0.5,
+            if sand_or_biaxial { 1.0 } else { 0.5 },
             Range::new(0.0, true, 100.0, false),
         ),
         confine_tolerance: r.q(
@@ -889,7 +1042,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             &l.servo_gain,
             "loading.servo_gain",
             Dim::Dimensionless,
-            1.0,
+            if sand_or_biaxial { 4.0 } else { 1.0 },
             Range::new(0.0, true, 1e3, false),
         ),
         steady_tolerance: r.q(
@@ -898,6 +1051,36 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             Dim::Dimensionless,
             1e-6,
             FRACTION_OPEN,
+        ),
+        wall_support: r.choice(
+            &l.wall_support,
+            "loading.wall_support",
+            if sand_scene {
+                WallSupport::Spring
+            } else {
+                WallSupport::Servo
+            },
+            &[
+                ("servo", WallSupport::Servo),
+                ("spring", WallSupport::Spring),
+            ],
+        ),
+        wall_support_modulus: r.q(
+            &l.wall_support_modulus,
+            "loading.wall_support_modulus",
+            Dim::Pressure,
+            100e6,
+            POSITIVE,
+        ),
+        settle_steps: r.u(
+            &l.settle_steps,
+            "loading.settle_steps",
+            if matches!(scene, SceneKind::HydrofracSand | SceneKind::Biaxial) {
+                2000
+            } else {
+                0
+            },
+            0,
         ),
     };
     let n = &raw.numerics;
@@ -978,6 +1161,22 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         ),
     };
     let fluid = resolve_fluid(&mut r, raw.fluid.as_ref(), scene, rmin);
+    if matches!(scene, SceneKind::HydrofracSand) && shape != ShapeKind::Casing {
+        let loc = sp.shape.as_ref().map(|s| s.referenced);
+        r.err(
+            "specimen.shape",
+            loc,
+            "the hydrofrac_sand scene needs shape: casing".into(),
+        );
+    }
+    if scene == SceneKind::Biaxial && shape != ShapeKind::Rectangle {
+        let loc = sp.shape.as_ref().map(|s| s.referenced);
+        r.err(
+            "specimen.shape",
+            loc,
+            "the biaxial scene needs a rectangle specimen".into(),
+        );
+    }
     let rc = &raw.record;
     let record = RecordParams {
         series_every: r.u(&rc.series_every, "record.series_every", 200, 1),
@@ -1045,6 +1244,9 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
     })
 }
 
+/// Default length of one thesis time step [s] (see [`FluidParams::thesis_step`]).
+pub const THESIS_STEP: f64 = 3.6e-8;
+
 fn resolve_fluid(
     r: &mut Resolver,
     raw: Option<&RawFluid>,
@@ -1057,7 +1259,7 @@ fn resolve_fluid(
                 "fluid",
                 None,
                 format!(
-                    "the {} scene has no pore network; remove the fluid section (fluid scenes: permeability, hydrofrac_rock)",
+                    "the {} scene has no pore network; remove the fluid section (fluid scenes: permeability, hydrofrac_rock, hydrofrac_sand)",
                     scene.name()
                 ),
             );
@@ -1066,6 +1268,23 @@ fn resolve_fluid(
     }
     let empty = RawFluid::default();
     let f = raw.unwrap_or(&empty);
+    // Sand defaults: table 6.2 (Kf 0.02 GPa, po 35%, w0 of the 5 mD model, drained edges).
+    let sand = scene == SceneKind::HydrofracSand;
+    let thesis_step = r.q(
+        &f.thesis_step,
+        "fluid.thesis_step",
+        Dim::Time,
+        THESIS_STEP,
+        POSITIVE,
+    );
+    if f.thesis_rate.is_some() && f.pressurization_rate.is_some() {
+        let loc = f.thesis_rate.as_ref().map(|s| s.referenced);
+        r.err(
+            "fluid.thesis_rate",
+            loc,
+            "give either fluid.thesis_rate (MPa per 1e7 thesis steps) or fluid.pressurization_rate (a physical rate), not both".into(),
+        );
+    }
     let injection = r.choice(
         &f.injection,
         "fluid.injection",
@@ -1075,12 +1294,27 @@ fn resolve_fluid(
             ("flow_rate", "flow_rate"),
         ],
     );
-    let injection = if injection == "pressure_rate" {
+    let thesis_rate = (injection == "pressure_rate" && f.thesis_rate.is_some()).then(|| {
+        r.q(
+            &f.thesis_rate,
+            "fluid.thesis_rate",
+            Dim::Dimensionless,
+            1.0,
+            POSITIVE,
+        )
+    });
+    let injection = if let Some(q) = thesis_rate {
+        Injection::PressureRate(q * 1e6 / (1e7 * thesis_step))
+    } else if injection == "pressure_rate" {
         Injection::PressureRate(r.q(
             &f.pressurization_rate,
             "fluid.pressurization_rate",
             Dim::PressureRate,
-            1e9,
+            if sand {
+                10e6 / (1e7 * thesis_step)
+            } else {
+                1e9
+            },
             POSITIVE,
         ))
     } else {
@@ -1121,21 +1355,21 @@ fn resolve_fluid(
             &f.viscosity,
             "fluid.viscosity",
             Dim::Viscosity,
-            1e-4,
+            if sand { 0.1 } else { 1e-4 },
             Range::new(1e-6, false, 1e3, false),
         ),
         bulk_modulus: r.q(
             &f.bulk_modulus,
             "fluid.bulk_modulus",
             Dim::Pressure,
-            2e9,
+            if sand { 0.02e9 } else { 2e9 },
             Range::new(1e3, false, 1e11, false),
         ),
         initial_aperture: r.q(
             &f.initial_aperture,
             "fluid.initial_aperture",
             Dim::Length,
-            5.775e-7,
+            if sand { 11.83e-6 } else { 5.775e-7 },
             Range::new(0.0, true, rmin, false),
         ),
         half_aperture_force: r.q(
@@ -1149,7 +1383,7 @@ fn resolve_fluid(
             &f.assumed_porosity,
             "fluid.assumed_porosity",
             Dim::Dimensionless,
-            0.002,
+            if sand { 0.35 } else { 0.002 },
             Range::new(0.0, true, 1.0, false),
         ),
         initial_saturation: r.q(
@@ -1170,7 +1404,11 @@ fn resolve_fluid(
         boundary: r.choice(
             &f.boundary,
             "fluid.boundary",
-            FluidBoundary::Sealed,
+            if sand {
+                FluidBoundary::Drained
+            } else {
+                FluidBoundary::Sealed
+            },
             &[
                 ("sealed", FluidBoundary::Sealed),
                 ("drained", FluidBoundary::Drained),
@@ -1178,13 +1416,43 @@ fn resolve_fluid(
         ),
         inlet_pressure,
         outlet_pressure,
-        time_compression: r.q(
-            &f.time_compression,
-            "fluid.time_compression",
-            Dim::Dimensionless,
-            1.0,
-            Range::new(1.0, false, 1e9, false),
-        ),
+        time_compression: match (&f.compressed_rate, thesis_rate) {
+            (Some(sp), Some(q)) => {
+                if f.time_compression.is_some() {
+                    r.err(
+                        "fluid.compressed_rate",
+                        Some(sp.referenced),
+                        "give either fluid.compressed_rate or fluid.time_compression, not both"
+                            .into(),
+                    );
+                }
+                let c = r.q(
+                    &f.compressed_rate,
+                    "fluid.compressed_rate",
+                    Dim::Dimensionless,
+                    q,
+                    Range::new(q, false, 1e9 * q, false),
+                );
+                c / q
+            }
+            (Some(sp), None) => {
+                r.err(
+                    "fluid.compressed_rate",
+                    Some(sp.referenced),
+                    "needs fluid.thesis_rate (it sets time_compression = compressed_rate / thesis_rate)"
+                        .into(),
+                );
+                1.0
+            }
+            (None, _) => r.q(
+                &f.time_compression,
+                "fluid.time_compression",
+                Dim::Dimensionless,
+                1.0,
+                Range::new(1.0, false, 1e9, false),
+            ),
+        },
+        thesis_step,
     })
 }
 

@@ -51,7 +51,29 @@ pub struct FlowParams {
     pub injection: Option<Injection>,
     /// Physical-time compression (already applied to `viscosity` and the injection rate).
     pub time_compression: f64,
+    /// The casing of the sand scene: fluid crosses it only through its slit.
+    pub casing: Option<CasingSeal>,
 }
+
+/// Which particles form the casing ring and which pair flanks its slit. Channels between ring
+/// neighbours are sealed walls, and so are channels from the casing's outer surface into the
+/// sand (the rubber tape of the experiment, thesis 6.4.3): fluid leaves the borehole through the
+/// slit and cannot run round the casing. The two slit particles keep ordinary channels into the
+/// sand, or the fluid could not leave the slit.
+#[derive(Debug, Clone)]
+pub struct CasingSeal {
+    /// Per particle (storage index): part of the casing.
+    pub member: Vec<bool>,
+    /// Storage indices of the two ring particles on either side of the slit.
+    pub slit: [u32; 2],
+}
+
+/// Edge kinds under a casing.
+const EDGE_NORMAL: u8 = 0;
+/// Domain boundary without flow.
+const EDGE_SEALED: u8 = 1;
+/// The slit: a channel of the slit's clear width.
+const EDGE_SLIT: u8 = 2;
 
 /// The pressure update diverged.
 #[derive(Debug, Clone, thiserror::Error)]
@@ -95,6 +117,8 @@ pub struct Flow {
     edge_bond: Vec<u32>,
     /// Per edge: a sliver's neighbour is merged across it whatever the channel rule says.
     forced_open: Vec<bool>,
+    /// Per edge: EDGE_NORMAL, EDGE_SEALED or EDGE_SLIT (casing rules).
+    edge_kind: Vec<u8>,
     /// Per edge: the two triangles are one domain (no channel, or forced).
     pub open: Vec<bool>,
     /// Per edge: the pair's gap when the edge first appeared [m] (NaN until measured). The gaps
@@ -180,6 +204,7 @@ impl Flow {
             edge_contact: Vec::new(),
             edge_bond: Vec::new(),
             forced_open: Vec::new(),
+            edge_kind: Vec::new(),
             open: Vec::new(),
             gap_ref: Vec::new(),
             channel: Vec::new(),
@@ -333,7 +358,14 @@ impl Flow {
         let ne = self.topo.edge.len();
         let prm = &self.params;
         if self.forced_open.len() != ne {
-            self.forced_open = sliver_edges(&self.topo, &self.tri_area, &p.pos, prm.rmin);
+            self.edge_kind = casing_edges(&self.topo, prm.casing.as_ref());
+            self.forced_open = sliver_edges(
+                &self.topo,
+                &self.tri_area,
+                &p.pos,
+                prm.rmin,
+                &self.edge_kind,
+            );
             if self.gap_ref.len() != ne {
                 self.gap_ref = vec![f64::NAN; ne];
             }
@@ -345,8 +377,12 @@ impl Flow {
         }
         // Each edge writes only its own slots: parallel and deterministic.
         let edges = &self.topo.edge;
-        let (edge_bond, edge_contact, forced) =
-            (&self.edge_bond, &self.edge_contact, &self.forced_open);
+        let (edge_bond, edge_contact, forced, kind) = (
+            &self.edge_bond,
+            &self.edge_contact,
+            &self.forced_open,
+            &self.edge_kind,
+        );
         let changed = self
             .gap_ref
             .par_iter_mut()
@@ -377,8 +413,15 @@ impl Flow {
                 } else {
                     0.0
                 };
-                let channel = bonded || gap < prm.gap_max;
-                let w = if force > 0.0 {
+                let channel = match kind[e] {
+                    EDGE_SEALED => false,
+                    EDGE_SLIT => true,
+                    _ => bonded || gap < prm.gap_max,
+                };
+                let w = if kind[e] == EDGE_SLIT {
+                    // The slit's own width is an open aperture, not packing skeleton.
+                    prm.initial_aperture + gap.max(0.0)
+                } else if force > 0.0 {
                     prm.initial_aperture * prm.half_aperture_force
                         / (force + prm.half_aperture_force)
                 } else {
@@ -392,7 +435,7 @@ impl Flow {
                 } else {
                     0.0
                 };
-                let o = !channel || forced[e];
+                let o = kind[e] != EDGE_SEALED && (!channel || forced[e]);
                 let flipped = o != *open;
                 *open = o;
                 flipped
@@ -1129,8 +1172,51 @@ fn find_bond(b: &Bonds, i: u32, j: u32) -> u32 {
     bsearch_pair(&b.i, &b.j, i, j).map_or(u32::MAX, |k| k as u32)
 }
 
-/// For each sliver triangle, its longest interior edge: merged whatever the channel rule.
-fn sliver_edges(topo: &Topology, area: &[f64], pos: &[[f64; 2]], rmin: f64) -> Vec<bool> {
+/// Casing rules per edge: ring neighbours (but the slit pair) and casing-to-sand edges off the
+/// slit particles are sealed, the slit pair is the slit; chords across the bore stay open.
+fn casing_edges(topo: &Topology, casing: Option<&CasingSeal>) -> Vec<u8> {
+    let Some(c) = casing else {
+        return vec![EDGE_NORMAL; topo.edge.len()];
+    };
+    let slit = |q: u32| c.slit.contains(&q);
+    topo.edge
+        .iter()
+        .zip(&topo.edge_tri)
+        .map(|(&[i, j], t)| {
+            let (ci, cj) = (c.member[i as usize], c.member[j as usize]);
+            if ci && cj {
+                if slit(i) && slit(j) {
+                    EDGE_SLIT
+                } else if t[1] != OUTSIDE && is_ring_wall(topo, t, &c.member) {
+                    EDGE_SEALED
+                } else {
+                    EDGE_NORMAL
+                }
+            } else if (ci && !slit(i)) || (cj && !slit(j)) {
+                EDGE_SEALED
+            } else {
+                EDGE_NORMAL
+            }
+        })
+        .collect()
+}
+
+/// A casing-casing edge is the ring's wall when exactly one of its two triangles lies inside the
+/// bore (all three vertices on the casing); a chord across the bore has the bore on both sides.
+fn is_ring_wall(topo: &Topology, t: &[u32; 2], member: &[bool]) -> bool {
+    let inside = |k: u32| topo.tri[k as usize].iter().all(|&v| member[v as usize]);
+    inside(t[0]) != inside(t[1])
+}
+
+/// For each sliver triangle, its longest interior edge that is not sealed: merged whatever the
+/// channel rule.
+fn sliver_edges(
+    topo: &Topology,
+    area: &[f64],
+    pos: &[[f64; 2]],
+    rmin: f64,
+    kind: &[u8],
+) -> Vec<bool> {
     let mut forced = vec![false; topo.edge.len()];
     for (t, edges) in topo.tri_edge.iter().enumerate() {
         if area[t] >= SLIVER_AREA * rmin * rmin {
@@ -1138,7 +1224,7 @@ fn sliver_edges(topo: &Topology, area: &[f64], pos: &[[f64; 2]], rmin: f64) -> V
         }
         let mut best: Option<(f64, u32)> = None;
         for &e in edges {
-            if topo.edge_side[e as usize] != INTERIOR {
+            if topo.edge_side[e as usize] != INTERIOR || kind[e as usize] == EDGE_SEALED {
                 continue;
             }
             let [i, j] = topo.edge[e as usize];

@@ -99,7 +99,7 @@ pub fn critical_dt(
             continue; // counted as a bond, which is stiffer than the contact it becomes
         }
         let (law, s) = cp.pair_law(p.radius[i], p.radius[j]);
-        let k = law.tangent_stiffness(f_ref);
+        let k = law.tangent_stiffness(f_ref) + cp.cohesion.map_or(0.0, |c| c.stiffness);
         let mij = 2.0 * p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
         add_contact(i, k, s, mij, p.radius[i]);
         add_contact(j, k, s, mij, p.radius[j]);
@@ -146,6 +146,11 @@ pub fn contact_energy(s: &Scene) -> f64 {
                 p.radius[s.contacts.j[c] as usize],
             );
             e += normal_energy(&law, h.fn_, h.kn) + shear_energy(h.fs, ratio * h.kn);
+        } else if h.fn_ < 0.0 {
+            // A stretched sand spring.
+            if let Some(c) = s.contact_params.cohesion {
+                e += 0.5 * h.fn_ * h.fn_ / c.stiffness;
+            }
         }
     }
     for w in &s.walls.list {
@@ -219,6 +224,9 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     if let Some(f) = &mut s.flow {
         f.apply_forces(&mut s.particles);
     }
+    if let Some(c) = &mut s.protocol.casing {
+        c.drive(&mut s.particles, dt);
+    }
     s.protocol.account_grip_work(&s.particles, dt);
     for w in s.walls.list.iter_mut() {
         let dw = -(w.force[0] * w.velocity[0] + w.force[1] * w.velocity[1]) * dt;
@@ -252,6 +260,9 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
             x[1] += v[1] * dt;
             *th += *w * dt;
         });
+    if let Some(c) = &mut s.protocol.casing {
+        c.place(p, dt);
+    }
     if let Some(f) = &s.flow {
         // Work of the fluid forces over this step, at the half-step velocities.
         let mut w = 0.0;

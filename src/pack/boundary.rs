@@ -625,3 +625,43 @@ pub(crate) fn lining_ring(c: Vec2, wall: f64, lining_radius: f64) -> Option<(Vec
     }
     Some((centres, r))
 }
+
+/// Casing ring (thesis fig 6.12b): equal particles of radius `r` around a bore of radius
+/// `inner`, each touching the next, leaving one slit of clear width `slit` centred on +x. The ring
+/// radius is adjusted (by bisection) so that the chain closes exactly on the slit; returns the
+/// centres from the particle just above the slit counter-clockwise to the one just below it, and
+/// the ring radius of the centres [m].
+pub(crate) fn casing_ring(c: Vec2, inner: f64, r: f64, slit: f64) -> Option<(Vec<Vec2>, f64)> {
+    // Angle between touching neighbours and across the slit on a ring of radius rho.
+    let step = |rho: f64| 2.0 * (r / rho).min(1.0).asin();
+    let gap = |rho: f64| 2.0 * ((r + 0.5 * slit) / rho).min(1.0).asin();
+    let rho0 = inner + r;
+    let turn = 2.0 * std::f64::consts::PI;
+    let n = ((turn - gap(rho0)) / step(rho0)).round() as usize + 1;
+    if n < 6 {
+        return None;
+    }
+    // (n - 1) step + gap decreases with rho: bisect for the closing radius.
+    let closes = |rho: f64| (n - 1) as f64 * step(rho) + gap(rho) - turn;
+    let (mut lo, mut hi) = (0.5 * rho0, 2.0 * rho0);
+    if closes(lo) < 0.0 || closes(hi) > 0.0 {
+        return None;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if closes(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let rho = 0.5 * (lo + hi);
+    let (a0, da) = (0.5 * gap(rho), step(rho));
+    let centres = (0..n)
+        .map(|k| {
+            let a = a0 + k as f64 * da;
+            add(c, [rho * a.cos(), rho * a.sin()])
+        })
+        .collect();
+    Some((centres, rho))
+}

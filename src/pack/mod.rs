@@ -64,6 +64,18 @@ pub enum Shape {
         lining_radius: f64,
         centre: [f64; 2],
     },
+    /// Rectangle with a cased borehole (thesis fig 6.12): a ring of equal particles of radius
+    /// `thickness / 2` [m] around a bore of radius `inner_radius` [m] centred at `centre` [m], with
+    /// one slit of clear width `slit_width` [m] facing +x. Ring particles get group 5 and no bonds
+    /// among themselves (the casing moves as one rigid body).
+    RectangleWithCasing {
+        width: f64,
+        height: f64,
+        inner_radius: f64,
+        thickness: f64,
+        slit_width: f64,
+        centre: [f64; 2],
+    },
 }
 
 /// What to pack.
@@ -80,6 +92,48 @@ pub struct PackParams {
 }
 
 impl PackParams {
+    /// The packing a pipeline's `specimen` section asks for.
+    pub fn of(pl: &crate::config::Pipeline) -> PackParams {
+        let s = &pl.specimen;
+        let shape = match s.shape {
+            crate::config::ShapeKind::Rectangle => Shape::Rectangle {
+                width: s.width,
+                height: s.height,
+            },
+            crate::config::ShapeKind::Disc => Shape::Disc {
+                diameter: s.diameter,
+            },
+            crate::config::ShapeKind::Borehole => Shape::RectangleWithBorehole {
+                width: s.width,
+                height: s.height,
+                borehole_radius: s.borehole_radius,
+                lining_radius: s.lining_radius,
+                centre: [
+                    0.5 * s.width + s.borehole_offset[0],
+                    0.5 * s.height + s.borehole_offset[1],
+                ],
+            },
+            crate::config::ShapeKind::Casing => Shape::RectangleWithCasing {
+                width: s.width,
+                height: s.height,
+                inner_radius: s.borehole_radius,
+                thickness: s.casing_thickness,
+                slit_width: s.slit_width,
+                centre: [
+                    0.5 * s.width + s.borehole_offset[0],
+                    0.5 * s.height + s.borehole_offset[1],
+                ],
+            },
+        };
+        PackParams {
+            shape,
+            rmin: s.rmin,
+            rmax: s.rmax,
+            seed: pl.seed,
+            touch_tolerance: s.touch_tolerance,
+        }
+    }
+
     /// Parameters with the default touch tolerance (1e-6 of rmin).
     pub fn new(shape: Shape, rmin: f64, rmax: f64, seed: u64) -> Self {
         PackParams {
@@ -359,6 +413,55 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
             let area = width * height - std::f64::consts::PI * borehole_radius * borehole_radius;
             (asm, area)
         }
+        Shape::RectangleWithCasing {
+            width,
+            height,
+            inner_radius,
+            thickness,
+            slit_width,
+            centre,
+        } => {
+            check_dimension("width", width)?;
+            check_dimension("height", height)?;
+            check_dimension("borehole radius", inner_radius)?;
+            check_dimension("casing thickness", thickness)?;
+            check_side("width", width, rmax)?;
+            check_side("height", height, rmax)?;
+            let need = inner_radius + thickness + 4.0 * rmax;
+            let [cx, cy] = centre;
+            let clear = cx.min(cy).min(width - cx).min(height - cy);
+            if !(cx.is_finite() && cy.is_finite()) || clear < need {
+                return Err(PackError::BoreholeNotInside {
+                    borehole_radius: inner_radius,
+                    lining_radius: 0.5 * thickness,
+                    cx,
+                    cy,
+                    need,
+                });
+            }
+            let rc = 0.5 * thickness;
+            let (ring, rho) = boundary::casing_ring(centre, inner_radius, rc, slit_width).ok_or(
+                PackError::LiningTooCoarse {
+                    borehole_radius: inner_radius,
+                    lining_radius: rc,
+                },
+            )?;
+            let mut walls = rectangle_walls(width, height);
+            // The fill keeps out of the bore and the slit: the casing's inner circle.
+            walls.push(Tangent::particle(centre, rho - rc));
+            let mut asm = Assembly::new([0.0, 0.0], [width, height], walls, rmin, rmax, touch_gap);
+            let rows = boundary::rectangle_rows(width, height, &mut draw, rmin, rmax, row_tol)
+                .map_err(closure)?;
+            for (p, r) in rows {
+                asm.add(p, r, 1);
+            }
+            for p in ring {
+                asm.add(p, rc, crate::state::group::CASING);
+            }
+            let bore = rho - rc;
+            let area = width * height - std::f64::consts::PI * bore * bore;
+            (asm, area)
+        }
     };
 
     let mut front = fill::Front::new();
@@ -386,14 +489,18 @@ fn finish(asm: Assembly, specimen_area: f64) -> Packing {
     let mut bonds: Vec<[u32; 2]> = Vec::new();
     let mut count = vec![0u32; n];
     let mut contacts = Vec::new();
+    let casing = crate::state::group::CASING;
     for i in 0..asm.len() as u32 {
         if !asm.alive[i as usize] {
             continue;
         }
         let a = index[i as usize];
         asm.contacts(i, &mut contacts);
+        let gi = asm.group[i as usize];
+        // The casing is one rigid body: no bonds inside it.
         let mut partners: Vec<u32> = contacts
             .iter()
+            .filter(|&&j| !(gi == casing && asm.group[j as usize] == casing))
             .map(|&j| index[j as usize])
             .filter(|&b| b > a)
             .collect();

@@ -65,10 +65,22 @@ pub enum ContactModel {
     Linear { kn: f64, ks_ratio: f64 },
 }
 
+/// The sand bond (eqs 6.1-6.7): one tensile spring per touching pair, ka = sigma_max / eps_max,
+/// critically damped (eq 6.3), removed at eps_max and formed again whenever the pair touches.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cohesion {
+    /// ka [N/m per metre of thickness = Pa] (eq 6.7).
+    pub stiffness: f64,
+    /// eps_max: the spring breaks at a gap of eps_max (ri + rj) (eq 6.2).
+    pub max_strain: f64,
+}
+
 /// Parameters every contact kernel needs.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactParams {
     pub model: ContactModel,
+    /// Sand bonds on every touching pair; `None` for rock and loose assemblies.
+    pub cohesion: Option<Cohesion>,
     /// Particle friction tan(phi_p).
     pub friction: f64,
     /// Multiplier of the thesis dashpots (eqs 2.23-2.24).
@@ -160,6 +172,7 @@ struct Kin<'a> {
     radius: &'a [f64],
     mass: &'a [f64],
     id: &'a [crate::state::ParticleId],
+    kinematic: &'a [bool],
 }
 
 impl<'a> Kin<'a> {
@@ -171,6 +184,7 @@ impl<'a> Kin<'a> {
             radius: &p.radius,
             mass: &p.mass,
             id: &p.id,
+            kinematic: &p.kinematic,
         }
     }
 }
@@ -366,6 +380,11 @@ impl Forces {
                         }
                     }
                     let (i, j) = (ci[k] as usize, cj[k] as usize);
+                    if kin.kinematic[i] && kin.kinematic[j] {
+                        // Both moved by a protocol (a rigid casing, grips): no force matters.
+                        *out = [0.0; 4];
+                        continue;
+                    }
                     *out = pair_contact(kin, i, j, h, cp, dt, step, ev, fault);
                 }
             });
@@ -445,11 +464,24 @@ fn pair_contact(
     let d2 = dx * dx + dy * dy;
     let reach = ri + rj;
     if d2 >= reach * reach {
-        if h.fn_ != 0.0 || h.fs != 0.0 || h.slip_start >= 0 {
+        if h.fn_ > 0.0 || h.fs != 0.0 || h.slip_start >= 0 {
             end_slip(h, kin.id[i].0, Some(kin.id[j].0), ev);
-            *h = ContactHistory::NEW;
+            *h = ContactHistory {
+                cohesive: h.cohesive,
+                ..ContactHistory::NEW
+            };
         }
-        return [0.0; 4];
+        return match (h.cohesive, cp.cohesion) {
+            (true, Some(c)) => sand_tension(kin, i, j, h, &c, cp.damping, [dx, dy], step, ev),
+            _ => [0.0; 4],
+        };
+    }
+    if cp.cohesion.is_some() {
+        // Touching: the sand spring forms (again); compression is the contact's.
+        h.cohesive = true;
+        if h.fn_ < 0.0 {
+            h.fn_ = 0.0;
+        }
     }
     let dist = d2.sqrt();
     let overlap = reach - dist;
@@ -513,6 +545,57 @@ fn pair_contact(
     };
     let f = [-fnt * n[0] + fst * t[0], -fnt * n[1] + fst * t[1]];
     [f[0], f[1], ri * fst, rj * fst]
+}
+
+/// A separated pair held by its sand spring (eq 6.1): tension ka (L - ri - rj) plus the critical
+/// dashpot of eq 6.3 on the normal velocity, never pushing the pair apart; past eps_max the spring
+/// breaks (a tensile crack, eq 6.5 stress, energy f^2 / (2 ka)). `h.fn_` holds minus the spring
+/// force while it stretches.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn sand_tension(
+    kin: &Kin,
+    i: usize,
+    j: usize,
+    h: &mut ContactHistory,
+    c: &Cohesion,
+    damping: f64,
+    d: [f64; 2],
+    step: u64,
+    ev: &mut Vec<Event>,
+) -> [f64; 4] {
+    let (ri, rj) = (kin.radius[i], kin.radius[j]);
+    let reach = ri + rj;
+    let dist = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    let n = [d[0] / dist, d[1] / dist];
+    let stretch = dist - reach;
+    let fa = c.stiffness * stretch;
+    if stretch >= c.max_strain * reach {
+        h.cohesive = false;
+        h.fn_ = 0.0;
+        let diameter = 4.0 * ri * rj / reach;
+        let s = ri * dist / reach;
+        ev.push(Event {
+            step,
+            kind: EventKind::Tensile,
+            x: kin.pos[i][0] + n[0] * s,
+            y: kin.pos[i][1] + n[1] * s,
+            energy: 0.5 * fa * fa / c.stiffness,
+            i: kin.id[i].0,
+            j: Some(kin.id[j].0),
+            sigma: -fa / diameter,
+            tau: 0.0,
+            angle: crack_angle(n),
+        });
+        return [0.0; 4];
+    }
+    h.fn_ = -fa;
+    let dv = [kin.vel[j][0] - kin.vel[i][0], kin.vel[j][1] - kin.vel[i][1]];
+    let vn = dv[0] * n[0] + dv[1] * n[1];
+    let mij = 2.0 * kin.mass[i] * kin.mass[j] / (kin.mass[i] + kin.mass[j]);
+    let ca = damping * 2.0 * (mij * c.stiffness).sqrt();
+    let pull = (fa + ca * vn).max(0.0);
+    [pull * n[0], pull * n[1], 0.0, 0.0]
 }
 
 /// Particle-wall contacts (eqs 2.19-2.20 for Hertz), serially: walls touch few particles.

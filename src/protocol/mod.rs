@@ -2,11 +2,13 @@
 //! (platen stress, strain gauges, eqs 2.26-2.28) and when the test is over. Sits beside integrate:
 //! it prescribes boundary motion and reads the state, never computes forces.
 
+pub mod casing;
 pub mod measure;
 
-use crate::config::{Pipeline, SceneKind};
+use crate::config::{Pipeline, SceneKind, WallSupport};
 use crate::flow::Flow;
 use crate::state::{group, Particles, Wall, Walls};
+use casing::RigidCasing;
 
 /// The four monitored particles of eqs 2.26-2.27: 1 and 3 across the width, 2 and 4 along the
 /// height, at 90% of the specimen's width and height.
@@ -95,6 +97,17 @@ pub struct Protocol {
     pub steady_tolerance: f64,
     /// Affine pre-strain applied before confining (x, y), compression positive.
     pub prestrain: [f64; 2],
+    /// Step at which every confining stress first reached its target.
+    pub confined_step: Option<u64>,
+    /// Steps between confinement and the start of injection or axial loading.
+    pub settle_steps: u64,
+    /// How the confining walls are held after confinement.
+    pub wall_support: WallSupport,
+    /// The rigid casing of the sand scene.
+    pub casing: Option<RigidCasing>,
+    /// Biaxial test: step axial loading started, top platen position [m] and specimen height
+    /// [m] then.
+    pub axial_start: Option<(u64, f64, f64)>,
 }
 
 /// A confining wall held at a stress by moving it.
@@ -104,6 +117,10 @@ pub struct Servo {
     /// The two walls bounding the loaded side (their distance is the loaded length).
     pub span: [usize; 2],
     pub target: f64,
+    /// Spring support: the wall's position when it was handed to its spring [m], and the
+    /// spring as stress per outward displacement [Pa/m] (thesis 6.4.2).
+    pub hold: Option<[f64; 2]>,
+    pub stiffness: f64,
 }
 
 /// One row of measurements.
@@ -164,6 +181,11 @@ impl Protocol {
             initiation: None,
             steady_tolerance: pl.loading.steady_tolerance,
             prestrain: [0.0; 2],
+            confined_step: None,
+            settle_steps: pl.loading.settle_steps,
+            wall_support: pl.loading.wall_support,
+            casing: None,
+            axial_start: None,
         };
         // Bounds of the packed particles (a disc or rectangle may not reach its outline exactly).
         let (ymin, ymax) = extent(p, 1);
@@ -241,16 +263,100 @@ impl Protocol {
                 walls
                     .list
                     .push(platen("top", [0.0, ymax], [0.0, -1.0], [-2.0 * w, w], fr));
-                proto.servo.push(Servo {
-                    wall: 1,
-                    span: [2, 3],
-                    target: pl.loading.confining_x,
-                });
-                proto.servo.push(Servo {
-                    wall: 3,
-                    span: [0, 1],
-                    target: pl.loading.confining_y,
-                });
+                proto
+                    .servo
+                    .push(Servo::new(1, [2, 3], pl.loading.confining_x));
+                proto
+                    .servo
+                    .push(Servo::new(3, [0, 1], pl.loading.confining_y));
+            }
+            SceneKind::HydrofracSand | SceneKind::Biaxial => {
+                // Servo walls alone would take long to compact loose sand from its packing: start
+                // from an affine pre-strain whose contact overlaps carry about the confining
+                // stresses (Hertz, a mean contact force sigma (rmin + rmax)), then let the
+                // servos correct it (fig 6.8, fig 6.12a).
+                let rm = 0.5 * (sp.rmin + sp.rmax);
+                let hz = crate::physics::contact::Hertz::cylinders(
+                    pl.material.young_modulus,
+                    pl.material.poisson_ratio,
+                    rm,
+                    rm,
+                );
+                let strain = |sigma: f64| {
+                    let f = sigma * 2.0 * rm;
+                    if f <= 0.0 {
+                        return 0.0;
+                    }
+                    (hz.a * f * (hz.p + hz.q * (hz.b / f).ln())).max(0.0) / (2.0 * rm)
+                };
+                let (ex, ey) = (
+                    strain(pl.loading.confining_x),
+                    strain(pl.loading.confining_y),
+                );
+                // About the casing, sand shrinks towards the casing's surface rather than its
+                // centre (the casing is rigid): the displacement fades to zero at the ring.
+                let ring: Vec<usize> = (0..p.len())
+                    .filter(|&q| p.group[q] == group::CASING)
+                    .collect();
+                let (c, rc) = if ring.is_empty() {
+                    ([0.5 * width, 0.5 * height], 0.0)
+                } else {
+                    let n = ring.len() as f64;
+                    let c = [
+                        ring.iter().map(|&q| p.pos[q][0]).sum::<f64>() / n,
+                        ring.iter().map(|&q| p.pos[q][1]).sum::<f64>() / n,
+                    ];
+                    let rc = ring
+                        .iter()
+                        .map(|&q| (p.pos[q][0] - c[0]).hypot(p.pos[q][1] - c[1]) + p.radius[q])
+                        .fold(0.0, f64::max);
+                    (c, rc)
+                };
+                for q in 0..p.len() {
+                    if p.group[q] == group::CASING {
+                        continue;
+                    }
+                    let x = &mut p.pos[q];
+                    let d = [x[0] - c[0], x[1] - c[1]];
+                    let g = (1.0 - rc / d[0].hypot(d[1]).max(f64::MIN_POSITIVE)).max(0.0);
+                    x[0] -= ex * d[0] * g;
+                    x[1] -= ey * d[1] * g;
+                }
+                proto.prestrain = [ex, ey];
+                let (ymin, ymax) = extent(p, 1);
+                let (xmin, xmax) = extent(p, 0);
+                let fr = pl.loading.wall_friction;
+                let (w, h) = (width, height);
+                walls
+                    .list
+                    .push(platen("left", [xmin, 0.0], [1.0, 0.0], [-h, 2.0 * h], fr));
+                walls
+                    .list
+                    .push(platen("right", [xmax, 0.0], [-1.0, 0.0], [-2.0 * h, h], fr));
+                walls
+                    .list
+                    .push(platen("bottom", [0.0, ymin], [0.0, 1.0], [-w, 2.0 * w], fr));
+                walls
+                    .list
+                    .push(platen("top", [0.0, ymax], [0.0, -1.0], [-2.0 * w, w], fr));
+                let (sx, sy) = (pl.loading.confining_x, pl.loading.confining_y);
+                // A spring backs each wall like a block of modulus E as deep as the specimen.
+                let e = pl.loading.wall_support_modulus;
+                let (kx, ky) = (e / (xmax - xmin), e / (ymax - ymin));
+                if pl.scene == SceneKind::HydrofracSand {
+                    proto.servo.push(Servo::new(0, [2, 3], sx).with_spring(kx));
+                    proto.servo.push(Servo::new(1, [2, 3], sx).with_spring(kx));
+                    proto.servo.push(Servo::new(2, [0, 1], sy).with_spring(ky));
+                    proto.servo.push(Servo::new(3, [0, 1], sy).with_spring(ky));
+                    proto.casing = RigidCasing::build(p);
+                } else {
+                    // Biaxial: the bottom platen is fixed; the top one confines, then loads.
+                    proto.servo.push(Servo::new(0, [2, 3], sx));
+                    proto.servo.push(Servo::new(1, [2, 3], sx));
+                    proto.servo.push(Servo::new(3, [0, 1], sy));
+                    proto.bottom = Some(2);
+                    proto.top = Some(3);
+                }
             }
             SceneKind::Relax | SceneKind::Permeability => {}
         }
@@ -276,18 +382,57 @@ impl Protocol {
     }
 
     /// Servo walls: velocity proportional to the stress error, limited to the servo speed.
+    /// A spring-held wall's target grows with its outward displacement since it was handed to
+    /// its spring, so the servo finds the spring's equilibrium (a massless wall on a spring).
     /// Returns whether every confining stress is within tolerance of its target.
     pub fn control_walls(&self, walls: &mut Walls) -> bool {
         let mut ok = true;
         for s in &self.servo {
             let sigma = self.wall_stress(walls, s);
-            ok &= (sigma - s.target).abs() <= self.confine_tolerance * s.target.max(1.0);
-            let v =
-                (self.servo_gain * (s.target - sigma)).clamp(-self.servo_speed, self.servo_speed);
+            let target = s.target_at(&walls.list[s.wall]);
+            ok &= (sigma - target).abs() <= self.confine_tolerance * target.max(1.0);
+            let v = (self.servo_gain * (target - sigma)).clamp(-self.servo_speed, self.servo_speed);
             let w = &mut walls.list[s.wall];
             w.velocity = [v * w.normal[0], v * w.normal[1]];
         }
         ok
+    }
+
+    /// The confining stresses are reached: hand spring-supported walls to their springs.
+    pub fn confined(&mut self, walls: &Walls, step: u64) {
+        self.confined_step = Some(step);
+        if self.wall_support == WallSupport::Spring {
+            for s in self.servo.iter_mut() {
+                if s.stiffness > 0.0 {
+                    s.hold = Some(walls.list[s.wall].point);
+                }
+            }
+        }
+    }
+
+    /// Whether the settled specimen is ready for injection or axial loading at `step`.
+    pub fn ready(&self, step: u64) -> bool {
+        self.confined_step
+            .is_some_and(|c| step >= c + self.settle_steps)
+    }
+
+    /// Biaxial test: stop servo control of the top platen and drive it down at the loading
+    /// velocity; strains count from here.
+    pub fn start_axial(&mut self, p: &Particles, walls: &mut Walls, step: u64) {
+        let (Some(top), Some(bottom)) = (self.top, self.bottom) else {
+            return;
+        };
+        self.servo.retain(|s| s.wall != top);
+        let w = &mut walls.list[top];
+        w.velocity = [0.0, -self.velocity];
+        let y0 = w.point[1];
+        let height = y0 - walls.list[bottom].point[1];
+        self.axial_start = Some((step, y0, height));
+        let (xl, xr) = (walls.list[0].point[0], walls.list[1].point[0]);
+        self.gauges = Some(Gauges::place(p, xr - xl, height, [xl, y0 - height]));
+        self.width = xr - xl;
+        self.height = height;
+        self.peak = 0.0;
     }
 
     /// Prescribed velocities of kinematic particles (grips keep theirs; no rotation).
@@ -345,6 +490,32 @@ impl Protocol {
                 r.pressure = flow.map_or(0.0, |f| f.borehole_pressure());
                 r.stress = r.pressure;
             }
+            SceneKind::HydrofracSand => {
+                // Mean of the two walls on each axis.
+                let sv = |k: usize| self.wall_stress(walls, &self.servo[k]);
+                r.confining_x = 0.5 * (sv(0) + sv(1));
+                r.confining_y = 0.5 * (sv(2) + sv(3));
+                r.pressure = flow.map_or(0.0, |f| f.borehole_pressure());
+                r.stress = r.pressure;
+            }
+            SceneKind::Biaxial => {
+                let (left, right) = (&walls.list[0], &walls.list[1]);
+                let width = (right.point[0] - left.point[0]).abs();
+                let top = &walls.list[self.top.unwrap()];
+                // Elastic force (as for the servos): the stress the specimen carries.
+                r.load = top.elastic_force[1];
+                r.stress = r.load / width.max(f64::MIN_POSITIVE);
+                r.confining_x = 0.5
+                    * (self.wall_stress(walls, &self.servo[0])
+                        + self.wall_stress(walls, &self.servo[1]));
+                r.confining_y = r.stress;
+                if let Some((_, y0, h)) = self.axial_start {
+                    r.platen_strain = (y0 - top.point[1]) / h;
+                } else {
+                    r.axial_strain = 0.0;
+                    r.radial_strain = 0.0;
+                }
+            }
             SceneKind::Permeability => {
                 if let Some(f) = flow {
                     r.inflow = f.boundary_in;
@@ -377,6 +548,22 @@ impl Protocol {
                         self.steady_tolerance
                     )
                 });
+            }
+            SceneKind::Biaxial if self.axial_start.is_none() => return None,
+            SceneKind::HydrofracSand => {
+                // Injection went on long enough, or the fluid found its way out: the borehole
+                // pressure fell to a fraction of its peak.
+                if self.injection_step.is_some()
+                    && self.peak > 0.0
+                    && r.stress < self.stop_below_peak * self.peak
+                {
+                    return Some(format!(
+                        "borehole pressure fell below {:.0}% of its peak {:.4e} Pa",
+                        100.0 * self.stop_below_peak,
+                        self.peak
+                    ));
+                }
+                return None;
             }
             SceneKind::HydrofracRock => {
                 // Breakdown: the borehole pressure falls after its peak, with cracks past it.
@@ -413,6 +600,33 @@ impl Protocol {
             ));
         }
         None
+    }
+}
+
+impl Servo {
+    pub fn new(wall: usize, span: [usize; 2], target: f64) -> Servo {
+        Servo {
+            wall,
+            span,
+            target,
+            hold: None,
+            stiffness: 0.0,
+        }
+    }
+    pub fn with_spring(mut self, stiffness: f64) -> Servo {
+        self.stiffness = stiffness;
+        self
+    }
+    /// Stress the wall must carry where it stands [Pa].
+    pub fn target_at(&self, w: &Wall) -> f64 {
+        match self.hold {
+            Some(h) => {
+                let outward =
+                    -((w.point[0] - h[0]) * w.normal[0] + (w.point[1] - h[1]) * w.normal[1]);
+                self.target + self.stiffness * outward
+            }
+            None => self.target,
+        }
     }
 }
 

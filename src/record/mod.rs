@@ -63,6 +63,25 @@ pub fn series_columns(kind: SceneKind) -> Vec<Column> {
             v.push(c("confining_y_pa", "Pa", false));
             v.push(c("injecting", "1", true));
         }
+        SceneKind::HydrofracSand => {
+            v.push(c("borehole_pressure_pa", "Pa", false));
+            v.push(c("confining_x_pa", "Pa", false));
+            v.push(c("confining_y_pa", "Pa", false));
+            v.push(c("injecting", "1", true));
+            v.push(c("wall_opening_x_m", "m", false));
+            v.push(c("wall_opening_y_m", "m", false));
+            v.push(c("casing_dx_m", "m", false));
+            v.push(c("casing_dy_m", "m", false));
+        }
+        SceneKind::Biaxial => {
+            v.push(c("axial_stress_pa", "Pa", false));
+            v.push(c("confining_pa", "Pa", false));
+            v.push(c("axial_strain", "1", false));
+            v.push(c("radial_strain", "1", false));
+            v.push(c("volumetric_strain", "1", false));
+            v.push(c("platen_strain", "1", false));
+            v.push(c("loading", "1", true));
+        }
         SceneKind::Permeability => {
             v.push(c("inflow_m2_per_s", "m2/s", false));
             v.push(c("outflow_m2_per_s", "m2/s", false));
@@ -111,6 +130,50 @@ fn series_row(s: &Scene, r: &crate::protocol::Reading) -> Vec<f64> {
             r.confining_x,
             r.confining_y,
             if s.protocol.injection_step.is_some() {
+                1.0
+            } else {
+                0.0
+            },
+        ]),
+        SceneKind::HydrofracSand => {
+            v.extend([
+                r.pressure,
+                r.confining_x,
+                r.confining_y,
+                if s.protocol.injection_step.is_some() {
+                    1.0
+                } else {
+                    0.0
+                },
+            ]);
+            // How far the walls gave way since they were handed to their springs (outward
+            // positive, both walls of an axis summed), and the casing's displacement.
+            let open = |a: usize, b: usize| -> f64 {
+                [a, b]
+                    .iter()
+                    .map(|&k| {
+                        let sv = &s.protocol.servo[k];
+                        let w = &s.walls.list[sv.wall];
+                        sv.hold.map_or(0.0, |h| {
+                            -((w.point[0] - h[0]) * w.normal[0] + (w.point[1] - h[1]) * w.normal[1])
+                        })
+                    })
+                    .sum()
+            };
+            v.push(open(0, 1));
+            v.push(open(2, 3));
+            let c = s.protocol.casing.as_ref();
+            v.push(c.map_or(0.0, |c| c.centre[0] - c.start[0]));
+            v.push(c.map_or(0.0, |c| c.centre[1] - c.start[1]));
+        }
+        SceneKind::Biaxial => v.extend([
+            r.stress,
+            r.confining_x,
+            r.axial_strain,
+            r.radial_strain,
+            r.axial_strain + r.radial_strain,
+            r.platen_strain,
+            if s.protocol.axial_start.is_some() {
                 1.0
             } else {
                 0.0
@@ -193,6 +256,8 @@ struct Log {
     steps: Vec<u64>,
     rows: Vec<Vec<f64>>,
     events: Vec<Event>,
+    /// Largest kinetic energy over the work put in, at record rows while injecting.
+    max_kinetic_share: f64,
 }
 
 /// Options of one `run` invocation.
@@ -216,6 +281,7 @@ pub fn run(
         steps: Vec::new(),
         rows: Vec::new(),
         events: Vec::new(),
+        max_kinetic_share: 0.0,
     };
     let mut file;
     let mut frame_steps: Vec<u64> = Vec::new();
@@ -409,6 +475,9 @@ fn record_row(
     }
     log.steps.push(scene.step);
     log.rows.push(row);
+    if scene.protocol.injection_step.is_some() {
+        log.max_kinetic_share = log.max_kinetic_share.max(scene.kinetic_share());
+    }
     Ok(reading)
 }
 
@@ -543,7 +612,40 @@ fn summarize(
                 numbers.push(("brazilian_strength_pa", pk));
             }
         }
-        SceneKind::HydrofracRock => {
+        SceneKind::Biaxial => {
+            let stress = col("axial_stress_pa");
+            let load = col("loading");
+            let during: Vec<f64> = stress
+                .iter()
+                .zip(&load)
+                .map(|(s, l)| if *l > 0.0 { *s } else { 0.0 })
+                .collect();
+            if let Some((pk, k)) = measure::peak(&during) {
+                let conf = col("confining_pa");
+                numbers.push(("peak_axial_stress_pa", pk));
+                numbers.push(("confining_at_peak_pa", conf[k]));
+                numbers.push(("peak_deviator_pa", pk - conf[k]));
+                // Secant modulus of the deviator against axial strain to half the peak deviator.
+                let dev: Vec<f64> = during
+                    .iter()
+                    .zip(&conf)
+                    .zip(&load)
+                    .map(|((s, c), l)| if *l > 0.0 { s - c } else { 0.0 })
+                    .collect();
+                if let Some(el) =
+                    measure::secant_elastic(&dev, &col("axial_strain"), &col("radial_strain"))
+                {
+                    numbers.push(("young_modulus_pa", el.young));
+                    numbers.push(("poisson_ratio", el.poisson));
+                }
+            }
+            texts.push((
+                "elastic_method",
+                "secant of the deviator stress against the gauge strains to 50% of the peak deviator (plane strain)"
+                    .to_string(),
+            ));
+        }
+        SceneKind::HydrofracRock | SceneKind::HydrofracSand => {
             let p = col("borehole_pressure_pa");
             let inj = col("injecting");
             let after: Vec<f64> = p
@@ -591,6 +693,12 @@ fn summarize(
         }
         SceneKind::Relax => {}
     }
+    if let Some(c) = &s.protocol.casing {
+        numbers.push(("casing_distortion_m", c.max_distortion(&s.particles)));
+        numbers.push(("casing_outer_radius_m", c.outer_radius(&s.particles)));
+        numbers.push(("casing_x_m", c.centre[0]));
+        numbers.push(("casing_y_m", c.centre[1]));
+    }
     if let Some(f) = &s.flow {
         numbers.push(("injected_volume_m2", f.injected));
         numbers.push(("drained_volume_m2", f.drained));
@@ -602,6 +710,18 @@ fn summarize(
         numbers.push(("retriangulations", f.retriangulations as f64));
         numbers.push(("fluid_solver_iterations", f.solver_iterations as f64));
         numbers.push(("time_compression", f.params.time_compression));
+        if let Some(crate::config::Injection::PressureRate(q)) = f.params.injection {
+            numbers.push(("pressurization_rate_pa_per_s", q));
+            if let Some(fl) = &pl.fluid {
+                // The thesis's unit: MPa per 1e7 steps of its model (chapter 6).
+                numbers.push((
+                    "thesis_rate_mpa_per_1e7_steps",
+                    q * 1e7 * fl.thesis_step / 1e6,
+                ));
+                numbers.push(("thesis_step_s", fl.thesis_step));
+            }
+        }
+        numbers.push(("max_kinetic_share", log.max_kinetic_share));
         numbers.push(("fluid_work_j", s.energy.fluid_work));
         texts.push((
             "fluid_solver",
@@ -622,12 +742,21 @@ fn summarize(
     }
 }
 
-fn hist_row(h: &ContactHistory) -> [f64; 6] {
-    [h.fn_, h.fs, h.kn, h.slip_energy, h.slip_x, h.slip_y]
+fn hist_row(h: &ContactHistory) -> [f64; 7] {
+    [
+        h.fn_,
+        h.fs,
+        h.kn,
+        h.slip_energy,
+        h.slip_x,
+        h.slip_y,
+        if h.cohesive { 1.0 } else { 0.0 },
+    ]
 }
 
-fn hist_from(r: &[f64; 6], slip: i64) -> ContactHistory {
+fn hist_from(r: &[f64; 7], slip: i64) -> ContactHistory {
     ContactHistory {
+        cohesive: r[6] != 0.0,
         fn_: r[0],
         fs: r[1],
         kn: r[2],

@@ -2,13 +2,13 @@
 //! grips, friction), deriving stiffness and the stable time step. Sits between config/pack and
 //! integrate; the one place where raw settings become derived decisions.
 
-use crate::config::{ContactLaw, FluidBoundary, FluidSolver, Pipeline, SceneKind};
-use crate::flow::{Flow, FlowParams};
+use crate::config::{BondKind, ContactLaw, FluidBoundary, FluidSolver, Pipeline, SceneKind};
+use crate::flow::{CasingSeal, Flow, FlowParams};
 use crate::integrate::{self, Energy};
 use crate::neighbor::NeighborList;
 use crate::pack::Packing;
 use crate::physics::bond::BondParams;
-use crate::physics::{ContactModel, ContactParams, Forces};
+use crate::physics::{Cohesion, ContactModel, ContactParams, Forces};
 use crate::protocol::Protocol;
 use crate::state::{Bonds, Contacts, Particles, Walls};
 
@@ -54,6 +54,14 @@ pub enum SceneError {
     TimeStep { dt: f64, crit: f64, particle: u32 },
 }
 
+/// Slot of the candidate pair (i, j) in the sorted contact list.
+fn contact_slot(c: &Contacts, i: u32, j: u32) -> Option<usize> {
+    let (i, j) = (i.min(j), i.max(j));
+    let lo = c.i.partition_point(|&x| x < i);
+    let hi = c.i.partition_point(|&x| x <= i);
+    c.j[lo..hi].binary_search(&j).ok().map(|k| lo + k)
+}
+
 impl Scene {
     pub fn build(pl: &Pipeline, pack: &Packing) -> Result<Scene, SceneError> {
         if pack.radius.is_empty() {
@@ -69,7 +77,9 @@ impl Scene {
             shear_strength: m.shear_strength,
             damping: pl.numerics.damping,
         };
-        let bonds = if pack.bonds.is_empty() {
+        let sand = m.bond == BondKind::Sand;
+        let bonds = if pack.bonds.is_empty() || sand {
+            // Sand keeps its bonds as contact springs (no rotational springs are allocated).
             None
         } else {
             Some(Bonds::build(
@@ -92,6 +102,10 @@ impl Scene {
         };
         let contact_params = ContactParams {
             model,
+            cohesion: sand.then(|| Cohesion {
+                stiffness: m.bond_max_stress / m.bond_max_strain,
+                max_strain: m.bond_max_strain,
+            }),
             friction: m.friction,
             damping: pl.numerics.damping,
             max_overlap: 0.25,
@@ -110,6 +124,14 @@ impl Scene {
         let mut neighbors = NeighborList::new(skin, n, &bi, &bj);
         let mut contacts = Contacts::default();
         neighbors.rebuild(&particles, &mut contacts, &mut walls);
+        if sand {
+            // The packing's touching pairs start with their sand springs.
+            for b in &pack.bonds {
+                if let Some(c) = contact_slot(&contacts, b[0], b[1]) {
+                    contacts.hist[c].cohesive = true;
+                }
+            }
+        }
         let mut forces = Forces::default();
         if let Some(b) = &bonds {
             forces.set_bonds(n, b);
@@ -117,7 +139,19 @@ impl Scene {
         forces.set_contacts(n, &contacts);
         // Reference force for the contact stiffness in the time step: four times the bond strength
         // over the largest bond diameter covers the stress concentrations of a loaded rock.
-        let f_ref = 4.0 * m.tensile_strength.max(m.shear_strength) * 2.0 * pl.specimen.rmax;
+        let f_ref = if sand {
+            // Sand carries its confining stress in force chains of several times the mean.
+            let l = &pl.loading;
+            10.0 * l
+                .confining_x
+                .max(l.confining_y)
+                .max(m.bond_max_stress)
+                .max(1e6)
+                * 2.0
+                * pl.specimen.rmax
+        } else {
+            4.0 * m.tensile_strength.max(m.shear_strength) * 2.0 * pl.specimen.rmax
+        };
         let flow = pl.fluid.as_ref().map(|fl| {
             let sides = match (pl.scene, fl.boundary) {
                 (SceneKind::Permeability, _) => [
@@ -152,9 +186,17 @@ impl Scene {
                 max_pressure: pl.numerics.max_pressure,
                 sides,
                 bounds: ([0.0, 0.0], [pl.specimen.width, pl.specimen.height]),
-                source: (pl.scene == SceneKind::HydrofracRock)
-                    .then_some([0.5 * pl.specimen.width, 0.5 * pl.specimen.height]),
-                injection: (pl.scene == SceneKind::HydrofracRock).then_some(fl.injection),
+                source: pl.scene.injects().then_some([
+                    0.5 * pl.specimen.width + pl.specimen.borehole_offset[0],
+                    0.5 * pl.specimen.height + pl.specimen.borehole_offset[1],
+                ]),
+                injection: pl.scene.injects().then_some(fl.injection),
+                casing: protocol.casing.as_ref().map(|c| CasingSeal {
+                    member: (0..n)
+                        .map(|q| particles.group[q] == crate::state::group::CASING)
+                        .collect(),
+                    slit: c.slit_pair(),
+                }),
                 time_compression: fl.time_compression,
             };
             Flow::build(
@@ -250,15 +292,32 @@ impl Scene {
         self.protocol.apply_kinematics(&mut self.particles);
         if !self.protocol.servo.is_empty() {
             let confined = self.protocol.control_walls(&mut self.walls);
-            if confined && self.protocol.injection_step.is_none() {
-                self.protocol.injection_step = Some(self.step);
-                // Cracks from now on count towards initiation; the peak is the borehole's.
-                self.protocol.peak = 0.0;
-                if let Some(f) = &mut self.flow {
-                    f.injecting = true;
+            if confined && self.protocol.confined_step.is_none() {
+                self.protocol.confined(&self.walls, self.step);
+            }
+            if self.protocol.ready(self.step) {
+                if self.kind == SceneKind::Biaxial {
+                    if self.protocol.axial_start.is_none() {
+                        self.protocol
+                            .start_axial(&self.particles, &mut self.walls, self.step);
+                    }
+                } else if self.protocol.injection_step.is_none() {
+                    self.protocol.injection_step = Some(self.step);
+                    // Cracks from now on count towards initiation; the peak is the borehole's.
+                    self.protocol.peak = 0.0;
+                    if let Some(f) = &mut self.flow {
+                        f.injecting = true;
+                    }
                 }
             }
         }
+    }
+
+    /// Largest kinetic energy seen at a record row over the work put in so far (walls, grips,
+    /// fluid): the quasi-static check of time compression (DESIGN section 6).
+    pub fn kinetic_share(&self) -> f64 {
+        let input = self.energy.wall_work + self.protocol.grip_work + self.energy.fluid_work;
+        self.particles.kinetic_energy() / input.abs().max(f64::MIN_POSITIVE)
     }
 
     /// Kinetic plus elastic energy [J/m].

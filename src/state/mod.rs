@@ -177,6 +177,8 @@ pub struct ContactHistory {
     /// Contact point when the slip episode started [m].
     pub slip_x: f64,
     pub slip_y: f64,
+    /// Sand: the pair's tensile spring is present (formed on touching, removed at eps_max).
+    pub cohesive: bool,
 }
 
 impl ContactHistory {
@@ -188,6 +190,7 @@ impl ContactHistory {
         slip_start: -1,
         slip_x: 0.0,
         slip_y: 0.0,
+        cohesive: false,
     };
 }
 

@@ -1,0 +1,52 @@
+# The main job: hydraulic fracturing of unconsolidated sand through the slit of a cased borehole
+# (thesis chapter 6, fig 6.12; sand of table 6.2). Thesis cell: k = 5 mD, mu = 100 mPa.s,
+# q = 10 MPa per 1e7 steps (table 6.5: linear fracture, LF).
+#
+# Coarser than the thesis's model (radii 1-2 mm, about 4,650 particles, instead of 0.5-1 mm and
+# 17,846) so that it finishes in minutes; w0 is calibrated for this packing to 5 mD with the
+# permeability scene (pipelines/permeability_sand.yaml). Physical time is compressed by 10
+# (DESIGN section 6): injection rate x 10, viscosity / 10.
+name: hydrofrac_sand
+seed: 1
+scene: hydrofrac_sand
+specimen:
+  width: 200 mm
+  height: 200 mm
+  rmin: 1.0 mm
+  rmax: 2.0 mm
+  borehole_radius: 10 mm
+  casing_thickness: 2 mm
+  slit_width: 0.5 mm
+material:
+  bond: sand
+  density: 2660 kg/m3
+  young_modulus: 500 MPa
+  poisson_ratio: 0.2
+  friction: 2.5
+  bond_max_stress: 0.3 MPa
+  bond_max_strain: 0.01
+platen:
+  young_modulus: 200 GPa
+  poisson_ratio: 0.3
+loading:
+  confining_x: 3 MPa
+  confining_y: 2 MPa
+  wall_support: spring
+  wall_support_modulus: 100 MPa
+  wall_friction: 0
+  max_steps: 400000
+  stop_below_peak: 0.3
+fluid:
+  viscosity: 100 mPa.s
+  bulk_modulus: 0.02 GPa
+  initial_aperture: 5.33 um
+  assumed_porosity: 0.35
+  initial_saturation: 0.1
+  boundary: drained
+  thesis_rate: 10
+  time_compression: 10
+record:
+  series_every: 500
+  frame_every: 10000
+  checkpoint_every: 100000
+analyse: {}
