@@ -2,7 +2,8 @@
 //! `analysis/`: the AE catalog with magnitudes and the completeness rule (thesis 3.4.3), b-values
 //! per loading phase and in sliding windows, the loading phases I/II/III (3.4.2), space-time
 //! grouped AE events, DBSCAN clusters and the correlation dimension, stress fields (appendix),
-//! hydraulic-fracturing pressures when the series has them, figures and `report.md`.
+//! hydraulic-fracturing pressures when the series has them, the fracture pattern with the fracture
+//! width and slit-axis pressure profile when the run has a casing ring, figures and `report.md`.
 //!
 //! Sits after archive in the flow (archive -> **analyse**); imports archive and config only, so
 //! any archived run, old or new, can be analysed again with new settings.
@@ -11,8 +12,10 @@ pub mod bvalue;
 pub mod catalog;
 pub mod cluster;
 mod figures;
+pub mod fracture;
 pub mod input;
 mod output;
+pub mod pattern;
 pub mod phases;
 mod report;
 pub mod stress;
@@ -144,6 +147,8 @@ pub struct Results {
     pub fields: Vec<FrameField>,
     /// Pore pressure per domain at the stress frames (fluid runs).
     pub flows: Vec<(usize, u64, input::FlowFrame)>,
+    /// Fracture pattern, width and slit-axis profile (runs with a casing ring).
+    pub hydrofrac: Option<fracture::Hydrofrac>,
     pub notes: Vec<String>,
     pub summary: Summary,
 }
@@ -157,6 +162,7 @@ pub fn analyse(dir: &Path, params: &AnalyseParams) -> Result<Results, AnalyseErr
     std::fs::create_dir_all(&out).map_err(ArchiveError::io(&out))?;
     let mut files = output::write_tables(&res, &out)?;
     files.extend(output::write_fields(&res, &out)?);
+    files.extend(output::write_hydrofrac(&res, &out)?);
     if params.figures {
         match figures::draw_all(&res, &out) {
             Ok(f) => files.extend(f),
@@ -263,6 +269,7 @@ pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseErr
             flows.push((k, a.frame_step[k], input::read_flow(&a, k, &pos)?));
         }
     }
+    let hydrofrac = fracture::analyse(&a, &params.pattern, &mut notes)?;
     let mut res = Results {
         archive: a,
         params: params.clone(),
@@ -282,6 +289,7 @@ pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseErr
         correlation_range: (r_min, r_max),
         fields,
         flows,
+        hydrofrac,
         notes,
         summary: Summary::default(),
     };

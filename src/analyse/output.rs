@@ -422,3 +422,149 @@ pub fn write_fields(r: &Results, out: &Path) -> Result<Vec<String>, AnalyseError
     })?;
     Ok(vec!["fields.h5".into()])
 }
+
+/// Settings and rules of the pattern, as file metadata.
+fn pattern_meta(r: &Results, h: &super::fracture::Hydrofrac) -> BTreeMap<String, String> {
+    let mut m = provenance(r);
+    let rules: Vec<String> = h
+        .rules
+        .iter()
+        .map(|x| format!("{}{}", x.text, if x.fires { " [fires]" } else { "" }))
+        .collect();
+    m.insert("rules".into(), rules.join("\n"));
+    m.insert(
+        "curve_shape".into(),
+        h.curve().map_or("none", |c| c.shape.name()).into(),
+    );
+    m.insert(
+        "casing".into(),
+        format!(
+            "group 5 ring at the injection-start frame {}: centre ({:e}, {:e}) m, outer radius {:e} m, inner {:e} m; slit mouth at centre + (outer radius, 0)",
+            h.reference_frame,
+            h.casing.centre[0],
+            h.casing.centre[1],
+            h.casing.outer,
+            h.casing.inner
+        ),
+    );
+    m
+}
+
+/// `pattern.parquet` (one row), `fracture_width.parquet`, `slit_profile.parquet`,
+/// `invaded_area.parquet` and the `/pattern` group of `analysis.h5`.
+pub fn write_hydrofrac(r: &Results, out: &Path) -> Result<Vec<String>, AnalyseError> {
+    let Some(h) = &r.hydrofrac else {
+        return Ok(Vec::new());
+    };
+    let meta = pattern_meta(r, h);
+    let mut files = Vec::new();
+    let mut t = Table::default()
+        .str("pattern", [h.pattern()])
+        .str("rule", [h.rule.name])
+        .str("rule_text", [h.rule.text.as_str()]);
+    let cols = h.columns();
+    for (name, units, v) in &cols {
+        t = t.opt_f64(name, units, [v.is_finite().then_some(*v)]);
+    }
+    t.write(&out.join("pattern.parquet"), "pattern", &meta)?;
+    files.push("pattern.parquet".into());
+
+    let w = &h.widths;
+    Table::default()
+        .u64("frame", "1", w.iter().map(|x| x.frame as u64))
+        .u64("step", "1", w.iter().map(|x| x.step))
+        .f64("time", "s", w.iter().map(|x| x.time))
+        .f64("point", "m", w.iter().map(|x| x.point))
+        .u64("i", "1", w.iter().map(|x| x.i as u64))
+        .u64("j", "1", w.iter().map(|x| x.j as u64))
+        .f64("width_m", "m", w.iter().map(|x| x.width))
+        .write(
+            &out.join("fracture_width.parquet"),
+            "fracture_width",
+            &{
+                let mut m = meta.clone();
+                m.insert(
+                    "measure".into(),
+                    format!(
+                        "thesis fig 6.33: centre distance minus radii of the sand particles nearest each point (slit mouth + (point, 0)) above and below the slit axis, chosen at frame {}",
+                        h.reference_frame
+                    ),
+                );
+                m
+            },
+        )?;
+    files.push("fracture_width.parquet".into());
+
+    if let Some(p) = &h.profile {
+        let mut m = meta.clone();
+        m.insert(
+            "frame".into(),
+            format!(
+                "frame {} (step {}, time {:e} s, borehole pressure {:e} Pa): {}",
+                p.frame, p.step, p.time, p.borehole_pressure, p.why
+            ),
+        );
+        m.insert(
+            "measure".into(),
+            "thesis fig 6.37: pressure of the domains whose centroid lies on the +x side of the slit mouth within the band about the slit axis, against x - slit mouth x".into(),
+        );
+        Table::default()
+            .f64("distance_m", "m", p.rows.iter().map(|x| x.0))
+            .f64("pressure_pa", "Pa", p.rows.iter().map(|x| x.1))
+            .write(&out.join("slit_profile.parquet"), "slit_profile", &m)?;
+        files.push("slit_profile.parquet".into());
+    }
+    if !h.invaded_series.is_empty() {
+        let v = &h.invaded_series;
+        let mut m = meta.clone();
+        m.insert(
+            "measure".into(),
+            format!(
+                "apparent area of domains with saturation >= 0.999 and pressure >= {:e} Pa outside the borehole, per metre",
+                h.invaded_threshold
+            ),
+        );
+        Table::default()
+            .u64("frame", "1", v.iter().map(|x| x.frame as u64))
+            .u64("step", "1", v.iter().map(|x| x.step))
+            .f64("time", "s", v.iter().map(|x| x.time))
+            .f64("area_m2", "m2", v.iter().map(|x| x.area))
+            .write(&out.join("invaded_area.parquet"), "invaded_area", &m)?;
+        files.push("invaded_area.parquet".into());
+    }
+
+    use crate::archive::h5::{num_attr, str_attr};
+    let path = out.join("analysis.h5");
+    archive::write_atomic(&path, |tmp| {
+        let e = ArchiveError::h5(&path);
+        let f = hdf5::File::create(tmp).map_err(&e)?;
+        str_attr(&f, "schema", "dempipe.analysis").map_err(&e)?;
+        str_attr(&f, "schema_version", archive::SCHEMA_VERSION).map_err(&e)?;
+        str_attr(&f, "dempipe_version", archive::DEMPIPE_VERSION).map_err(&e)?;
+        for (k, v) in &provenance(r) {
+            str_attr(&f, k, v).map_err(&e)?;
+        }
+        let g = f.create_group("pattern").map_err(&e)?;
+        str_attr(&g, "pattern", h.pattern()).map_err(&e)?;
+        str_attr(&g, "rule", h.rule.name).map_err(&e)?;
+        str_attr(&g, "rule_text", &h.rule.text).map_err(&e)?;
+        for k in ["rules", "curve_shape", "casing"] {
+            str_attr(&g, k, &meta[k]).map_err(&e)?;
+        }
+        let mut units = BTreeMap::new();
+        for (name, u, v) in &cols {
+            num_attr(&g, name, *v).map_err(&e)?;
+            units.insert(name.to_string(), u.to_string());
+        }
+        str_attr(
+            &g,
+            "units",
+            &serde_json::to_string(&units).unwrap_or_default(),
+        )
+        .map_err(&e)?;
+        f.flush().map_err(&e)?;
+        Ok(())
+    })?;
+    files.push("analysis.h5".into());
+    Ok(files)
+}

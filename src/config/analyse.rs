@@ -36,6 +36,32 @@ pub struct RawAnalyse {
     pub idw_power: Q,
     pub grid_spacing: Q,
     pub figures: B,
+    pub pattern: Option<RawPattern>,
+}
+
+/// `analyse.pattern`: fracture pattern classification and the hydraulic-fracturing measures.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RawPattern {
+    pub enabled: B,
+    pub link_distance: Q,
+    pub mouth_distance: Q,
+    pub min_cracks: U,
+    pub long_fracture: Q,
+    pub linear_aspect: Q,
+    pub branch_min_length: Q,
+    pub cavity_radius: Q,
+    pub cavity_porosity_increase: Q,
+    pub peak_drop: Q,
+    pub kink_ratio: Q,
+    pub invaded_pressure: Q,
+    pub shear_length_min: Q,
+    pub shear_length_max: Q,
+    pub shear_angle_min: Q,
+    pub shear_angle_max: Q,
+    pub width_at: Option<Vec<Spanned<super::units::Quantity>>>,
+    pub profile_pressure: Q,
+    pub profile_band: Q,
 }
 
 /// Which events enter the b-value (thesis section 3.4.3).
@@ -127,6 +153,85 @@ pub struct AnalyseParams {
     pub grid_spacing: Option<f64>,
     /// Draw PNG and SVG figures. Default: true.
     pub figures: bool,
+    /// Fracture pattern classification (thesis 6.5) and the fracture width, slit-axis pressure
+    /// profile and invaded area (figs 6.33, 6.37).
+    pub pattern: PatternParams,
+}
+
+/// Settings of the fracture pattern classification. Lengths marked "casing radii" are in units
+/// of the casing ring's outer radius Rc found in the archive (10 mm borehole + 2 mm wall in the
+/// thesis), so one rule set serves specimens of any size; "rmax" is the largest sand particle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PatternParams {
+    /// `Some(true)`: always (skipped with a note when the archive lacks casing or a borehole
+    /// pressure); `Some(false)`: never. Default `None`: when the archive has casing particles
+    /// (group 5) and a `borehole_pressure_pa` series.
+    pub enabled: Option<bool>,
+    /// Cracks closer than this [m] belong to one fracture. Default: 2.5 rmax (a crack sits between
+    /// two particles, so neighbours along a fracture are about one diameter apart).
+    pub link_distance: Option<f64>,
+    /// Cracks within this distance [m] of the slit mouth start the slit's fracture. Default: 4 rmax.
+    pub mouth_distance: Option<f64>,
+    /// Fewer slit-connected cracks than this (and no cavity) is no fracture. Default: 10.
+    pub min_cracks: u64,
+    /// A fracture at least this long from the slit is linear or branched [casing radii]. Default: 4.
+    pub long_fracture: f64,
+    /// Principal extent over width at or above which a fracture is straight. Default: 3.
+    pub linear_aspect: f64,
+    /// A branch counts when each of its arms is at least this long [casing radii]. Default: 1.5.
+    pub branch_min_length: f64,
+    /// Radius of the disc in front of the slit where porosity is compared [casing radii]. Default: 1.
+    pub cavity_radius: f64,
+    /// Porosity rise in that disc from injection start to the end that makes a cavity. Default: 0.1.
+    pub cavity_porosity_increase: f64,
+    /// Fall of the borehole pressure after its peak, relative to the peak, that makes a
+    /// peak-drop curve (LF/BF, fig 6.14). Default: 0.15.
+    pub peak_drop: f64,
+    /// Slope before over slope after at a point of the rise that makes a kink (CE). Default: 2.5.
+    pub kink_ratio: f64,
+    /// A saturated domain is invaded above this share of the peak borehole pressure. Default: 0.1.
+    pub invaded_pressure: f64,
+    /// Length range of a shear fracture [borehole radii] (thesis fig 6.3b). Default: 0.5 .. 2.
+    pub shear_length_min: f64,
+    pub shear_length_max: f64,
+    /// Angle range to sigma_max of a shear fracture [degrees]. Default: 20 .. 70.
+    pub shear_angle_min: f64,
+    pub shear_angle_max: f64,
+    /// Distances from the slit mouth along the slit axis where the fracture width is measured
+    /// [m] (fig 6.33). Default: 20 mm and 40 mm.
+    pub width_at: Vec<f64>,
+    /// Borehole pressure at which the slit-axis profile is taken [Pa] (fig 6.37). Default: 4.5 MPa;
+    /// the breakdown frame when the pressure never reaches it.
+    pub profile_pressure: f64,
+    /// Half-width of the band about the slit axis whose domains form the profile [m]. Default:
+    /// 2 rmax.
+    pub profile_band: Option<f64>,
+}
+
+impl Default for PatternParams {
+    fn default() -> Self {
+        PatternParams {
+            enabled: None,
+            link_distance: None,
+            mouth_distance: None,
+            min_cracks: 10,
+            long_fracture: 4.0,
+            linear_aspect: 3.0,
+            branch_min_length: 1.5,
+            cavity_radius: 1.0,
+            cavity_porosity_increase: 0.1,
+            peak_drop: 0.15,
+            kink_ratio: 2.5,
+            invaded_pressure: 0.1,
+            shear_length_min: 0.5,
+            shear_length_max: 2.0,
+            shear_angle_min: 20.0,
+            shear_angle_max: 70.0,
+            width_at: vec![0.02, 0.04],
+            profile_pressure: 4.5e6,
+            profile_band: None,
+        }
+    }
 }
 
 impl Default for AnalyseParams {
@@ -156,6 +261,7 @@ impl Default for AnalyseParams {
             idw_power: 1.0,
             grid_spacing: None,
             figures: true,
+            pattern: PatternParams::default(),
         }
     }
 }
@@ -282,6 +388,116 @@ pub(super) fn resolve(r: &mut Resolver, a: &RawAnalyse) -> AnalyseParams {
         ),
         grid_spacing: opt(r, &a.grid_spacing, "grid_spacing", Dim::Length),
         figures: flag(&a.figures, true),
+        pattern: a
+            .pattern
+            .as_ref()
+            .map(|p| resolve_pattern(r, p))
+            .unwrap_or_default(),
+    }
+}
+
+fn resolve_pattern(r: &mut Resolver, a: &RawPattern) -> PatternParams {
+    let d = PatternParams::default();
+    let k = |key: &str| format!("analyse.pattern.{key}");
+    let opt = |r: &mut Resolver, raw: &Q, key: &str| -> Option<f64> {
+        raw.as_ref()
+            .map(|_| r.q(raw, &k(key), Dim::Length, 0.0, POSITIVE))
+    };
+    let num = |r: &mut Resolver, raw: &Q, key: &str, default: f64, range: Range| {
+        r.q(raw, &k(key), Dim::Dimensionless, default, range)
+    };
+    let fraction = Range::new(0.0, true, 1.0, true);
+    let angle = Range::new(0.0, false, 90.0, false);
+    let width_at = match &a.width_at {
+        None => d.width_at.clone(),
+        Some(v) => v
+            .iter()
+            .map(|q| {
+                let raw = Some(q.clone());
+                r.q(&raw, &k("width_at"), Dim::Length, 0.0, POSITIVE)
+            })
+            .collect(),
+    };
+    PatternParams {
+        enabled: a.enabled.as_ref().map(|s| s.value),
+        link_distance: opt(r, &a.link_distance, "link_distance"),
+        mouth_distance: opt(r, &a.mouth_distance, "mouth_distance"),
+        min_cracks: r.u(&a.min_cracks, &k("min_cracks"), d.min_cracks, 1),
+        long_fracture: num(r, &a.long_fracture, "long_fracture", d.long_fracture, POSITIVE),
+        linear_aspect: num(
+            r,
+            &a.linear_aspect,
+            "linear_aspect",
+            d.linear_aspect,
+            Range::new(1.0, false, f64::INFINITY, true),
+        ),
+        branch_min_length: num(
+            r,
+            &a.branch_min_length,
+            "branch_min_length",
+            d.branch_min_length,
+            POSITIVE,
+        ),
+        cavity_radius: num(r, &a.cavity_radius, "cavity_radius", d.cavity_radius, POSITIVE),
+        cavity_porosity_increase: num(
+            r,
+            &a.cavity_porosity_increase,
+            "cavity_porosity_increase",
+            d.cavity_porosity_increase,
+            fraction,
+        ),
+        peak_drop: num(r, &a.peak_drop, "peak_drop", d.peak_drop, fraction),
+        kink_ratio: num(
+            r,
+            &a.kink_ratio,
+            "kink_ratio",
+            d.kink_ratio,
+            Range::new(1.0, true, f64::INFINITY, true),
+        ),
+        invaded_pressure: num(
+            r,
+            &a.invaded_pressure,
+            "invaded_pressure",
+            d.invaded_pressure,
+            Range::new(0.0, false, 1.0, false),
+        ),
+        shear_length_min: num(
+            r,
+            &a.shear_length_min,
+            "shear_length_min",
+            d.shear_length_min,
+            POSITIVE,
+        ),
+        shear_length_max: num(
+            r,
+            &a.shear_length_max,
+            "shear_length_max",
+            d.shear_length_max,
+            POSITIVE,
+        ),
+        shear_angle_min: num(
+            r,
+            &a.shear_angle_min,
+            "shear_angle_min",
+            d.shear_angle_min,
+            angle,
+        ),
+        shear_angle_max: num(
+            r,
+            &a.shear_angle_max,
+            "shear_angle_max",
+            d.shear_angle_max,
+            angle,
+        ),
+        width_at,
+        profile_pressure: r.q(
+            &a.profile_pressure,
+            &k("profile_pressure"),
+            Dim::Pressure,
+            d.profile_pressure,
+            POSITIVE,
+        ),
+        profile_band: opt(r, &a.profile_band, "profile_band"),
     }
 }
 
