@@ -631,3 +631,106 @@ record:
     );
     assert!(xy.abs() < 0.05 * sy, "tau_xy {xy:e}");
 }
+
+#[test]
+fn a_sand_archive_with_a_crack_line_from_the_slit_is_a_linear_fracture() {
+    let dir = tmp_root().join("sand-fake");
+    let _ = std::fs::remove_dir_all(&dir);
+    let maker = repo().join("tests/python/make_fake_archive.py");
+    py(&[maker.to_str().unwrap(), dir.to_str().unwrap(), "--sand"]);
+    let analyse_with = |extra: &[&str]| {
+        let mut args = vec!["--quiet", "analyse", dir.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let out = dempipe(&args, &dir);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    analyse_with(&[]);
+    let an = dir.join("analysis");
+    let text = py(&[
+        repo()
+            .join("tests/python/check_analysis.py")
+            .to_str()
+            .unwrap(),
+        dir.to_str().unwrap(),
+    ]);
+    assert!(text.contains(" 0 failed"), "{text}");
+    let text = py(&[
+        "-c",
+        "import sys, polars as pl, pyarrow.parquet as pq, h5py
+d = sys.argv[1]
+t = pq.read_table(d + '/pattern.parquet')
+assert t.num_rows == 1
+p = pl.read_parquet(d + '/pattern.parquet').row(0, named=True)
+f64 = [f.name for f in t.schema if str(f.type) == 'double']
+assert t.schema.names[:3] == ['pattern', 'rule', 'rule_text'] and len(f64) == len(t.schema) - 3
+print('pattern', p['pattern'], p['rule'])
+for k in ('cracks', 'cracks_connected', 'fracture_length_m', 'fracture_aspect', 'tips', 'branch_points', 'peak_drop', 'invaded_area_m2'):
+    print(k, p[k])
+w = pl.read_parquet(d + '/fracture_width.parquet')
+last = w.filter(pl.col('frame') == w['frame'].max()).sort('point')
+print('width', *last['width_m'].to_list())
+print('width0', *w.filter(pl.col('frame') == 0)['width_m'].to_list())
+s = pl.read_parquet(d + '/slit_profile.parquet')
+print('profile', s.height, s['distance_m'].min(), s['pressure_pa'][0], s['pressure_pa'][-1])
+print('invaded', pl.read_parquet(d + '/invaded_area.parquet')['area_m2'].to_list()[-1])
+with h5py.File(d + '/analysis.h5') as f:
+    g = f['pattern']
+    print('h5', g.attrs['pattern'], g.attrs['fracture_length_m'])
+",
+        an.to_str().unwrap(),
+    ]);
+    eprintln!("{text}");
+    let get = |key: &str| -> Vec<String> {
+        text.lines()
+            .find_map(|l| l.strip_prefix(&format!("{key} ")))
+            .unwrap_or_else(|| panic!("no {key} in {text}"))
+            .split_whitespace()
+            .map(String::from)
+            .collect()
+    };
+    let num = |key: &str, k: usize| -> f64 { get(key)[k].parse().unwrap() };
+    assert_eq!(get("pattern"), ["LF", "R3"]);
+    // 32 crack rows, 3 of them bonds that broke again: 29 positions, all on the slit's line.
+    assert_eq!(num("cracks", 0), 29.0);
+    assert_eq!(num("cracks_connected", 0), 29.0);
+    let length = num("fracture_length_m", 0);
+    assert!((length - 0.057).abs() < 2e-3, "{length}");
+    assert!(num("fracture_aspect", 0) > 10.0);
+    assert_eq!((num("tips", 0), num("branch_points", 0)), (1.0, 0.0));
+    assert!((num("peak_drop", 0) - 0.4).abs() < 0.01);
+    // The faces open 0.4 mm at the mouth, less farther out: 0.56 of it at 20 mm, 0.35 at 40 mm
+    // from the mouth (the faces' rows start a millimetre beyond it).
+    let (w20, w40) = (num("width", 0), num("width", 1));
+    assert!((w20 - 0.56e-3).abs() < 0.05e-3 && (w40 - 0.354e-3).abs() < 0.05e-3);
+    assert!(num("width0", 0).abs() < 1e-9 && num("width0", 1).abs() < 1e-9);
+    // The profile at the first frame after 4.5 MPa falls from the mouth outwards.
+    assert!(num("profile", 0) > 20.0 && num("profile", 1) >= 0.0);
+    assert!(num("profile", 2) > 2.5e6 && num("profile", 3) < num("profile", 2));
+    // 2 mm squares in a 5 mm band along 57 mm of fracture.
+    let area = num("invaded", 0);
+    assert!(area > 2e-4 && area < 4e-4, "{area}");
+    assert_eq!(get("h5")[0], "LF");
+    let report = std::fs::read_to_string(an.join("report.md")).unwrap();
+    assert!(report.contains("**LF** by rule R3"), "{report}");
+    for f in ["pattern.png", "pattern.svg", "slit_profile.png", "fracture_width.png"] {
+        assert!(an.join(f).is_file(), "{f} missing");
+    }
+    // Same archive, same tables.
+    let first = std::fs::read(an.join("pattern.parquet")).unwrap();
+    analyse_with(&[]);
+    assert!(first == std::fs::read(an.join("pattern.parquet")).unwrap());
+    // A longer least length (8 casing radii = 96 mm) than the 57 mm fracture: no longer LF.
+    let settings = dir.join("settings.yaml");
+    std::fs::write(&settings, "analyse:\n  pattern:\n    long_fracture: 8\n").unwrap();
+    analyse_with(&["--settings", settings.to_str().unwrap()]);
+    let text = py(&[
+        "-c",
+        "import sys, polars as pl\nr = pl.read_parquet(sys.argv[1]).row(0, named=True)\nprint(r['pattern'], r['rule'])",
+        an.join("pattern.parquet").to_str().unwrap(),
+    ]);
+    assert!(!text.starts_with("LF"), "{text}");
+}

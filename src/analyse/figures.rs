@@ -125,6 +125,266 @@ fn draw_inner(r: &Results, out: &Path, files: &mut Vec<String>) -> Fallible {
             pressure_time(root, r)
         });
     }
+    if let Some(h) = &r.hydrofrac {
+        both!(out, files, "pattern", (1400, 700), |root| pattern_figure(
+            root, h
+        ));
+        if !h.widths.is_empty() {
+            both!(out, files, "fracture_width", (1000, 700), |root| {
+                width_figure(root, h)
+            });
+        }
+        if let Some(p) = &h.profile {
+            both!(out, files, "slit_profile", (900, 500), |root| {
+                profile_figure(root, p)
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Thesis figs 6.20 and 6.29: cracks (the slit's fracture in red, others grey) over the pore
+/// pressure of the saturated domains at the last flow frame, the casing; beside it the
+/// pressure-time curve with its peak and kink.
+fn pattern_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    h: &super::fracture::Hydrofrac,
+) -> Fallible
+where
+    DB::ErrorType: 'static,
+{
+    let (left, right) = root.split_horizontally(760);
+    let c = h.casing;
+    let mut xs: Vec<f64> = vec![c.centre[0] - 2.0 * c.outer, c.centre[0] + 2.0 * c.outer];
+    let mut ys: Vec<f64> = vec![c.centre[1] - 2.0 * c.outer, c.centre[1] + 2.0 * c.outer];
+    for p in &h.cracks {
+        xs.push(p[0]);
+        ys.push(p[1]);
+    }
+    if let Some((_, _, fl)) = &h.last_flow {
+        for p in fl.centroid.iter().filter(|p| p[0].is_finite()) {
+            xs.push(p[0]);
+            ys.push(p[1]);
+        }
+    }
+    let (x0, x1) = range(xs.into_iter());
+    let (y0, y1) = range(ys.into_iter());
+    // Equal scales: widen the shorter side about its middle.
+    let half = 0.5 * (x1 - x0).max(y1 - y0) * 1.02;
+    let (mx, my) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let (hi_p, step) = match &h.last_flow {
+        Some((_, step, fl)) => (fl.pressure.iter().copied().fold(0.0, f64::max), *step),
+        None => (0.0, 0),
+    };
+    let mut ch = ChartBuilder::on(&left)
+        .caption(
+            format!(
+                "{} ({}): cracks (slit's fracture red), pore pressure 0 (blue) .. {:.2} MPa (red), step {step}",
+                h.pattern(),
+                h.rule.name,
+                hi_p / 1e6
+            ),
+            ("sans-serif", 15),
+        )
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(50)
+        .build_cartesian_2d(mx - half..mx + half, my - half..my + half)?;
+    ch.configure_mesh()
+        .x_desc("x [m]")
+        .y_desc("y [m]")
+        .disable_mesh()
+        .draw()?;
+    if let Some((_, _, fl)) = &h.last_flow {
+        ch.draw_series(
+            (0..fl.pressure.len())
+                .filter(|&k| fl.saturation[k] >= 0.999 && fl.centroid[k][0].is_finite())
+                .map(|k| {
+                    let p = fl.centroid[k];
+                    Circle::new((p[0], p[1]), 3, heat(fl.pressure[k], 0.0, hi_p).filled())
+                }),
+        )?;
+    }
+    let mut on = vec![false; h.cracks.len()];
+    for &k in &h.net().connected {
+        on[k] = true;
+    }
+    ch.draw_series(
+        h.cracks
+            .iter()
+            .zip(&on)
+            .filter(|(_, on)| !**on)
+            .map(|(p, _)| Circle::new((p[0], p[1]), 2, SLIP.filled())),
+    )?;
+    ch.draw_series(
+        h.cracks
+            .iter()
+            .zip(&on)
+            .filter(|(_, on)| **on)
+            .map(|(p, _)| Circle::new((p[0], p[1]), 2, TENSILE.filled())),
+    )?;
+    for r in [c.outer, c.inner] {
+        ch.draw_series(LineSeries::new(
+            (0..=72).map(|k| {
+                let a = k as f64 * std::f64::consts::PI / 36.0;
+                (c.centre[0] + r * a.cos(), c.centre[1] + r * a.sin())
+            }),
+            BLACK.stroke_width(2),
+        ))?;
+    }
+    ch.draw_series(std::iter::once(TriangleMarker::new(
+        (h.mouth[0], h.mouth[1]),
+        6,
+        BLACK.filled(),
+    )))?;
+
+    let (t, p) = &h.curve_rows;
+    let (t0, t1) = range(t.iter().copied());
+    let (_, p1) = range(p.iter().map(|v| v / 1e6));
+    let shape = h.curve().map_or("no curve", |c| c.shape.name());
+    let mut pc = ChartBuilder::on(&right)
+        .caption(
+            format!("borehole pressure: {shape} (peak black, kink orange)"),
+            ("sans-serif", 15),
+        )
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d(t0..t1, 0.0..p1 * 1.05)?;
+    pc.configure_mesh()
+        .x_desc("time [s]")
+        .y_desc("pressure [MPa]")
+        .x_labels(5)
+        .draw()?;
+    pc.draw_series(LineSeries::new(
+        t.iter().zip(p).map(|(&a, &b)| (a, b / 1e6)),
+        &BLUE,
+    ))?;
+    if let Some(c) = h.curve() {
+        pc.draw_series(std::iter::once(Circle::new(
+            (c.peak_time, c.peak / 1e6),
+            5,
+            BLACK.filled(),
+        )))?;
+        if c.shape == super::pattern::CurveShape::Kink {
+            pc.draw_series(std::iter::once(Circle::new(
+                (c.kink_time, c.kink_pressure / 1e6),
+                5,
+                RGBColor(230, 130, 0).filled(),
+            )))?;
+        }
+    }
+    Ok(())
+}
+
+/// Thesis fig 6.32-6.33: fracture width at the measuring points, and the invaded area.
+fn width_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    h: &super::fracture::Hydrofrac,
+) -> Fallible
+where
+    DB::ErrorType: 'static,
+{
+    let panels = root.split_evenly((2, 1));
+    let (t0, t1) = range(h.widths.iter().map(|w| w.time));
+    let (w0, w1) = range(h.widths.iter().map(|w| w.width * 1e3));
+    let mut ch = ChartBuilder::on(&panels[0])
+        .caption(
+            "fracture width across the slit axis (fig 6.33)",
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t0..t1, w0.min(0.0)..w1 * 1.1)?;
+    ch.configure_mesh()
+        .x_desc("time [s]")
+        .y_desc("width [mm]")
+        .draw()?;
+    let mut points: Vec<f64> = h.widths.iter().map(|w| w.point).collect();
+    points.sort_by(f64::total_cmp);
+    points.dedup();
+    let colours = [BLUE, RED, GREEN, BLACK, MAGENTA, CYAN];
+    for (k, &d) in points.iter().enumerate() {
+        let c = colours[k % colours.len()];
+        ch.draw_series(LineSeries::new(
+            h.widths
+                .iter()
+                .filter(|w| w.point == d)
+                .map(|w| (w.time, w.width * 1e3)),
+            c.stroke_width(2),
+        ))?
+        .label(format!("{:.0} mm from the slit", d * 1e3))
+        .legend(move |(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], c));
+    }
+    ch.configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.8))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    let v = &h.invaded_series;
+    let (a0, a1) = range(v.iter().map(|x| x.area * 1e4));
+    let (s0, s1) = if v.is_empty() {
+        (t0, t1)
+    } else {
+        range(v.iter().map(|x| x.time))
+    };
+    let mut ch = ChartBuilder::on(&panels[1])
+        .caption(
+            "fluid-invaded area outside the borehole",
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(s0..s1, a0.min(0.0)..a1 * 1.1)?;
+    ch.configure_mesh()
+        .x_desc("time [s]")
+        .y_desc("area [cm2 per m]")
+        .draw()?;
+    ch.draw_series(LineSeries::new(
+        v.iter().map(|x| (x.time, x.area * 1e4)),
+        BLUE.stroke_width(2),
+    ))?;
+    Ok(())
+}
+
+/// Thesis fig 6.37: pore pressure against distance from the slit along its axis.
+fn profile_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    p: &super::fracture::Profile,
+) -> Fallible
+where
+    DB::ErrorType: 'static,
+{
+    let (d0, d1) = range(p.rows.iter().map(|x| x.0 * 1e3));
+    let (_, p1) = range(p.rows.iter().map(|x| x.1 / 1e6));
+    let mut ch = ChartBuilder::on(root)
+        .caption(
+            format!(
+                "pressure along the slit axis, step {} (borehole {:.2} MPa)",
+                p.step,
+                p.borehole_pressure / 1e6
+            ),
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(d0.min(0.0)..d1, 0.0..p1.max(1e-9) * 1.05)?;
+    ch.configure_mesh()
+        .x_desc("distance from the slit [mm]")
+        .y_desc("pressure [MPa]")
+        .draw()?;
+    ch.draw_series(LineSeries::new(
+        p.rows.iter().map(|x| (x.0 * 1e3, x.1 / 1e6)),
+        &BLUE,
+    ))?;
+    ch.draw_series(
+        p.rows
+            .iter()
+            .map(|x| Circle::new((x.0 * 1e3, x.1 / 1e6), 3, BLUE.filled())),
+    )?;
     Ok(())
 }
 

@@ -542,6 +542,17 @@ fn summarize(r: &mut Results) {
         s.put(&format!("peak_{name}"), Some(pk), "Pa", "");
     }
     hydrofrac(r, &mut s);
+    if let Some(h) = &r.hydrofrac {
+        let note = format!("pattern {} by rule {}", h.pattern(), h.rule.name);
+        for (name, units, v) in h.columns() {
+            if matches!(
+                name,
+                "cracks_connected" | "fracture_length_m" | "porosity_increase" | "peak_drop"
+            ) {
+                s.put(&format!("pattern_{name}"), Some(v), units, &note);
+            }
+        }
+    }
     r.summary = s;
 }
 

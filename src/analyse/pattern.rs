@@ -375,7 +375,7 @@ pub fn curve(t: &[f64], p: &[f64], peak_drop: f64, kink_ratio: f64) -> Option<Cu
             } else {
                 1000.0
             };
-            if ratio > kr {
+            if ratio > kr * (1.0 + 1e-9) {
                 (kr, kt, kp) = (ratio, t[k], p[k]);
             }
         }
@@ -447,7 +447,7 @@ pub fn invaded(fl: &super::input::FlowFrame, casing: &Casing, p_min: f64, floor:
     let pts: Vec<[f64; 2]> = sel.iter().map(|&k| fl.centroid[k]).collect();
     let (_, extent, width) = principal(&pts, casing.mouth());
     Invaded {
-        area: sel.iter().map(|&k| fl.volume[k]).sum(),
+        area: sel.iter().fold(0.0, |a, &k| a + fl.volume[k]),
         extent,
         width,
         aspect: if pts.is_empty() {

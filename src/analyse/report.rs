@@ -162,6 +162,55 @@ pub fn write(r: &Results, out: &Path, files: &[String]) -> Result<String, Analys
             s.get("saturated_area_m2").map_or("-".into(), |v| format!("{v:.3e}"))
         );
     }
+    if let Some(h) = &r.hydrofrac {
+        let n = h.net();
+        let _ = writeln!(t, "## Fracture pattern\n");
+        let _ = writeln!(
+            t,
+            "**{}** by rule {}: {}. Pressure-time curve: {}. ![pattern](pattern.png)\n",
+            h.pattern(),
+            h.rule.name,
+            h.rule.text,
+            h.curve().map_or("none", |c| c.shape.name())
+        );
+        let _ = writeln!(
+            t,
+            "- {} cracks at distinct bonds, {} connected to the slit (link distance {:.3e} m): length {:.3e} m ({:.2} casing radii), aspect {:.2}, orientation {:.1} deg from +x, {} tips, {} branch points",
+            h.cracks.len(),
+            n.connected.len(),
+            h.link_distance,
+            n.length,
+            n.length / h.casing.outer,
+            n.aspect,
+            n.orientation_deg,
+            n.tips,
+            n.branches
+        );
+        let _ = writeln!(
+            t,
+            "- porosity in front of the slit {:.3} -> {:.3}; invaded area {} m2 per metre",
+            h.porosity_first,
+            h.porosity_last,
+            h.invaded.map_or("-".into(), |i| format!("{:.3e}", i.area))
+        );
+        if let Some(p) = &h.profile {
+            let _ = writeln!(
+                t,
+                "- slit-axis pressure profile at frame {} ({}): `slit_profile.parquet`",
+                p.frame, p.why
+            );
+        }
+        let _ = writeln!(t, "\nRules, in order (the first that fires decides):\n");
+        for x in &h.rules {
+            let _ = writeln!(
+                t,
+                "- {}{}",
+                x.text,
+                if x.fires { " (fires)" } else { "" }
+            );
+        }
+        let _ = writeln!(t);
+    }
     if !r.notes.is_empty() {
         let _ = writeln!(t, "## Notes\n");
         for n in &r.notes {

@@ -39,7 +39,8 @@ def main(argv):
             continue
         path = run_dir / "analysis" / name
         if not path.exists():
-            check(False, f"{name}: missing")
+            # Tables of optional analyses (e.g. the fracture pattern) exist only when they apply.
+            check(not fspec.get("required", True), f"{name}: missing")
             continue
         table = pq.read_table(path)
         pl.read_parquet(path)

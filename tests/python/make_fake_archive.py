@@ -2,11 +2,15 @@
 """Write a small fake dempipe archive that follows schemas/archive.schema.json.
 
 Usage: make_fake_archive.py DIR [--corrupt NAME]   write the archive (optionally broken)
+       make_fake_archive.py DIR --sand             a sand hydraulic-fracturing run instead
        make_fake_archive.py --self-test            run check_archive.py on a good archive
                                                    and on every corruption
 
 Not part of the product: it documents the archive contract as code and tests the
-checker. The fake is a dry scene with N=5 particles, F=3 frames and B=4 bonds.
+checker. The fake is a dry scene with N=5 particles, F=3 frames and B=4 bonds. The sand
+fake (--sand) has a casing ring (group 5) with its slit facing +x, a straight line of
+cracks from the slit mouth along +x that opens over the frames, a pore network per frame
+and a borehole pressure that peaks, drops and levels off: a linear fracture (LF).
 """
 import argparse
 import hashlib
@@ -123,12 +127,12 @@ def field(name, typ, units, nullable=False):
     return pa.field(name, typ, nullable=nullable, metadata={"units": units})
 
 
-def write_parquet(path, schema_name, columns):
+def write_parquet(path, schema_name, columns, **kw):
     """columns: [(pa.field, values)]; provenance goes to file key-value metadata."""
     meta = dict(PROVENANCE, schema=schema_name)
     schema = pa.schema([c[0] for c in columns], metadata=meta)
     table = pa.table([pa.array(v, c.type) for c, v in columns], schema=schema)
-    pq.write_table(table, path)
+    pq.write_table(table, path, **kw)
 
 
 def write_events(path):
@@ -282,6 +286,131 @@ CORRUPTIONS = {
 }
 
 
+# ---------------------------------------------------------------- sand hydraulic fracturing
+
+SAND_YAML = "name: sand_fake\nscene: hydrofrac_rock\nseed: 7\n"
+SAND_F = 3
+CASING_C = (0.05, 0.05)  # casing centre, offset from the specimen centre (0.06, 0.05)
+CASING_R = 0.011  # ring of particles of radius 1 mm: outer radius 12 mm, inner 10 mm
+
+
+def sand_particles():
+    """Casing ring (group 5), then sand on a 2 mm grid over 120 mm x 100 mm, radius 1 mm."""
+    cx, cy = CASING_C
+    a = np.arange(36) * 2 * np.pi / 36
+    ring = np.stack([cx + CASING_R * np.cos(a), cy + CASING_R * np.sin(a)], axis=1)
+    xs, ys = np.meshgrid(np.arange(0.001, 0.12, 0.002), np.arange(0.001, 0.1, 0.002))
+    grid = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    grid = grid[np.hypot(grid[:, 0] - cx, grid[:, 1] - cy) > CASING_R + 0.002]
+    pos = np.concatenate([ring, grid])
+    group = np.concatenate([np.full(len(ring), 5, np.uint8), np.zeros(len(grid), np.uint8)])
+    return np.full(len(pos), 1e-3), group, pos
+
+
+def write_sand(d):
+    d.mkdir(parents=True, exist_ok=True)
+    radius, group, pos0 = sand_particles()
+    n = len(pos0)
+    mouth = (CASING_C[0] + CASING_R + 1e-3, CASING_C[1])
+    # The fracture: the row of particles just above (y = cy + 1 mm) and below the slit axis
+    # from the mouth out 70 mm; at the last frame each face moves 0.4 mm away, less farther out.
+    length = 0.07
+    face = [k for k in range(n) if group[k] == 0 and abs(abs(pos0[k, 1] - mouth[1]) - 1e-3) < 1e-6
+            and mouth[0] <= pos0[k, 0] <= mouth[0] + length]
+    frames = np.repeat(pos0[None], SAND_F, axis=0)
+    for f, share in enumerate([0.0, 0.5, 1.0]):
+        for k in face:
+            side = np.sign(pos0[k, 1] - mouth[1])
+            frames[f, k, 1] += side * share * 4e-4 * (1.0 - (pos0[k, 0] - mouth[0]) / length)
+    t_end = 2.0
+    ftime = np.array([0.0, 1.0, 2.0])
+    # Cracks: the bond across the axis at each face column, in order from the mouth; the first
+    # three bonds break twice (sand bonds form again on contact), so 3 rows are repeats.
+    above = sorted([k for k in face if pos0[k, 1] > mouth[1]], key=lambda k: pos0[k, 0])
+    below = {round(pos0[k, 0], 6): k for k in face if pos0[k, 1] < mouth[1]}
+    pairs = [(k, below[round(pos0[k, 0], 6)]) for k in above]
+    rows = [(c, i, j) for c, (i, j) in enumerate(pairs)] + [(len(pairs) + c, *pairs[c]) for c in range(3)]
+    ev_t = [0.9 + 0.01 * c for c, _, _ in rows]
+    ev_x = [pos0[i, 0] for _, i, _ in rows]
+    ne = len(rows)
+    write_parquet(d / "events.parquet", "dempipe.events", [
+        (field("step", pa.uint64(), "1"), [int(t * 1e4) for t in ev_t]),
+        (field("time", pa.float64(), "s"), ev_t),
+        (field("kind", pa.string(), "1"), ["tensile"] * ne),
+        (field("x", pa.float64(), "m"), ev_x),
+        (field("y", pa.float64(), "m"), [mouth[1]] * ne),
+        (field("energy_j", pa.float64(), "J/m"), [1e-6] * ne),
+        (field("magnitude", pa.float64(), "1"), [-6.0] * ne),
+        (field("i", pa.uint32(), "1"), [i for _, i, _ in rows]),
+        (field("j", pa.uint32(), "1", nullable=True), [j for _, _, j in rows]),
+        (field("sigma_pa", pa.float64(), "Pa"), [-3e5] * ne),
+        (field("tau_pa", pa.float64(), "Pa"), [0.0] * ne),
+        (field("angle_rad", pa.float64(), "rad"), [1.57] * ne),
+    ], compression="zstd")
+    # Borehole pressure: confinement until 0.2 s, a rise at 5 MPa/s to 5 MPa at 1.2 s, a drop
+    # to 3 MPa by 1.4 s, then a plateau.
+    t = np.linspace(0.0, t_end, 401)
+    p = np.where(t < 0.2, 0.0, np.where(t < 1.2, 5e6 * (t - 0.2),
+                 np.where(t < 1.4, 5e6 - 1e7 * (t - 1.2), 3e6)))
+    write_parquet(d / "series.parquet", "dempipe.series", [
+        (field("step", pa.uint64(), "1"), (t * 1e4).round().astype(np.uint64)),
+        (field("time", pa.float64(), "s"), t),
+        (field("borehole_pressure_pa", pa.float64(), "Pa"), p),
+        (field("injecting", pa.uint64(), "1"), (t >= 0.2).astype(np.uint64)),
+        (field("confining_x_pa", pa.float64(), "Pa"), np.full(len(t), 3e6)),
+        (field("confining_y_pa", pa.float64(), "Pa"), np.full(len(t), 2e6)),
+    ], compression="zstd")
+    # Pore network: the borehole (the ring's vertices) at the borehole pressure, and a domain
+    # per 2 mm grid square of sand, saturated at a pressure falling linearly from the mouth to
+    # the fracture tip in a band of 3 mm about the axis once the fracture opened.
+    sand = [k for k in range(n) if group[k] == 0]
+    index = {(round(pos0[k, 0], 6), round(pos0[k, 1], 6)): k for k in sand}
+    squares = []
+    for (x, y), k in index.items():
+        q = [index.get((round(x + dx, 6), round(y + dy, 6))) for dx, dy in
+             ((0, 0), (0.002, 0), (0.002, 0.002), (0, 0.002))]
+        if all(v is not None for v in q):
+            squares.append((x + 0.001, y + 0.001, q))
+    squares.sort()
+    ring = [k for k in range(n) if group[k] == 5]
+    counts, verts, pres, sat, vol = [], [], [], [], []
+    off_d, off_v = [0], [0]
+    for f in range(SAND_F):
+        pb = float(np.interp(ftime[f], t, p))
+        counts.append(len(ring)); verts += ring; pres.append(pb); sat.append(1.0)
+        vol.append(np.pi * 0.01 ** 2)
+        for x, y, q in squares:
+            dist = x - mouth[0]
+            inside = f > 0 and 0 <= dist <= length and abs(y - mouth[1]) <= 0.003
+            counts.append(4); verts += q
+            pres.append(pb * (1 - dist / length) if inside else 0.0)
+            sat.append(1.0 if inside else 0.1)
+            vol.append(4e-6)
+        off_d.append(len(counts)); off_v.append(len(verts))
+    with h5py.File(d / "run.h5", "w") as fh:
+        root_attrs(fh, "dempipe.run")
+        fh.attrs["pipeline_yaml"] = SAND_YAML
+        fh.attrs["pipeline_sha256"] = hashlib.sha256(SAND_YAML.encode()).hexdigest()
+        dataset(fh, "/particles/id", np.arange(n, dtype=np.uint32), "1", "Particle id")
+        dataset(fh, "/particles/radius", radius, "m", "Particle radius")
+        dataset(fh, "/particles/mass", 2660 * np.pi * radius**2, "kg", "Particle mass")
+        dataset(fh, "/particles/group", group, "1", "Material group index")
+        dataset(fh, "/frames/step", (ftime * 1e4).astype(np.uint64), "1", "Step", frames=True)
+        dataset(fh, "/frames/time", ftime, "s", "Simulated time", frames=True)
+        dataset(fh, "/frames/position", frames, "m", "Particle centre", frames=True)
+        dataset(fh, "/flow/step", (ftime * 1e4).astype(np.uint64), "1", "Step", frames=True)
+        for name, v in (("frame_domain_offset", off_d), ("frame_vertex_offset", off_v)):
+            dataset(fh, f"/flow/{name}", np.array(v, np.uint64), "1", "CSR offsets", frames=True)
+        dataset(fh, "/flow/frame_channel_offset", np.zeros(SAND_F + 1, np.uint64), "1", "CSR", frames=True)
+        dataset(fh, "/flow/domain/pressure", np.array(pres), "Pa", "Pressure", frames=True)
+        dataset(fh, "/flow/domain/saturation", np.array(sat), "1", "Saturation", frames=True)
+        dataset(fh, "/flow/domain/volume", np.array(vol), "m2", "Volume", frames=True)
+        dataset(fh, "/flow/domain/vertex_count", np.array(counts, np.uint32), "1", "Count", frames=True)
+        dataset(fh, "/flow/domain/vertices", np.array(verts, np.uint32), "1", "Vertices", frames=True)
+        r = fh.create_group("/results")
+        r.attrs["breakdown_pressure_pa"] = 5.0e6
+
+
 def self_test():
     flags = ["--dry", "--mcap"] + (["--h5dump"] if shutil.which("h5dump") else [])
     if "--h5dump" not in flags:
@@ -316,11 +445,15 @@ def main():
     ap.add_argument("dir", type=Path, nargs="?", help="directory to write")
     ap.add_argument("--corrupt", choices=sorted(CORRUPTIONS), help="break the archive this way")
     ap.add_argument("--self-test", action="store_true", help="check good and corrupt archives")
+    ap.add_argument("--sand", action="store_true", help="a sand hydraulic-fracturing run (LF)")
     a = ap.parse_args()
     if a.self_test:
         return self_test()
     if a.dir is None:
         ap.error("DIR is required")
+    if a.sand:
+        write_sand(a.dir)
+        return 0
     write_archive(a.dir)
     if a.corrupt:
         CORRUPTIONS[a.corrupt][0](a.dir)
