@@ -716,7 +716,12 @@ with h5py.File(d + '/analysis.h5') as f:
     assert_eq!(get("h5")[0], "LF");
     let report = std::fs::read_to_string(an.join("report.md")).unwrap();
     assert!(report.contains("**LF** by rule R3"), "{report}");
-    for f in ["pattern.png", "pattern.svg", "slit_profile.png", "fracture_width.png"] {
+    for f in [
+        "pattern.png",
+        "pattern.svg",
+        "slit_profile.png",
+        "fracture_width.png",
+    ] {
         assert!(an.join(f).is_file(), "{f} missing");
     }
     // Same archive, same tables.

@@ -125,7 +125,11 @@ impl Hydrofrac {
             ("invaded_extent_m", "m", inv(|i| i.extent)),
             ("invaded_width_m", "m", inv(|i| i.width)),
             ("invaded_aspect", "1", inv(|i| i.aspect)),
-            ("invaded_pressure_threshold_pa", "Pa", self.invaded_threshold),
+            (
+                "invaded_pressure_threshold_pa",
+                "Pa",
+                self.invaded_threshold,
+            ),
             ("cavity_radius_m", "m", self.cavity_radius),
             ("porosity_first", "1", self.porosity_first),
             ("porosity_last", "1", self.porosity_last),
@@ -298,7 +302,9 @@ pub fn analyse(
         })
         .collect();
     if pairs.len() < s.width_at.len() {
-        notes.push("some fracture-width points have no particle on one side of the slit axis".into());
+        notes.push(
+            "some fracture-width points have no particle on one side of the slit axis".into(),
+        );
     }
     let threshold = s.invaded_pressure * peak;
     let nflow = flow_frames(a)?;
@@ -320,7 +326,8 @@ pub fn analyse(
             input::read_positions(a, k)?
         };
         for &(d, i, j) in &pairs {
-            let w = (pos[i][0] - pos[j][0]).hypot(pos[i][1] - pos[j][1]) - a.radius[i] - a.radius[j];
+            let w =
+                (pos[i][0] - pos[j][0]).hypot(pos[i][1] - pos[j][1]) - a.radius[i] - a.radius[j];
             widths.push(Width {
                 frame: k,
                 step: a.frame_step[k],

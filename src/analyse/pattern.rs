@@ -259,10 +259,7 @@ fn skeleton(pts: &[[f64; 2]], min_arm: f64) -> (usize, usize, usize) {
                 prev = at;
                 at = m;
             };
-            if end.is_some()
-                && len < min_arm
-                && shortest.as_ref().is_none_or(|(l, _)| len < *l)
-            {
+            if end.is_some() && len < min_arm && shortest.as_ref().is_none_or(|(l, _)| len < *l) {
                 shortest = Some((len, nodes));
             }
         }
@@ -615,7 +612,12 @@ mod tests {
         )
     }
 
-    fn features(cracks: &[[f64; 2]], porosity: f64, c: Option<Curve>, s: &PatternParams) -> Features {
+    fn features(
+        cracks: &[[f64; 2]],
+        porosity: f64,
+        c: Option<Curve>,
+        s: &PatternParams,
+    ) -> Features {
         Features {
             casing_radius: RC,
             borehole_radius: 0.01,
@@ -762,7 +764,10 @@ mod tests {
         let mut v = Vec::new();
         for a in -5i32..=5 {
             for b in -5i32..=5 {
-                let p = [MOUTH[0] + 0.01 + 2e-3 * a as f64, MOUTH[1] + 2e-3 * b as f64];
+                let p = [
+                    MOUTH[0] + 0.01 + 2e-3 * a as f64,
+                    MOUTH[1] + 2e-3 * b as f64,
+                ];
                 if dist(p, [MOUTH[0] + 0.01, MOUTH[1]]) <= 0.01 {
                     v.push(p);
                 }

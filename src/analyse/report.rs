@@ -202,12 +202,7 @@ pub fn write(r: &Results, out: &Path, files: &[String]) -> Result<String, Analys
         }
         let _ = writeln!(t, "\nRules, in order (the first that fires decides):\n");
         for x in &h.rules {
-            let _ = writeln!(
-                t,
-                "- {}{}",
-                x.text,
-                if x.fires { " (fires)" } else { "" }
-            );
+            let _ = writeln!(t, "- {}{}", x.text, if x.fires { " (fires)" } else { "" });
         }
         let _ = writeln!(t);
     }

@@ -423,7 +423,13 @@ fn resolve_pattern(r: &mut Resolver, a: &RawPattern) -> PatternParams {
         link_distance: opt(r, &a.link_distance, "link_distance"),
         mouth_distance: opt(r, &a.mouth_distance, "mouth_distance"),
         min_cracks: r.u(&a.min_cracks, &k("min_cracks"), d.min_cracks, 1),
-        long_fracture: num(r, &a.long_fracture, "long_fracture", d.long_fracture, POSITIVE),
+        long_fracture: num(
+            r,
+            &a.long_fracture,
+            "long_fracture",
+            d.long_fracture,
+            POSITIVE,
+        ),
         linear_aspect: num(
             r,
             &a.linear_aspect,
@@ -438,7 +444,13 @@ fn resolve_pattern(r: &mut Resolver, a: &RawPattern) -> PatternParams {
             d.branch_min_length,
             POSITIVE,
         ),
-        cavity_radius: num(r, &a.cavity_radius, "cavity_radius", d.cavity_radius, POSITIVE),
+        cavity_radius: num(
+            r,
+            &a.cavity_radius,
+            "cavity_radius",
+            d.cavity_radius,
+            POSITIVE,
+        ),
         cavity_porosity_increase: num(
             r,
             &a.cavity_porosity_increase,
