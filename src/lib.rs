@@ -2,7 +2,7 @@
 //!
 //! Modules in the order data flows through them:
 //! cli -> config -> pack -> scene -> state / neighbor / physics -> protocol -> integrate -> record
-//! -> archive -> analyse (which reads archives only).
+//! -> archive -> analyse (which reads archives only); sweep runs many pipelines as child processes.
 
 pub mod analyse;
 pub mod archive;
@@ -17,3 +17,4 @@ pub mod protocol;
 pub mod record;
 pub mod scene;
 pub mod state;
+pub mod sweep;

@@ -10,13 +10,13 @@
 pub mod bvalue;
 pub mod catalog;
 pub mod cluster;
-mod figures;
+pub(crate) mod figures;
 pub mod input;
 mod output;
 pub mod phases;
 mod report;
 pub mod stress;
-mod table;
+pub(crate) mod table;
 
 use crate::archive::ArchiveError;
 use crate::config::{self, AnalyseParams};

@@ -72,11 +72,33 @@ impl Table {
         self
     }
 
+    /// A string column where a missing value is null.
+    pub fn opt_str<S: AsRef<str>>(
+        mut self,
+        name: &str,
+        v: impl IntoIterator<Item = Option<S>>,
+    ) -> Self {
+        self.fields.push(field(name, DataType::Utf8, true, "1"));
+        self.arrays
+            .push(Arc::new(v.into_iter().collect::<StringArray>()));
+        self
+    }
+
     /// Write atomically with `schema` = `dempipe.analysis.<name>` and the metadata given.
     pub fn write(
         self,
         path: &Path,
         name: &str,
+        meta: &BTreeMap<String, String>,
+    ) -> Result<(), AnalyseError> {
+        self.write_schema(path, &format!("dempipe.analysis.{name}"), meta)
+    }
+
+    /// Write atomically with the full `schema` name given (tables outside the analysis).
+    pub fn write_schema(
+        self,
+        path: &Path,
+        schema: &str,
         meta: &BTreeMap<String, String>,
     ) -> Result<(), AnalyseError> {
         let fmt = |m: String| {
@@ -88,7 +110,7 @@ impl Table {
         let batch = RecordBatch::try_new(Arc::new(Schema::new(self.fields)), self.arrays)
             .map_err(|e| fmt(e.to_string()))?;
         let mut kv = vec![
-            KeyValue::new("schema".into(), format!("dempipe.analysis.{name}")),
+            KeyValue::new("schema".into(), schema.to_string()),
             KeyValue::new("schema_version".into(), SCHEMA_VERSION.to_string()),
             KeyValue::new(
                 "dempipe_version".into(),

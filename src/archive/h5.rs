@@ -174,6 +174,27 @@ pub fn root_attr(path: &Path, name: &str) -> R<String> {
     read_str_attr(&f, name).map_err(ArchiveError::h5(path))
 }
 
+/// One string attribute of a run file's `/results` (present once the run has finished).
+pub fn results_text(path: &Path, name: &str) -> R<String> {
+    let f = File::open(path).map_err(ArchiveError::h5(path))?;
+    let g = f.group("results").map_err(ArchiveError::h5(path))?;
+    read_str_attr(&g, name).map_err(ArchiveError::h5(path))
+}
+
+/// The numeric attributes of a run file's `/results`, by name.
+pub fn results_numbers(path: &Path) -> R<std::collections::BTreeMap<String, f64>> {
+    let e = ArchiveError::h5(path);
+    let f = File::open(path).map_err(&e)?;
+    let g = f.group("results").map_err(&e)?;
+    let mut out = std::collections::BTreeMap::new();
+    for name in g.attr_names().map_err(&e)? {
+        if let Ok(v) = g.attr(&name).and_then(|a| a.read_scalar::<f64>()) {
+            out.insert(name, v);
+        }
+    }
+    Ok(out)
+}
+
 /// `run.h5`, open for appending frames.
 pub struct RunFile {
     pub path: PathBuf,

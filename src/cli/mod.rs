@@ -1,8 +1,9 @@
-//! Command line: `dempipe pack | run | analyse | inspect | validate`. Parses arguments, resolves the stages
+//! Command line: `dempipe pack | run | analyse | sweep | inspect | validate`. Parses arguments, resolves the stages
 //! to build, reports results and errors; no physics here.
 
 mod inspect;
-mod stages;
+pub(crate) mod stages;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
@@ -61,6 +62,20 @@ pub enum Command {
         #[arg(long)]
         settings: Option<PathBuf>,
     },
+    /// Run a grid of pipelines made from a base pipeline (a sweep file), skipping finished
+    /// cells, and write <out>/<sweep>/summary.parquet.
+    Sweep {
+        sweep: PathBuf,
+        /// Cells run at the same time (default: cores / threads_per_run).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Write a workflow instead of running: `--emit snakemake DIR` writes DIR/Snakefile.
+        #[arg(long, num_args = 2, value_names = ["FORMAT", "DIR"])]
+        emit: Option<Vec<String>>,
+        /// Only write the summary of the runs there are.
+        #[arg(long)]
+        summarize: bool,
+    },
     /// Print what an archive (a run directory or one .h5/.parquet file) holds.
     Inspect { path: PathBuf },
     /// Check a pipeline and report every problem with its key path and line.
@@ -110,6 +125,20 @@ fn run_command(cli: &Cli) -> ExitCode {
             cli.quiet,
             progress,
         ),
+        Command::Sweep {
+            sweep,
+            jobs,
+            emit,
+            summarize,
+        } => sweep::sweep_cmd(&sweep::SweepArgs {
+            file: sweep,
+            jobs: *jobs,
+            emit: emit.as_deref(),
+            summarize: *summarize,
+            out: cli.out.as_deref(),
+            quiet: cli.quiet,
+            progress,
+        }),
         Command::Inspect { path } => inspect::inspect(path),
         Command::Validate { pipelines } => stages::validate_cmd(pipelines),
     };

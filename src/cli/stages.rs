@@ -250,14 +250,7 @@ pub fn analyse_cmd(
         pl.analyse = chosen;
     }
     let dir = pl.run_dir();
-    let run = dir.join("run.h5");
-    let prov = Provenance::new(
-        "dempipe.run",
-        &pl.source_text,
-        pl.seed,
-        &pl.run_config_text(),
-    );
-    let fresh = matches!(h5::root_attr(&run, "config_sha256"), Ok(h) if h == prov.config_sha256)
+    let fresh = run_is_fresh(&pl)
         && dir.join("events.parquet").exists()
         && dir.join("series.parquet").exists();
     if fresh {
@@ -307,4 +300,21 @@ fn analyse_dir(dir: &Path, params: &AnalyseParams, quiet: bool) -> Result<()> {
         eprintln!("analyse: report in {}", s.dir.join("report.md").display());
     }
     Ok(())
+}
+
+/// Whether `run.h5` of this pipeline was made from its current run config (same SHA-256).
+pub(crate) fn run_is_fresh(pl: &Pipeline) -> bool {
+    let prov = Provenance::new(
+        "dempipe.run",
+        &pl.source_text,
+        pl.seed,
+        &pl.run_config_text(),
+    );
+    let run = pl.run_dir().join("run.h5");
+    matches!(h5::root_attr(&run, "config_sha256"), Ok(h) if h == prov.config_sha256)
+}
+
+/// Whether the run is fresh and finished: its `/results` record why it stopped.
+pub(crate) fn run_is_finished(pl: &Pipeline) -> bool {
+    run_is_fresh(pl) && h5::results_text(&pl.run_dir().join("run.h5"), "stop_reason").is_ok()
 }
