@@ -82,7 +82,14 @@ pub fn prepare(sweep: &Sweep, layout: &Layout) -> Result<Vec<Prepared>> {
             }
             Err(errors) => {
                 for e in errors {
-                    let from = match sweep.axis_of_key(&e.path) {
+                    // Unknown keys come as syntax errors without a key path: match the leaf.
+                    let axis = sweep.axis_of_key(&e.path).or_else(|| {
+                        sweep.axes.iter().find(|a| {
+                            let leaf = a.key.rsplit('.').next().unwrap_or(&a.key);
+                            e.message.contains(&format!("unknown field `{leaf}`"))
+                        })
+                    });
+                    let from = match axis {
                         Some(a) => format!(
                             " (set by axis {} at {}:{}:{})",
                             a.name,

@@ -374,7 +374,12 @@ fn map_figure(
         .filter_map(|(p, r)| {
             let x = sweep.column_value(&p.cell, &m.columns)?;
             let y = sweep.column_value(&p.cell, &m.rows)?;
-            Some((x, y, r.pattern.clone().unwrap_or_else(|| shown(r))))
+            let label = match (&r.pattern, r.status) {
+                (Some(p), _) => p.clone(),
+                (None, "finished") => "no pattern recorded".into(),
+                (None, st) => st.to_string(),
+            };
+            Some((x, y, label))
         })
         .collect();
     let mut labels: Vec<String> = pts.iter().map(|p| p.2.clone()).collect();
