@@ -82,13 +82,7 @@ fn sweep_runs_every_cell_and_the_summary_has_one_row_each() {
     let s = read_summary(&dir.join("summary.parquet"));
     let rows = s["rows"].as_array().unwrap();
     assert_eq!(rows.len(), CELLS.len());
-    let expect = [
-        (1.0, 0.5),
-        (1.0, 1.0),
-        (2.0, 0.5),
-        (2.0, 1.0),
-        (5.0, 0.25),
-    ];
+    let expect = [(1.0, 0.5), (1.0, 1.0), (2.0, 0.5), (2.0, 1.0), (5.0, 0.25)];
     for ((r, c), (seed, v)) in rows.iter().zip(CELLS).zip(expect) {
         assert_eq!(r["cell"], c);
         assert_eq!(r["status"], "finished", "{r}");
@@ -97,11 +91,35 @@ fn sweep_runs_every_cell_and_the_summary_has_one_row_each() {
         assert_eq!(r["speed_per_seed"].as_f64(), Some(v / seed), "{r}");
         assert_eq!(r["steps"].as_f64(), Some(1500.0), "{r}");
         assert!(r["particles"].as_f64().unwrap() > 100.0, "{r}");
-        assert!(r["pattern"].is_null() && r["breakdown_pressure_pa"].is_null(), "{r}");
+        assert!(
+            r["pattern"].is_null() && r["breakdown_pressure_pa"].is_null(),
+            "{r}"
+        );
     }
     // Different seeds pack differently: the cells really ran their own pipelines.
     assert_ne!(rows[0]["particles"], rows[4]["particles"]);
+    // Every column the schema requires, with its units; the others are the allowed extras.
+    let schema: Value = serde_json::from_str(
+        &std::fs::read_to_string(repo().join("schemas/archive.schema.json")).unwrap(),
+    )
+    .unwrap();
+    let spec = &schema["sweep_files"]["summary.parquet"];
+    let mut listed = Vec::new();
+    for c in spec["columns"].as_array().unwrap() {
+        let name = c["name"].as_str().unwrap();
+        listed.push(name);
+        assert_eq!(s["units"][name], c["units"], "{name}");
+        assert!(rows[0].get(name).is_some(), "{name} missing");
+    }
+    let extras: Vec<&String> = s["units"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .filter(|k| !listed.contains(&k.as_str()))
+        .collect();
+    assert_eq!(extras, ["seed", "speed_per_seed", "velocity_m_s"]);
     assert_eq!(s["units"]["velocity_m_s"], "m/s");
+    assert_eq!(s["units"]["speed_per_seed"], "m/s/1");
     assert_eq!(s["units"]["wall_seconds"], "s");
     assert_eq!(s["meta"]["schema"], "dempipe.sweep.summary");
     let sha = dempipe::archive::sha256_hex(&std::fs::read(grid()).unwrap());
@@ -183,7 +201,9 @@ fn bad_sweep_files_fail_naming_the_file_and_the_key() {
     ));
     assert_eq!(code, Some(1), "{all}");
     assert!(
-        all.contains("bad_sweep.yaml:10:") && all.contains("axes[1].set") && all.contains("has 2 entries but values has 3"),
+        all.contains("bad_sweep.yaml:10:")
+            && all.contains("axes[1].set")
+            && all.contains("has 2 entries but values has 3"),
         "{all}"
     );
 
@@ -201,12 +221,14 @@ fn bad_sweep_files_fail_naming_the_file_and_the_key() {
             && all.contains("bad_sweep.yaml:8:"),
         "{all}"
     );
-    assert!(!all.contains("velocity_m_s-0.5.yaml"), "valid cells are not reported: {all}");
+    assert!(
+        !all.contains("velocity_m_s-0.5.yaml"),
+        "valid cells are not reported: {all}"
+    );
 
     // A key the pipeline does not have.
-    let (all, code) = bad_sweep(
-        "axes:\n  - name: speed\n    key: loading.speed\n    values: [1]\n",
-    );
+    let (all, code) =
+        bad_sweep("axes:\n  - name: speed\n    key: loading.speed\n    values: [1]\n");
     assert_eq!(code, Some(1), "{all}");
     assert!(
         all.contains("unknown field `speed`") && all.contains("set by axis speed"),
@@ -248,7 +270,10 @@ fn the_snakemake_workflow_gives_the_same_summary_as_the_local_sweep() {
         "emitting runs nothing"
     );
     let snakefile = std::fs::read_to_string(wf.join("Snakefile")).unwrap();
-    assert!(snakefile.contains("config.setdefault(\"dempipe\""), "{snakefile}");
+    assert!(
+        snakefile.contains("config.setdefault(\"dempipe\""),
+        "{snakefile}"
+    );
     let o = Command::new(&snakemake)
         .arg("-s")
         .arg(wf.join("Snakefile"))

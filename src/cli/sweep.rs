@@ -46,10 +46,7 @@ pub fn sweep_cmd(a: &SweepArgs) -> Result<()> {
     let mut failed = Vec::new();
     if !a.summarize {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let jobs = a
-            .jobs
-            .unwrap_or((cores / sw.threads_per_run).max(1))
-            .max(1);
+        let jobs = a.jobs.unwrap_or((cores / sw.threads_per_run).max(1)).max(1);
         let outcome = run::run_cells(
             &sw,
             &layout,

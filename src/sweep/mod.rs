@@ -198,9 +198,7 @@ impl Errors {
 }
 
 fn plain_name(s: &str) -> bool {
-    !s.is_empty()
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_')
+    !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 /// Read and resolve a sweep file; every problem is reported with its key path and line.
@@ -233,11 +231,15 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep, Vec<ConfigError>> {
             message: err.to_string(),
         }]
     })?;
-    let name = raw.name.as_ref().map(|s| s.value.clone()).unwrap_or_else(|| {
-        path.file_stem()
-            .map(|s| s.to_string_lossy().to_string())
-            .unwrap_or_else(|| "sweep".into())
-    });
+    let name = raw
+        .name
+        .as_ref()
+        .map(|s| s.value.clone())
+        .unwrap_or_else(|| {
+            path.file_stem()
+                .map(|s| s.to_string_lossy().to_string())
+                .unwrap_or_else(|| "sweep".into())
+        });
     if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
         e.push(
             "name",
@@ -546,7 +548,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep, Vec<ConfigError>> {
                     e.push(
                         &at,
                         Some(x.referenced),
-                        format!("has no value for axis {} (an extra cell names every axis)", a.name),
+                        format!(
+                            "has no value for axis {} (an extra cell names every axis)",
+                            a.name
+                        ),
                     );
                     ok = false;
                     continue;
@@ -788,7 +793,10 @@ map: {rows: seed, columns: speed_per_seed, split: [velocity_mm_s]}
         )
         .unwrap_err();
         let all: Vec<String> = e.iter().map(|x| x.to_string()).collect();
-        assert!(all.iter().any(|m| m.contains("already in the sweep")), "{all:?}");
+        assert!(
+            all.iter().any(|m| m.contains("already in the sweep")),
+            "{all:?}"
+        );
         assert!(all.iter().any(|m| m.contains("extra[1].rate")), "{all:?}");
     }
 }

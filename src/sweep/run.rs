@@ -161,9 +161,11 @@ pub fn run_cells(sweep: &Sweep, layout: &Layout, cells: &[Prepared], opt: &RunOp
     let bar = if opt.progress && total > 0 {
         let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(4));
         b.set_style(
-            ProgressStyle::with_template("{elapsed_precise} [{bar:30}] cells {pos}/{len} ETA {eta} {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] cells {pos}/{len} ETA {eta} {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
         );
         b
     } else {
@@ -195,8 +197,8 @@ pub fn run_cells(sweep: &Sweep, layout: &Layout, cells: &[Prepared], opt: &RunOp
                 let name = &p.cell.name;
                 bar.set_message(name.clone());
                 let t = std::time::Instant::now();
-                let result = cell_command(&opt.exe, &p.yaml, &layout.runs, sweep.threads_per_run)
-                    .output();
+                let result =
+                    cell_command(&opt.exe, &p.yaml, &layout.runs, sweep.threads_per_run).output();
                 let dir = p.run_dir();
                 let stderr_file = dir.join("stderr.txt");
                 let ok = match result {

@@ -157,9 +157,16 @@ fn write_parquet(sweep: &Sweep, path: &Path, cells: &[Prepared], rows: &[Row]) -
         t = t.f64(&d.name, &d.units, cells.iter().map(|p| d.value(&p.cell)));
     }
     t = t.opt_str("pattern", rows.iter().map(|r| r.pattern.as_deref()));
-    t = t.opt_str("pattern_rule", rows.iter().map(|r| r.pattern_rule.as_deref()));
+    t = t.opt_str(
+        "pattern_rule",
+        rows.iter().map(|r| r.pattern_rule.as_deref()),
+    );
     for (name, units) in RESULTS {
-        t = t.opt_f64(name, units, rows.iter().map(|r| r.results.get(*name).copied()));
+        t = t.opt_f64(
+            name,
+            units,
+            rows.iter().map(|r| r.results.get(*name).copied()),
+        );
     }
     let mut features: BTreeMap<&str, &str> = BTreeMap::new();
     for r in rows {
@@ -255,7 +262,9 @@ fn markdown(sweep: &Sweep, cells: &[Prepared], rows: &[Row]) -> String {
         s.push('\n');
     }
     let _ = writeln!(s, "## Cells\n");
-    s.push_str("| cell | status | pattern | breakdown [MPa] | initiation [MPa] | steps | wall [s] |\n");
+    s.push_str(
+        "| cell | status | pattern | breakdown [MPa] | initiation [MPa] | steps | wall [s] |\n",
+    );
     s.push_str("|---|---|---|---|---|---|---|\n");
     for r in rows {
         let g = |k: &str| r.results.get(k).copied();
@@ -289,7 +298,10 @@ fn map_grid(sweep: &Sweep, cells: &[Prepared], rows: &[Row], m: &super::MapSpec)
             .iter()
             .filter_map(|n| sweep.column_value(&p.cell, n))
             .collect();
-        (sweep.column_value(&p.cell, &m.columns).unwrap_or(f64::NAN), split)
+        (
+            sweep.column_value(&p.cell, &m.columns).unwrap_or(f64::NAN),
+            split,
+        )
     };
     let mut row_values: Vec<f64> = cells.iter().map(rv).collect();
     row_values.sort_by(f64::total_cmp);
@@ -321,7 +333,13 @@ fn map_grid(sweep: &Sweep, cells: &[Prepared], rows: &[Row], m: &super::MapSpec)
         .into_iter()
         .map(|row| {
             row.into_iter()
-                .map(|v| if v.is_empty() { "-".into() } else { v.join(", ") })
+                .map(|v| {
+                    if v.is_empty() {
+                        "-".into()
+                    } else {
+                        v.join(", ")
+                    }
+                })
                 .collect()
         })
         .collect();
@@ -388,7 +406,9 @@ fn map_figure(
     let labels = labels
         .into_iter()
         .map(|l| {
-            let named = rows.iter().any(|r| r.pattern.as_deref() == Some(l.as_str()));
+            let named = rows
+                .iter()
+                .any(|r| r.pattern.as_deref() == Some(l.as_str()));
             (l, named)
         })
         .collect();
@@ -456,11 +476,7 @@ where
                 .y_desc(d.y_desc.as_str())
                 .draw()?;
             for (k, (label, named)) in d.labels.iter().enumerate() {
-                let pts = d
-                    .pts
-                    .iter()
-                    .filter(|p| p.2 == *label)
-                    .map(|p| (p.0, p.1));
+                let pts = d.pts.iter().filter(|p| p.2 == *label).map(|p| (p.0, p.1));
                 if *named {
                     let c = PALETTE[k % PALETTE.len()];
                     chart

@@ -44,7 +44,9 @@ impl Node {
         let mut node = self;
         let parts: Vec<&str> = dotted.split('.').collect();
         if parts.iter().any(|p| p.is_empty()) {
-            return Err(format!("'{dotted}' is not a dotted key such as fluid.viscosity"));
+            return Err(format!(
+                "'{dotted}' is not a dotted key such as fluid.viscosity"
+            ));
         }
         for (k, part) in parts.iter().enumerate() {
             let Node::Map(entries) = node else {
@@ -193,7 +195,8 @@ pub fn to_text(node: &Node) -> Result<String, String> {
 mod tests {
     use super::*;
 
-    const BASE: &str = "name: base\nseed: 3\nscene: ucs\nloading:\n  velocity: 0.5 m/s\n  max_steps: 3000\n";
+    const BASE: &str =
+        "name: base\nseed: 3\nscene: ucs\nloading:\n  velocity: 0.5 m/s\n  max_steps: 3000\n";
 
     #[test]
     fn round_trip_keeps_order_and_values() {
@@ -208,7 +211,8 @@ mod tests {
     #[test]
     fn set_replaces_creates_and_refuses_scalars() {
         let mut n = parse(BASE).unwrap();
-        n.set("loading.velocity", Node::Str("2 m/s".into())).unwrap();
+        n.set("loading.velocity", Node::Str("2 m/s".into()))
+            .unwrap();
         n.set("fluid.viscosity", Node::Str("10 mPa.s".into()))
             .unwrap();
         n.set("seed", Node::number(7.0)).unwrap();
@@ -223,10 +227,11 @@ mod tests {
         assert!(e.contains("'scene' is not a map"), "{e}");
         // The edited text is a valid pipeline with the new values.
         let mut n = parse(BASE).unwrap();
-        n.set("loading.velocity", Node::Str("2 m/s".into())).unwrap();
-        n.set("seed", Node::number(7.0)).unwrap();
-        let pl = crate::config::parse(&to_text(&n).unwrap(), std::path::Path::new("c.yaml"))
+        n.set("loading.velocity", Node::Str("2 m/s".into()))
             .unwrap();
+        n.set("seed", Node::number(7.0)).unwrap();
+        let pl =
+            crate::config::parse(&to_text(&n).unwrap(), std::path::Path::new("c.yaml")).unwrap();
         assert_eq!(pl.loading.velocity, 2.0);
         assert_eq!(pl.seed, 7);
         assert_eq!(pl.loading.max_steps, 3000);
