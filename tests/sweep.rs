@@ -306,3 +306,78 @@ fn the_snakemake_workflow_gives_the_same_summary_as_the_local_sweep() {
     let stdout = sweep_ok(&cluster, &[]);
     assert!(stdout.contains("5 cells: 0 run, 5 skipped"), "{stdout}");
 }
+
+#[test]
+fn a_failing_cell_keeps_its_stderr_and_does_not_stop_the_others() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        repo().join("tests/pipelines/sweep_tiny.yaml"),
+        tmp.path().join("sweep_tiny.yaml"),
+    )
+    .unwrap();
+    // Valid pipelines both, but a 1 s step exceeds the critical one: that run fails at build.
+    let file = tmp.path().join("dt.yaml");
+    std::fs::write(
+        &file,
+        "name: dt\nbase: sweep_tiny.yaml\naxes:\n  - {name: dt_s, key: numerics.dt, values: [1e-9, 1], set: \"{} s\", units: s}\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    for attempt in 0..2 {
+        let o = sweep(&out, &file, &[]);
+        let all = text(&o);
+        assert_eq!(o.status.code(), Some(1), "{all}");
+        let counts = if attempt == 0 {
+            "2 cells: 1 run, 0 skipped (finished and fresh), 1 failed"
+        } else {
+            "2 cells: 0 run, 1 skipped (finished and fresh), 1 failed"
+        };
+        assert!(all.contains(counts), "{all}");
+        assert!(all.contains("1 of 2 cells failed: dt_s-1 "), "{all}");
+    }
+    let stderr = std::fs::read_to_string(out.join("dt/runs/dt_s-1/stderr.txt")).unwrap();
+    assert!(
+        stderr.contains("exceeds the critical time step"),
+        "{stderr}"
+    );
+    let s = read_summary(&out.join("dt/summary.parquet"));
+    let rows = s["rows"].as_array().unwrap();
+    assert_eq!(rows[0]["cell"], "dt_s-1");
+    assert_eq!(rows[0]["status"], "failed");
+    assert_eq!(rows[1]["cell"], "dt_s-1e-9");
+    assert_eq!(rows[1]["status"], "finished");
+}
+
+#[test]
+fn the_summary_takes_pattern_and_features_from_the_analysis() {
+    let tmp = tempfile::tempdir().unwrap();
+    sweep_ok(tmp.path(), &[]);
+    let dir = tmp.path().join("tiny_grid");
+    let analysis = dir.join("runs").join(CELLS[1]).join("analysis");
+    std::fs::create_dir_all(&analysis).unwrap();
+    let script = "import sys, pyarrow as pa, pyarrow.parquet as pq\n\
+        f = pa.field('branch_count', pa.float64(), metadata={'units': '1'})\n\
+        t = pa.table({'pattern': ['branched'], 'rule': ['more than 2 branches'], 'branch_count': [3.0]})\n\
+        t = t.cast(pa.schema([t.schema.field('pattern'), t.schema.field('rule'), f]))\n\
+        pq.write_table(t, sys.argv[1], compression='zstd')\n";
+    let o = Command::new(python())
+        .args(["-c", script])
+        .arg(analysis.join("pattern.parquet"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let stdout = sweep_ok(tmp.path(), &["--summarize"]);
+    assert!(!stdout.contains("run,"), "{stdout}");
+    let s = read_summary(&dir.join("summary.parquet"));
+    let rows = s["rows"].as_array().unwrap();
+    assert_eq!(rows[1]["pattern"], "branched");
+    assert_eq!(rows[1]["pattern_rule"], "more than 2 branches");
+    assert_eq!(rows[1]["feature_branch_count"].as_f64(), Some(3.0));
+    assert_eq!(s["units"]["feature_branch_count"], "1");
+    for k in [0, 2, 3, 4] {
+        assert!(rows[k]["pattern"].is_null() && rows[k]["feature_branch_count"].is_null());
+    }
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(md.contains("| 1 | branched | - |"), "{md}");
+    assert!(dir.join("mobility_map.svg").exists());
+}

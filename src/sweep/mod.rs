@@ -166,9 +166,15 @@ pub struct Sweep {
     pub cells: Vec<Cell>,
 }
 
-/// Axis values in names and templates: shortest form, no trailing zeros (`5`, `0.05`, `22.5`).
+/// Axis values in names and templates: shortest form, no trailing zeros (`5`, `0.05`, `22.5`),
+/// exponent form when tiny or huge (`1e-9`, not nine zeros).
 pub fn format_value(v: f64) -> String {
-    format!("{v}")
+    let a = v.abs();
+    if a != 0.0 && !(1e-4..1e15).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 fn cell_name(axes: &[Axis], values: &[f64]) -> String {
@@ -773,6 +779,9 @@ map: {rows: seed, columns: speed_per_seed, split: [velocity_mm_s]}
         assert_eq!(t.node_for(0.05).unwrap(), Node::Float(0.05));
         assert_eq!(format_value(0.05), "0.05");
         assert_eq!(format_value(22.0), "22");
+        assert_eq!(format_value(1e-9), "1e-9");
+        assert_eq!(format_value(-2.5e-7), "-2.5e-7");
+        assert_eq!(format_value(0.0), "0");
     }
 
     #[test]

@@ -39,9 +39,11 @@ pub struct Row {
 }
 
 /// Status of a cell: finished (run fresh, with a stop reason), failed (the last attempt left a
-/// stderr.txt), else missing (never run, stale, or interrupted).
-pub fn collect(cells: &[Prepared]) -> Vec<Row> {
-    cells
+/// stderr.txt), else missing (never run, stale, or interrupted). Also returns notes on files
+/// that could not be read.
+pub fn collect(cells: &[Prepared]) -> (Vec<Row>, Vec<String>) {
+    let mut notes = Vec::new();
+    let rows = cells
         .iter()
         .map(|p| {
             let dir = p.run_dir();
@@ -53,32 +55,36 @@ pub fn collect(cells: &[Prepared]) -> Vec<Row> {
             if crate::cli::stages::run_is_finished(&p.pipeline) {
                 row.status = "finished";
                 row.results = h5::results_numbers(&dir.join("run.h5")).unwrap_or_default();
-                read_pattern(&dir.join("analysis/pattern.parquet"), &mut row);
+                let path = dir.join("analysis/pattern.parquet");
+                if let Err(e) = read_pattern(&path, &mut row) {
+                    notes.push(format!("cannot read {}: {e}", path.display()));
+                }
             } else if dir.join("stderr.txt").exists() {
                 row.status = "failed";
             }
             row
         })
-        .collect()
+        .collect();
+    (rows, notes)
 }
 
 /// One-row `pattern.parquet`: string columns `pattern` and `rule`, every numeric column a
-/// feature. An unreadable file leaves the row without a pattern.
-fn read_pattern(path: &Path, row: &mut Row) {
-    let Ok(file) = std::fs::File::open(path) else {
-        return;
+/// feature. A file that cannot be read leaves the row without a pattern and says why.
+fn read_pattern(path: &Path, row: &mut Row) -> Result<(), String> {
+    let file = match std::fs::File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(e.to_string()),
     };
-    let Ok(builder) = ParquetRecordBatchReaderBuilder::try_new(file) else {
-        return;
-    };
-    let Ok(reader) = builder.build() else {
-        return;
-    };
-    let Some(Ok(batch)) = reader.into_iter().next() else {
-        return;
+    let reader = ParquetRecordBatchReaderBuilder::try_new(file)
+        .and_then(|b| b.build())
+        .map_err(|e| e.to_string())?;
+    let batch = match reader.into_iter().next() {
+        None => return Ok(()),
+        Some(b) => b.map_err(|e| e.to_string())?,
     };
     if batch.num_rows() == 0 {
-        return;
+        return Ok(());
     }
     let schema = batch.schema();
     for (field, col) in schema.fields().iter().zip(batch.columns()) {
@@ -98,6 +104,7 @@ fn read_pattern(path: &Path, row: &mut Row) {
             row.features.insert(name.to_string(), (v, units));
         }
     }
+    Ok(())
 }
 
 fn first_text(a: &ArrayRef) -> Option<String> {
@@ -130,7 +137,7 @@ fn first_number(a: &ArrayRef) -> Option<f64> {
 
 /// Write `summary.parquet`, `summary.md` and the map figure; returns notes for the user.
 pub fn write(sweep: &Sweep, layout: &Layout, cells: &[Prepared]) -> Result<Vec<String>> {
-    let rows = collect(cells);
+    let (rows, mut notes) = collect(cells);
     std::fs::create_dir_all(&layout.dir)
         .with_context(|| format!("cannot create {}", layout.dir.display()))?;
     write_parquet(sweep, &layout.dir.join("summary.parquet"), cells, &rows)?;
@@ -138,7 +145,6 @@ pub fn write(sweep: &Sweep, layout: &Layout, cells: &[Prepared]) -> Result<Vec<S
     crate::archive::write_atomic(&layout.dir.join("summary.md"), |tmp| {
         std::fs::write(tmp, &md).map_err(crate::archive::ArchiveError::io(tmp))
     })?;
-    let mut notes = Vec::new();
     if let Some(m) = &sweep.map {
         if let Err(e) = map_figure(sweep, cells, &rows, m, &layout.dir) {
             notes.push(format!("mobility_map not drawn: {e}"));
