@@ -11,7 +11,7 @@
 pub mod bvalue;
 pub mod catalog;
 pub mod cluster;
-mod figures;
+pub(crate) mod figures;
 pub mod fracture;
 pub mod input;
 mod output;
@@ -19,7 +19,7 @@ pub mod pattern;
 pub mod phases;
 mod report;
 pub mod stress;
-mod table;
+pub(crate) mod table;
 
 use crate::archive::ArchiveError;
 use crate::config::{self, AnalyseParams};
