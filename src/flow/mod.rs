@@ -58,14 +58,18 @@ pub struct FlowParams {
 /// Which particles form the casing ring and which pair flanks its slit. Channels between ring
 /// neighbours are sealed walls, and so are channels from the casing's outer surface into the
 /// sand (the rubber tape of the experiment, thesis 6.4.3): fluid leaves the borehole through the
-/// slit and cannot run round the casing. The two slit particles keep ordinary channels into the
-/// sand, or the fluid could not leave the slit.
+/// slit and cannot run round the casing. The tape leaves a window at the slit: channels of the
+/// two slit particles, and of sand particles in front of the slit, are ordinary, or the pores at
+/// the slit's mouth would be dead ends.
 #[derive(Debug, Clone)]
 pub struct CasingSeal {
     /// Per particle (storage index): part of the casing.
     pub member: Vec<bool>,
     /// Storage indices of the two ring particles on either side of the slit.
     pub slit: [u32; 2],
+    /// Casing centre [m] and the half-angle of the window from +x [rad].
+    pub centre: [f64; 2],
+    pub window: f64,
 }
 
 /// Edge kinds under a casing.
@@ -358,7 +362,7 @@ impl Flow {
         let ne = self.topo.edge.len();
         let prm = &self.params;
         if self.forced_open.len() != ne {
-            self.edge_kind = casing_edges(&self.topo, prm.casing.as_ref());
+            self.edge_kind = casing_edges(&self.topo, prm.casing.as_ref(), &p.pos);
             self.forced_open = sliver_edges(
                 &self.topo,
                 &self.tri_area,
@@ -1174,11 +1178,16 @@ fn find_bond(b: &Bonds, i: u32, j: u32) -> u32 {
 
 /// Casing rules per edge: ring neighbours (but the slit pair) and casing-to-sand edges off the
 /// slit particles are sealed, the slit pair is the slit; chords across the bore stay open.
-fn casing_edges(topo: &Topology, casing: Option<&CasingSeal>) -> Vec<u8> {
+fn casing_edges(topo: &Topology, casing: Option<&CasingSeal>, pos: &[[f64; 2]]) -> Vec<u8> {
     let Some(c) = casing else {
         return vec![EDGE_NORMAL; topo.edge.len()];
     };
-    let slit = |q: u32| c.slit.contains(&q);
+    let in_window = |q: u32| {
+        let x = pos[q as usize];
+        (x[1] - c.centre[1]).atan2(x[0] - c.centre[0]).abs() <= c.window
+    };
+    // Slit particles and sand in front of the slit keep ordinary channels.
+    let slit = |q: u32| c.slit.contains(&q) || (!c.member[q as usize] && in_window(q));
     topo.edge
         .iter()
         .zip(&topo.edge_tri)

@@ -52,6 +52,19 @@ fn outline_gap(shape: &Shape, p: [f64; 2], r: f64) -> f64 {
                 .min(height - p[1] - r);
             edges.min(dist(p, centre) - r - borehole_radius)
         }
+        Shape::RectangleWithCasing {
+            width,
+            height,
+            inner_radius,
+            centre,
+            ..
+        } => {
+            let edges = (p[0] - r)
+                .min(p[1] - r)
+                .min(width - p[0] - r)
+                .min(height - p[1] - r);
+            edges.min(dist(p, centre) - r - inner_radius)
+        }
     }
 }
 

@@ -9,6 +9,7 @@
 pub mod bond;
 pub mod contact;
 
+use crate::state::group::CASING;
 use crate::state::{Bonds, ContactHistory, Contacts, Particles, Walls};
 use bond::{BondOutcome, BondParams, CrackMode};
 use contact::{coulomb, Hertz, NormalLaw};
@@ -172,7 +173,7 @@ struct Kin<'a> {
     radius: &'a [f64],
     mass: &'a [f64],
     id: &'a [crate::state::ParticleId],
-    kinematic: &'a [bool],
+    group: &'a [u8],
 }
 
 impl<'a> Kin<'a> {
@@ -184,7 +185,7 @@ impl<'a> Kin<'a> {
             radius: &p.radius,
             mass: &p.mass,
             id: &p.id,
-            kinematic: &p.kinematic,
+            group: &p.group,
         }
     }
 }
@@ -380,8 +381,8 @@ impl Forces {
                         }
                     }
                     let (i, j) = (ci[k] as usize, cj[k] as usize);
-                    if kin.kinematic[i] && kin.kinematic[j] {
-                        // Both moved by a protocol (a rigid casing, grips): no force matters.
+                    if kin.group[i] == CASING && kin.group[j] == CASING {
+                        // Inside the rigid casing: no force matters.
                         *out = [0.0; 4];
                         continue;
                     }

@@ -146,3 +146,67 @@ impl RigidCasing {
         worst
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A ring of 30 particles loaded by 10 MPa on one side: it translates and turns as one body
+    /// with the momentum the net force and moment give it, and its shape does not change.
+    #[test]
+    fn casing_moves_as_one_rigid_body_under_a_one_sided_load() {
+        let (n, rho, r) = (30usize, 11e-3, 1e-3);
+        let pos: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                [0.1 + rho * a.cos(), 0.1 + rho * a.sin()]
+            })
+            .collect();
+        let mut p = Particles::new(&pos, &vec![r; n], &vec![group::CASING; n], 7800.0);
+        let mut c = RigidCasing::build(&mut p).unwrap();
+        let (dt, steps) = (1e-7, 2000);
+        let mut impulse = [0.0; 2];
+        let mut angular = 0.0;
+        for _ in 0..steps {
+            for (q, f) in p.force.iter_mut().enumerate() {
+                // 10 MPa over a particle diameter, pushing -x on the right half, plus a twist.
+                let x = pos[q][0] - 0.1;
+                *f = if x > 0.0 {
+                    [-10e6 * 2.0 * r, 0.0]
+                } else {
+                    [0.0; 2]
+                };
+            }
+            p.torque.iter_mut().for_each(|t| *t = 1.0);
+            c.drive(&mut p, dt);
+            let (f, t) = (p.force.clone(), p.torque.clone());
+            for q in 0..n {
+                impulse[0] += f[q][0] * dt;
+                impulse[1] += f[q][1] * dt;
+                let rr = [p.pos[q][0] - c.centre[0], p.pos[q][1] - c.centre[1]];
+                angular += (rr[0] * f[q][1] - rr[1] * f[q][0] + t[q]) * dt;
+            }
+            for q in 0..n {
+                p.pos[q][0] += p.vel[q][0] * dt;
+                p.pos[q][1] += p.vel[q][1] * dt;
+            }
+            c.place(&mut p, dt);
+        }
+        assert!(c.max_distortion(&p) < 1e-15, "{}", c.max_distortion(&p));
+        let m: f64 = p.mass.iter().sum();
+        assert!((c.velocity[0] * m - impulse[0]).abs() < 1e-9 * impulse[0].abs());
+        assert!(c.velocity[0] < 0.0 && c.omega > 0.0);
+        assert!((c.omega * c.inertia - angular).abs() < 1e-6 * angular.abs());
+        // Every member moves with the body: v = V + omega x r (a zero step sets them at the
+        // current positions).
+        c.drive(&mut p, 0.0);
+        for q in 0..n {
+            let rr = [p.pos[q][0] - c.centre[0], p.pos[q][1] - c.centre[1]];
+            let v = [
+                c.velocity[0] - c.omega * rr[1],
+                c.velocity[1] + c.omega * rr[0],
+            ];
+            assert!((p.vel[q][0] - v[0]).abs() < 1e-12 && (p.vel[q][1] - v[1]).abs() < 1e-12);
+        }
+    }
+}

@@ -191,11 +191,21 @@ impl Scene {
                     0.5 * pl.specimen.height + pl.specimen.borehole_offset[1],
                 ]),
                 injection: pl.scene.injects().then_some(fl.injection),
-                casing: protocol.casing.as_ref().map(|c| CasingSeal {
-                    member: (0..n)
-                        .map(|q| particles.group[q] == crate::state::group::CASING)
-                        .collect(),
-                    slit: c.slit_pair(),
+                casing: protocol.casing.as_ref().map(|c| {
+                    // The window spans the slit and one ring particle on each side of it.
+                    let [qa, qb] = c.slit_pair().map(|q| q as usize);
+                    let (a, b) = (particles.pos[qa], particles.pos[qb]);
+                    let half = |x: [f64; 2]| (x[1] - c.centre[1]).atan2(x[0] - c.centre[0]).abs();
+                    let rho = (a[0] - c.centre[0]).hypot(a[1] - c.centre[1]);
+                    let step = 2.0 * (particles.radius[qa] / rho).min(1.0).asin();
+                    CasingSeal {
+                        member: (0..n)
+                            .map(|q| particles.group[q] == crate::state::group::CASING)
+                            .collect(),
+                        slit: c.slit_pair(),
+                        centre: c.centre,
+                        window: half(a).max(half(b)) + step,
+                    }
                 }),
                 time_compression: fl.time_compression,
             };
