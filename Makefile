@@ -7,8 +7,8 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 CARGO ?= cargo
-# Until the sand job exists, the main job is the thesis UCS test (table 3.1).
-PIPELINE ?= pipelines/ucs_granite.yaml
+# The main job: hydraulic fracturing of unconsolidated sand (thesis chapter 6).
+PIPELINE ?= pipelines/hydrofrac_sand.yaml
 
 .PHONY: all setup setup-build setup-test build run test bench clean
 

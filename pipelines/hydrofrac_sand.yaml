@@ -5,7 +5,9 @@
 # Coarser than the thesis's model (radii 1-2 mm, about 4,650 particles, instead of 0.5-1 mm and
 # 17,846) so that it finishes in minutes; w0 is calibrated for this packing to 5 mD with the
 # permeability scene (pipelines/permeability_sand.yaml). Physical time is compressed by 10
-# (DESIGN section 6): injection rate x 10, viscosity / 10.
+# (DESIGN section 6): injection rate x 10, viscosity / 10. The pores start saturated (table 6.2
+# has 10%; see the README, "Sand": at 10% the unsaturated pores at the slit's mouth soak up the
+# fluid at zero pressure and no cell fractures at our time scale).
 name: hydrofrac_sand
 seed: 1
 scene: hydrofrac_sand
@@ -39,9 +41,10 @@ loading:
 fluid:
   viscosity: 100 mPa.s
   bulk_modulus: 0.02 GPa
-  initial_aperture: 5.33 um
+  initial_aperture: 4.96 um
+  gap_max: 0.1 mm
   assumed_porosity: 0.35
-  initial_saturation: 0.1
+  initial_saturation: 1.0
   boundary: drained
   thesis_rate: 10
   time_compression: 10

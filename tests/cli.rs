@@ -412,3 +412,65 @@ print('ok')
         fingerprint(&one.path().join("out/tiny_hf"))
     );
 }
+
+const TINY_SAND: &str = "\
+name: tiny_sand
+seed: 2
+scene: hydrofrac_sand
+specimen: {width: 60 mm, height: 60 mm, rmin: 1 mm, rmax: 2 mm}
+loading: {max_steps: 40000}
+fluid: {viscosity: 100 mPa.s, initial_aperture: 5 um, gap_max: 0.1 mm, initial_saturation: 1.0, thesis_rate: 10, compressed_rate: 100}
+record: {series_every: 200, frame_every: 10000, checkpoint_every: 10000}
+analyse: {}
+";
+
+/// The sand scene end to end: no rock bonds archived, a rigid casing, the thesis rate and the time
+/// compression recorded, fluid volume balanced, a pattern written, 1 and 2 threads bit-identical.
+#[test]
+fn sand_run_records_the_thesis_rate_and_a_pattern() {
+    let tmp = tempfile::tempdir().unwrap();
+    run_tiny_ok(tmp.path(), TINY_SAND, 2);
+    let run_dir = tmp.path().join("out/tiny_sand");
+    check_archive(&run_dir, &[]);
+    let script = r#"
+import sys, h5py, numpy as np, polars as pl
+d = sys.argv[1]
+with h5py.File(d + '/run.h5') as f:
+    r = f['results'].attrs
+    assert 'bonds' not in f, 'sand archives no rock bonds'
+    assert r['bonds'] == 0
+    assert abs(r['thesis_rate_mpa_per_1e7_steps'] - 10) < 1e-9, r['thesis_rate_mpa_per_1e7_steps']
+    assert abs(r['time_compression'] - 10) < 1e-12
+    assert abs(r['pressurization_rate_pa_per_s'] - 1e7 / (1e7 * 3.6e-8)) < 1e-3
+    assert r['casing_distortion_m'] < 1e-12, r['casing_distortion_m']
+    assert 0 <= r['max_kinetic_share'] < 1, r['max_kinetic_share']
+    assert (f['particles/group'][:] == 5).sum() > 20
+s = pl.read_parquet(d + '/series.parquet')
+inj, dr, st = (s[c].to_numpy() for c in ('injected_volume_m2', 'drained_volume_m2', 'stored_volume_m2'))
+err = np.abs((inj - dr) - (st - st[0])).max()
+assert err <= 1e-9 * max(inj.max(), st[0]), err
+on = s.filter(pl.col('injecting') == 1)
+assert on.height > 10 and on['borehole_pressure_pa'].max() > 1e5, on.height
+p = pl.read_parquet(d + '/analysis/pattern.parquet')
+assert p.height == 1 and p['pattern'][0] in ('NF', 'SF', 'CE', 'LF', 'BF'), p
+print('ok', p['pattern'][0], p['rule'][0])
+"#;
+    let out = Command::new(python())
+        .arg("-c")
+        .arg(script)
+        .arg(&run_dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let one = tempfile::tempdir().unwrap();
+    run_tiny_ok(one.path(), TINY_SAND, 1);
+    assert_eq!(
+        fingerprint(&run_dir),
+        fingerprint(&one.path().join("out/tiny_sand"))
+    );
+}

@@ -290,6 +290,12 @@ pub fn run(
             "resuming a fluid scene is not supported yet: its archives are readable up to the last flushed frame; run again without --resume".into(),
         ));
     }
+    if opts.resume && scene.kind == SceneKind::Biaxial {
+        // The checkpoint does not hold the servo hand-over and the gauges' start yet.
+        return Err(RunError::Resume(
+            "resuming the biaxial scene is not supported yet: its archives are readable up to the last flushed frame; run again without --resume".into(),
+        ));
+    }
     if opts.resume {
         let cp = crate::archive::h5::read_checkpoint(&paths.checkpoint, "dempipe.run")?;
         restore(scene, &cp, &mut log, cols.len())?;

@@ -1,0 +1,54 @@
+# Full size: hydraulic fracturing of unconsolidated sand through the slit of a cased borehole
+# (thesis chapter 6, fig 6.12; sand of table 6.2). Thesis cell: k = 5 mD, mu = 100 mPa.s,
+# q = 10 MPa per 1e7 steps (table 6.5: linear fracture, LF).
+#
+# The thesis's model size: radii 0.5-1 mm (18,544 particles here, 17,846 in the thesis, porosity
+# 17.6% vs 16%); w0 = 3.61 um gives 5 mD on this packing (9.80 um: 100 mD; gap_max 0.05 mm). Physical time is compressed by 10
+# (DESIGN section 6): injection rate x 10, viscosity / 10. The pores start saturated (table 6.2
+# has 10%; see the README, "Sand": at 10% the unsaturated pores at the slit's mouth soak up the
+# fluid at zero pressure and no cell fractures at our time scale).
+name: hydrofrac_sand_full
+seed: 1
+scene: hydrofrac_sand
+specimen:
+  width: 200 mm
+  height: 200 mm
+  rmin: 0.5 mm
+  rmax: 1.0 mm
+  borehole_radius: 10 mm
+  casing_thickness: 2 mm
+  slit_width: 0.5 mm
+material:
+  bond: sand
+  density: 2660 kg/m3
+  young_modulus: 500 MPa
+  poisson_ratio: 0.2
+  friction: 2.5
+  bond_max_stress: 0.3 MPa
+  bond_max_strain: 0.01
+platen:
+  young_modulus: 200 GPa
+  poisson_ratio: 0.3
+loading:
+  confining_x: 3 MPa
+  confining_y: 2 MPa
+  wall_support: spring
+  wall_support_modulus: 100 MPa
+  wall_friction: 0
+  max_steps: 800000
+  stop_below_peak: 0.3
+fluid:
+  viscosity: 100 mPa.s
+  bulk_modulus: 0.02 GPa
+  initial_aperture: 3.61 um
+  gap_max: 0.05 mm
+  assumed_porosity: 0.35
+  initial_saturation: 1.0
+  boundary: drained
+  thesis_rate: 10
+  time_compression: 10
+record:
+  series_every: 500
+  frame_every: 20000
+  checkpoint_every: 100000
+analyse: {}
