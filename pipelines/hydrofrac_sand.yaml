@@ -4,8 +4,8 @@
 #
 # Coarser than the thesis's model (radii 1-2 mm, about 4,650 particles, instead of 0.5-1 mm and
 # 17,846) so that it finishes in minutes; w0 is calibrated for this packing to 5 mD with the
-# permeability scene (pipelines/permeability_sand.yaml). Physical time is compressed by 10
-# (DESIGN section 6): injection rate x 10, viscosity / 10. The pores start saturated (table 6.2
+# permeability scene (pipelines/permeability_sand.yaml). Physical time is compressed by 20
+# (DESIGN section 6): injection rate x 20, viscosity / 20; with 10 the pattern is the same (README). The pores start saturated (table 6.2
 # has 10%; see the README, "Sand": at 10% the unsaturated pores at the slit's mouth soak up the
 # fluid at zero pressure and no cell fractures at our time scale).
 name: hydrofrac_sand
@@ -36,7 +36,7 @@ loading:
   wall_support: spring
   wall_support_modulus: 100 MPa
   wall_friction: 0
-  max_steps: 400000
+  max_steps: 360000
   stop_below_peak: 0.3
 fluid:
   viscosity: 100 mPa.s
@@ -47,7 +47,7 @@ fluid:
   initial_saturation: 1.0
   boundary: drained
   thesis_rate: 10
-  time_compression: 10
+  time_compression: 20
 record:
   series_every: 500
   frame_every: 10000

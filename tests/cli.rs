@@ -336,15 +336,21 @@ fn set_h5_attrs(path: &Path, attrs: &[(&str, &str)]) {
     for (k, v) in attrs {
         script.push_str(&format!("    f.attrs['{k}'] = '{v}'\n"));
     }
+    python_ok(&script, path);
+}
+
+/// Run a Python script on `arg` with the project's Python; it must succeed.
+fn python_ok(script: &str, arg: &Path) {
     let out = Command::new(python())
         .arg("-c")
-        .arg(&script)
-        .arg(path)
+        .arg(script)
+        .arg(arg)
         .output()
         .unwrap();
     assert!(
         out.status.success(),
-        "{}",
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
 }
@@ -392,18 +398,7 @@ p = on['borehole_pressure_pa'].to_numpy()
 assert p[-1] > p[0] + 1e5, (p[0], p[-1])
 print('ok')
 "#;
-    let out = Command::new(python())
-        .arg("-c")
-        .arg(script)
-        .arg(&run_dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    python_ok(script, &run_dir);
     // The same scene on one thread is bit-identical.
     let one = tempfile::tempdir().unwrap();
     run_tiny_ok(one.path(), TINY_HYDROFRAC, 1);
@@ -455,18 +450,7 @@ p = pl.read_parquet(d + '/analysis/pattern.parquet')
 assert p.height == 1 and p['pattern'][0] in ('NF', 'SF', 'CE', 'LF', 'BF'), p
 print('ok', p['pattern'][0], p['rule'][0])
 "#;
-    let out = Command::new(python())
-        .arg("-c")
-        .arg(script)
-        .arg(&run_dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    python_ok(script, &run_dir);
     let one = tempfile::tempdir().unwrap();
     run_tiny_ok(one.path(), TINY_SAND, 1);
     assert_eq!(

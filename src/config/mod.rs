@@ -43,6 +43,19 @@ impl fmt::Display for ConfigError {
 
 impl std::error::Error for ConfigError {}
 
+impl ConfigError {
+    /// A problem with the file as a whole (unreadable, not YAML): no key, no position.
+    pub fn whole_file(file: &str, message: String) -> ConfigError {
+        ConfigError {
+            file: file.to_string(),
+            path: String::new(),
+            line: 0,
+            column: 0,
+            message,
+        }
+    }
+}
+
 type Q = Option<Spanned<Quantity>>;
 type S = Option<Spanned<String>>;
 type U = Option<Spanned<u64>>;
@@ -666,13 +679,10 @@ impl<'a> Resolver<'a> {
 pub fn load(path: &Path) -> Result<Pipeline, Vec<ConfigError>> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| {
-        vec![ConfigError {
-            file: file.clone(),
-            path: String::new(),
-            line: 0,
-            column: 0,
-            message: format!("cannot read the pipeline: {e}"),
-        }]
+        vec![ConfigError::whole_file(
+            &file,
+            format!("cannot read the pipeline: {e}"),
+        )]
     })?;
     parse(&text, path)
 }

@@ -30,11 +30,14 @@ fn borehole_shape() -> Shape {
 
 /// Clearance of particle `i` to the specimen outline [m] (negative = sticking out).
 fn outline_gap(shape: &Shape, p: [f64; 2], r: f64) -> f64 {
-    match *shape {
-        Shape::Rectangle { width, height } => (p[0] - r)
+    let in_box = |width: f64, height: f64| {
+        (p[0] - r)
             .min(p[1] - r)
             .min(width - p[0] - r)
-            .min(height - p[1] - r),
+            .min(height - p[1] - r)
+    };
+    match *shape {
+        Shape::Rectangle { width, height } => in_box(width, height),
         Shape::Disc { diameter } => {
             let c = [0.5 * diameter, 0.5 * diameter];
             0.5 * diameter - r - dist(p, c)
@@ -42,29 +45,17 @@ fn outline_gap(shape: &Shape, p: [f64; 2], r: f64) -> f64 {
         Shape::RectangleWithBorehole {
             width,
             height,
-            borehole_radius,
+            borehole_radius: hole,
             centre,
             ..
-        } => {
-            let edges = (p[0] - r)
-                .min(p[1] - r)
-                .min(width - p[0] - r)
-                .min(height - p[1] - r);
-            edges.min(dist(p, centre) - r - borehole_radius)
         }
-        Shape::RectangleWithCasing {
+        | Shape::RectangleWithCasing {
             width,
             height,
-            inner_radius,
+            inner_radius: hole,
             centre,
             ..
-        } => {
-            let edges = (p[0] - r)
-                .min(p[1] - r)
-                .min(width - p[0] - r)
-                .min(height - p[1] - r);
-            edges.min(dist(p, centre) - r - inner_radius)
-        }
+        } => in_box(width, height).min(dist(p, centre) - r - hole),
     }
 }
 

@@ -246,23 +246,8 @@ impl Protocol {
                     x[1] *= 1.0 - ey;
                 }
                 proto.prestrain = [ex, ey];
-                let (ymin, ymax) = extent(p, 1);
-                let (xmin, xmax) = extent(p, 0);
-                let fr = pl.loading.wall_friction;
-                let (w, h) = (width, height);
                 // Left and bottom fixed, right and top servo-controlled (fig 5.7a).
-                walls
-                    .list
-                    .push(platen("left", [xmin, 0.0], [1.0, 0.0], [-h, 2.0 * h], fr));
-                walls
-                    .list
-                    .push(platen("right", [xmax, 0.0], [-1.0, 0.0], [-2.0 * h, h], fr));
-                walls
-                    .list
-                    .push(platen("bottom", [0.0, ymin], [0.0, 1.0], [-w, 2.0 * w], fr));
-                walls
-                    .list
-                    .push(platen("top", [0.0, ymax], [0.0, -1.0], [-2.0 * w, w], fr));
+                box_walls(p, walls, width, height, pl.loading.wall_friction);
                 proto
                     .servo
                     .push(Servo::new(1, [2, 3], pl.loading.confining_x));
@@ -323,22 +308,8 @@ impl Protocol {
                     x[1] -= ey * d[1] * g;
                 }
                 proto.prestrain = [ex, ey];
-                let (ymin, ymax) = extent(p, 1);
-                let (xmin, xmax) = extent(p, 0);
-                let fr = pl.loading.wall_friction;
-                let (w, h) = (width, height);
-                walls
-                    .list
-                    .push(platen("left", [xmin, 0.0], [1.0, 0.0], [-h, 2.0 * h], fr));
-                walls
-                    .list
-                    .push(platen("right", [xmax, 0.0], [-1.0, 0.0], [-2.0 * h, h], fr));
-                walls
-                    .list
-                    .push(platen("bottom", [0.0, ymin], [0.0, 1.0], [-w, 2.0 * w], fr));
-                walls
-                    .list
-                    .push(platen("top", [0.0, ymax], [0.0, -1.0], [-2.0 * w, w], fr));
+                let ([xmin, xmax], [ymin, ymax]) =
+                    box_walls(p, walls, width, height, pl.loading.wall_friction);
                 let (sx, sy) = (pl.loading.confining_x, pl.loading.confining_y);
                 // A spring backs each wall like a block of modulus E as deep as the specimen.
                 let e = pl.loading.wall_support_modulus;
@@ -551,10 +522,16 @@ impl Protocol {
             }
             SceneKind::Biaxial if self.axial_start.is_none() => return None,
             SceneKind::HydrofracSand => {
-                // Injection went on long enough, or the fluid found its way out: the borehole
-                // pressure fell to a fraction of its peak.
+                // The fluid found its way out: the borehole pressure fell to a fraction of a
+                // peak that had reached half the smaller confining stress (so that the first
+                // ripples of a filling borehole do not end the run).
+                let least = self
+                    .servo
+                    .iter()
+                    .map(|s| s.target)
+                    .fold(f64::INFINITY, f64::min);
                 if self.injection_step.is_some()
-                    && self.peak > 0.0
+                    && self.peak >= 0.5 * least
                     && r.stress < self.stop_below_peak * self.peak
                 {
                     return Some(format!(
@@ -628,6 +605,27 @@ impl Servo {
             None => self.target,
         }
     }
+}
+
+/// Four walls touching the particles' extent: left, right, bottom, top (indices 0-3), each long
+/// enough to stay in contact as the specimen deforms. Returns the x and y extents [m].
+fn box_walls(
+    p: &Particles,
+    walls: &mut Walls,
+    w: f64,
+    h: f64,
+    friction: f64,
+) -> ([f64; 2], [f64; 2]) {
+    let (ymin, ymax) = extent(p, 1);
+    let (xmin, xmax) = extent(p, 0);
+    let fr = friction;
+    walls.list.extend([
+        platen("left", [xmin, 0.0], [1.0, 0.0], [-h, 2.0 * h], fr),
+        platen("right", [xmax, 0.0], [-1.0, 0.0], [-2.0 * h, h], fr),
+        platen("bottom", [0.0, ymin], [0.0, 1.0], [-w, 2.0 * w], fr),
+        platen("top", [0.0, ymax], [0.0, -1.0], [-2.0 * w, w], fr),
+    ]);
+    ([xmin, xmax], [ymin, ymax])
 }
 
 /// Smallest and largest extent of the particles along an axis (0 = x, 1 = y) [m].

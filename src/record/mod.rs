@@ -34,73 +34,79 @@ impl From<Blowup> for RunError {
 
 /// The scene's series columns (after `step` and `time`).
 pub fn series_columns(kind: SceneKind) -> Vec<Column> {
-    let c = |name, units, count| Column { name, units, count };
-    let mut v = Vec::new();
-    match kind {
-        SceneKind::Ucs => {
-            v.push(c("axial_stress_pa", "Pa", false));
-            v.push(c("axial_strain", "1", false));
-            v.push(c("radial_strain", "1", false));
-            v.push(c("volumetric_strain", "1", false));
-            v.push(c("platen_strain", "1", false));
-            v.push(c("platen_force_n_per_m", "N/m", false));
-        }
-        SceneKind::Tension => {
-            v.push(c("tensile_stress_pa", "Pa", false));
-            v.push(c("axial_strain", "1", false));
-            v.push(c("radial_strain", "1", false));
-            v.push(c("grip_strain", "1", false));
-            v.push(c("grip_force_n_per_m", "N/m", false));
-        }
-        SceneKind::Brazilian => {
-            v.push(c("indirect_tensile_stress_pa", "Pa", false));
-            v.push(c("platen_strain", "1", false));
-            v.push(c("platen_force_n_per_m", "N/m", false));
-        }
-        SceneKind::HydrofracRock => {
-            v.push(c("borehole_pressure_pa", "Pa", false));
-            v.push(c("confining_x_pa", "Pa", false));
-            v.push(c("confining_y_pa", "Pa", false));
-            v.push(c("injecting", "1", true));
-        }
-        SceneKind::HydrofracSand => {
-            v.push(c("borehole_pressure_pa", "Pa", false));
-            v.push(c("confining_x_pa", "Pa", false));
-            v.push(c("confining_y_pa", "Pa", false));
-            v.push(c("injecting", "1", true));
-            v.push(c("wall_opening_x_m", "m", false));
-            v.push(c("wall_opening_y_m", "m", false));
-            v.push(c("casing_dx_m", "m", false));
-            v.push(c("casing_dy_m", "m", false));
-        }
-        SceneKind::Biaxial => {
-            v.push(c("axial_stress_pa", "Pa", false));
-            v.push(c("confining_pa", "Pa", false));
-            v.push(c("axial_strain", "1", false));
-            v.push(c("radial_strain", "1", false));
-            v.push(c("volumetric_strain", "1", false));
-            v.push(c("platen_strain", "1", false));
-            v.push(c("loading", "1", true));
-        }
-        SceneKind::Permeability => {
-            v.push(c("inflow_m2_per_s", "m2/s", false));
-            v.push(c("outflow_m2_per_s", "m2/s", false));
-            v.push(c("permeability_m2", "m2", false));
-        }
-        SceneKind::Relax => {}
-    }
-    if kind.has_fluid() {
-        v.push(c("injected_volume_m2", "m2", false));
-        v.push(c("drained_volume_m2", "m2", false));
-        v.push(c("stored_volume_m2", "m2", false));
-        v.push(c("domains", "1", true));
-        v.push(c("saturated_domains", "1", true));
-    }
-    v.push(c("kinetic_energy_j", "J/m", false));
-    v.push(c("cracks_tensile", "1", true));
-    v.push(c("cracks_shear", "1", true));
-    v.push(c("slips", "1", true));
-    v
+    // (name, units, integer count)
+    const HYDROFRAC: &[(&str, &str, bool)] = &[
+        ("borehole_pressure_pa", "Pa", false),
+        ("confining_x_pa", "Pa", false),
+        ("confining_y_pa", "Pa", false),
+        ("injecting", "1", true),
+    ];
+    const SAND: &[(&str, &str, bool)] = &[
+        ("wall_opening_x_m", "m", false),
+        ("wall_opening_y_m", "m", false),
+        ("casing_dx_m", "m", false),
+        ("casing_dy_m", "m", false),
+    ];
+    const FLUID: &[(&str, &str, bool)] = &[
+        ("injected_volume_m2", "m2", false),
+        ("drained_volume_m2", "m2", false),
+        ("stored_volume_m2", "m2", false),
+        ("domains", "1", true),
+        ("saturated_domains", "1", true),
+    ];
+    const ALWAYS: &[(&str, &str, bool)] = &[
+        ("kinetic_energy_j", "J/m", false),
+        ("cracks_tensile", "1", true),
+        ("cracks_shear", "1", true),
+        ("slips", "1", true),
+    ];
+    let scene: &[&[(&str, &str, bool)]] = match kind {
+        SceneKind::Ucs => &[&[
+            ("axial_stress_pa", "Pa", false),
+            ("axial_strain", "1", false),
+            ("radial_strain", "1", false),
+            ("volumetric_strain", "1", false),
+            ("platen_strain", "1", false),
+            ("platen_force_n_per_m", "N/m", false),
+        ]],
+        SceneKind::Tension => &[&[
+            ("tensile_stress_pa", "Pa", false),
+            ("axial_strain", "1", false),
+            ("radial_strain", "1", false),
+            ("grip_strain", "1", false),
+            ("grip_force_n_per_m", "N/m", false),
+        ]],
+        SceneKind::Brazilian => &[&[
+            ("indirect_tensile_stress_pa", "Pa", false),
+            ("platen_strain", "1", false),
+            ("platen_force_n_per_m", "N/m", false),
+        ]],
+        SceneKind::HydrofracRock => &[HYDROFRAC],
+        SceneKind::HydrofracSand => &[HYDROFRAC, SAND],
+        SceneKind::Biaxial => &[&[
+            ("axial_stress_pa", "Pa", false),
+            ("confining_pa", "Pa", false),
+            ("axial_strain", "1", false),
+            ("radial_strain", "1", false),
+            ("volumetric_strain", "1", false),
+            ("platen_strain", "1", false),
+            ("loading", "1", true),
+        ]],
+        SceneKind::Permeability => &[&[
+            ("inflow_m2_per_s", "m2/s", false),
+            ("outflow_m2_per_s", "m2/s", false),
+            ("permeability_m2", "m2", false),
+        ]],
+        SceneKind::Relax => &[],
+    };
+    let fluid: &[&[(&str, &str, bool)]] = if kind.has_fluid() { &[FLUID] } else { &[] };
+    scene
+        .iter()
+        .chain(fluid)
+        .chain([ALWAYS].iter())
+        .flat_map(|cols| cols.iter())
+        .map(|&(name, units, count)| Column { name, units, count })
+        .collect()
 }
 
 fn series_row(s: &Scene, r: &crate::protocol::Reading) -> Vec<f64> {
@@ -436,7 +442,7 @@ pub fn run(
         file.write_bonds(b)?;
     }
     write_tables(paths, &cols, &log, scene.dt, prov)?;
-    let summary = summarize(
+    let mut summary = summarize(
         pl,
         scene,
         &log,
@@ -444,6 +450,11 @@ pub fn run(
         &stop_reason,
         started.elapsed().as_secs_f64(),
     );
+    if let Err(e) = &outcome {
+        // A run stopped by the guard says why in its results too (stop_reason stays empty: the
+        // run did not finish).
+        summary.texts.push(("error", e.to_string()));
+    }
     file.write_results(&summary.numbers, &summary.texts)?;
     if let Some(m) = mcap {
         m.finish()?;

@@ -211,13 +211,10 @@ fn plain_name(s: &str) -> bool {
 pub fn load(path: &Path) -> Result<Sweep, Vec<ConfigError>> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| {
-        vec![ConfigError {
-            file: file.clone(),
-            path: String::new(),
-            line: 0,
-            column: 0,
-            message: format!("cannot read the sweep file: {e}"),
-        }]
+        vec![ConfigError::whole_file(
+            &file,
+            format!("cannot read the sweep file: {e}"),
+        )]
     })?;
     parse(&text, path)
 }
