@@ -236,3 +236,68 @@ fn spring_walls_hold_the_confining_stresses_and_the_casing_stays_rigid() {
     // The network still drains the borehole through the slit alone.
     assert_flow_only_through_slit(&s);
 }
+
+/// Run a shipped sand pipeline (optionally with changed lines) through the CLI and return the
+/// pattern and rule it was classified as.
+fn classify(edit: &[(&str, &str)]) -> (String, String) {
+    let mut text = std::fs::read_to_string(repo().join("pipelines/hydrofrac_sand_small.yaml"))
+        .expect("small sand pipeline");
+    for (from, to) in edit {
+        assert!(text.contains(from), "{from}");
+        text = text.replace(from, to);
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("cell.yaml");
+    std::fs::write(&p, text).unwrap();
+    let out = std::process::Command::new(bin())
+        .args(["--quiet", "--threads", "1", "--out"])
+        .arg(tmp.path().join("out"))
+        .arg("run")
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let script = "import sys, polars as pl\np = pl.read_parquet(sys.argv[1])\nprint(p['pattern'][0], p['rule'][0])";
+    let table = tmp
+        .path()
+        .join("out/hydrofrac_sand_small/analysis/pattern.parquet");
+    let out = std::process::Command::new(python())
+        .arg("-c")
+        .arg(script)
+        .arg(&table)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut w = text.split_whitespace();
+    (w.next().unwrap().to_string(), w.next().unwrap().to_string())
+}
+
+/// The thesis's LF cell (5 mD, 100 mPa.s, q = 10; table 6.5) on the small model is a linear
+/// fracture, decided by the geometry rule.
+#[test]
+fn small_low_mobility_cell_is_a_linear_fracture() {
+    assert_eq!(classify(&[]), ("LF".to_string(), "R3".to_string()));
+}
+
+/// The thesis's NF cell (100 mD, 1 mPa.s, q = 1; table 6.4): the fluid leaks off, no fracture.
+#[test]
+fn small_high_mobility_cell_does_not_fracture() {
+    let (pattern, _) = classify(&[
+        ("  viscosity: 100 mPa.s\n", "  viscosity: 1 mPa.s\n"),
+        (
+            "  initial_aperture: 5.06 um\n",
+            "  initial_aperture: 13.73 um\n",
+        ),
+        ("  thesis_rate: 10\n", "  thesis_rate: 1\n"),
+    ]);
+    assert_eq!(pattern, "NF");
+}
