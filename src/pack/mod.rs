@@ -46,7 +46,7 @@ use rand_core::{RngCore, SeedableRng};
 use assembly::Assembly;
 #[cfg(test)]
 use geom::dist;
-use geom::Tangent;
+use geom::{Tangent, Vec2};
 
 /// Specimen outline.
 #[derive(Clone, Debug, PartialEq)]
@@ -379,17 +379,7 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
             check_side("height", height, rmax)?;
             // Lining ring plus a boundary row plus room for fill between them, on every side.
             let need = borehole_radius + 2.0 * lining_radius + 4.0 * rmax;
-            let [cx, cy] = centre;
-            let clear = cx.min(cy).min(width - cx).min(height - cy);
-            if !(cx.is_finite() && cy.is_finite()) || clear < need {
-                return Err(PackError::BoreholeNotInside {
-                    borehole_radius,
-                    lining_radius,
-                    cx,
-                    cy,
-                    need,
-                });
-            }
+            hole_inside(centre, width, height, need, borehole_radius, lining_radius)?;
             let coarse = PackError::LiningTooCoarse {
                 borehole_radius,
                 lining_radius,
@@ -399,19 +389,9 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
             if (r_lining - lining_radius).abs() > MAX_LINING_ADJUSTMENT * lining_radius {
                 return Err(coarse);
             }
-            let mut walls = rectangle_walls(width, height);
-            walls.push(Tangent::particle(centre, borehole_radius));
-            let mut asm = Assembly::new([0.0, 0.0], [width, height], walls, rmin, rmax, touch_gap);
-            let rows = boundary::rectangle_rows(width, height, &mut draw, rmin, rmax, row_tol)
-                .map_err(closure)?;
-            for (p, r) in rows {
-                asm.add(p, r, 1);
-            }
-            for p in lining {
-                asm.add(p, r_lining, 2);
-            }
-            let area = width * height - std::f64::consts::PI * borehole_radius * borehole_radius;
-            (asm, area)
+            let ring = (lining, r_lining, 2);
+            let edge = ([width, height], rmin, rmax, touch_gap, row_tol);
+            holed_box(edge, centre, borehole_radius, ring, &mut draw).map_err(closure)?
         }
         Shape::RectangleWithCasing {
             width,
@@ -428,17 +408,7 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
             check_side("width", width, rmax)?;
             check_side("height", height, rmax)?;
             let need = inner_radius + thickness + 4.0 * rmax;
-            let [cx, cy] = centre;
-            let clear = cx.min(cy).min(width - cx).min(height - cy);
-            if !(cx.is_finite() && cy.is_finite()) || clear < need {
-                return Err(PackError::BoreholeNotInside {
-                    borehole_radius: inner_radius,
-                    lining_radius: 0.5 * thickness,
-                    cx,
-                    cy,
-                    need,
-                });
-            }
+            hole_inside(centre, width, height, need, inner_radius, 0.5 * thickness)?;
             let rc = 0.5 * thickness;
             let (ring, rho) = boundary::casing_ring(centre, inner_radius, rc, slit_width).ok_or(
                 PackError::LiningTooCoarse {
@@ -446,21 +416,10 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
                     lining_radius: rc,
                 },
             )?;
-            let mut walls = rectangle_walls(width, height);
             // The fill keeps out of the bore and the slit: the casing's inner circle.
-            walls.push(Tangent::particle(centre, rho - rc));
-            let mut asm = Assembly::new([0.0, 0.0], [width, height], walls, rmin, rmax, touch_gap);
-            let rows = boundary::rectangle_rows(width, height, &mut draw, rmin, rmax, row_tol)
-                .map_err(closure)?;
-            for (p, r) in rows {
-                asm.add(p, r, 1);
-            }
-            for p in ring {
-                asm.add(p, rc, crate::state::group::CASING);
-            }
-            let bore = rho - rc;
-            let area = width * height - std::f64::consts::PI * bore * bore;
-            (asm, area)
+            let ring = (ring, rc, crate::state::group::CASING);
+            let edge = ([width, height], rmin, rmax, touch_gap, row_tol);
+            holed_box(edge, centre, rho - rc, ring, &mut draw).map_err(closure)?
         }
     };
 
@@ -472,6 +431,53 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
     repair::ensure_three_contacts(&mut asm, &mut draw);
 
     Ok(finish(asm, specimen_area))
+}
+
+/// The hole (a ring of radius `need` about `centre`) must leave room for the boundary rows.
+fn hole_inside(
+    centre: [f64; 2],
+    width: f64,
+    height: f64,
+    need: f64,
+    borehole_radius: f64,
+    lining_radius: f64,
+) -> Result<(), PackError> {
+    let [cx, cy] = centre;
+    let clear = cx.min(cy).min(width - cx).min(height - cy);
+    if !(cx.is_finite() && cy.is_finite()) || clear < need {
+        return Err(PackError::BoreholeNotInside {
+            borehole_radius,
+            lining_radius,
+            cx,
+            cy,
+            need,
+        });
+    }
+    Ok(())
+}
+
+/// A rectangle's walls and boundary rows with a circular hole of radius `hole` at `centre` whose
+/// wall is lined by `ring` (centres, radius, group): the assembly before the fill and the
+/// specimen's area [m^2]. `edge`: size [m], rmin, rmax, touch gap and row tolerance [m].
+fn holed_box(
+    edge: ([f64; 2], f64, f64, f64, f64),
+    centre: [f64; 2],
+    hole: f64,
+    ring: (Vec<Vec2>, f64, u8),
+    draw: &mut Draw,
+) -> Result<(Assembly, f64), &'static str> {
+    let ([width, height], rmin, rmax, touch_gap, row_tol) = edge;
+    let mut walls = rectangle_walls(width, height);
+    walls.push(Tangent::particle(centre, hole));
+    let mut asm = Assembly::new([0.0, 0.0], [width, height], walls, rmin, rmax, touch_gap);
+    for (p, r) in boundary::rectangle_rows(width, height, draw, rmin, rmax, row_tol)? {
+        asm.add(p, r, 1);
+    }
+    let (centres, r, group) = ring;
+    for p in centres {
+        asm.add(p, r, group);
+    }
+    Ok((asm, width * height - std::f64::consts::PI * hole * hole))
 }
 
 /// Bonds and statistics of the finished assembly (particles removed during repair dropped).
