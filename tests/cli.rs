@@ -341,18 +341,7 @@ fn set_h5_attrs(path: &Path, attrs: &[(&str, &str)]) {
 
 /// Run a Python script on `arg` with the project's Python; it must succeed.
 fn python_ok(script: &str, arg: &Path) {
-    let out = Command::new(python())
-        .arg("-c")
-        .arg(script)
-        .arg(arg)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_ok(Command::new(python()).arg("-c").arg(script).arg(arg));
 }
 
 const TINY_HYDROFRAC: &str = "\

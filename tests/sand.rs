@@ -249,34 +249,23 @@ fn classify(edit: &[(&str, &str)]) -> (String, String) {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path().join("cell.yaml");
     std::fs::write(&p, text).unwrap();
-    let out = std::process::Command::new(bin())
-        .args(["--quiet", "--threads", "1", "--out"])
-        .arg(tmp.path().join("out"))
-        .arg("run")
-        .arg(&p)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    run_ok(
+        std::process::Command::new(bin())
+            .args(["--quiet", "--threads", "1", "--out"])
+            .arg(tmp.path().join("out"))
+            .arg("run")
+            .arg(&p),
     );
     let script = "import sys, polars as pl\np = pl.read_parquet(sys.argv[1])\nprint(p['pattern'][0], p['rule'][0])";
     let table = tmp
         .path()
         .join("out/hydrofrac_sand_small/analysis/pattern.parquet");
-    let out = std::process::Command::new(python())
-        .arg("-c")
-        .arg(script)
-        .arg(&table)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let text = run_ok(
+        std::process::Command::new(python())
+            .arg("-c")
+            .arg(script)
+            .arg(&table),
     );
-    let text = String::from_utf8_lossy(&out.stdout);
     let mut w = text.split_whitespace();
     (w.next().unwrap().to_string(), w.next().unwrap().to_string())
 }

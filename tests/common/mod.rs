@@ -59,3 +59,16 @@ pub fn python() -> PathBuf {
     );
     p
 }
+
+/// Run a command that must succeed (its stdout and stderr are the failure message); returns its
+/// stdout.
+pub fn run_ok(cmd: &mut std::process::Command) -> String {
+    let out = cmd.output().expect("command starts");
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
