@@ -398,12 +398,15 @@ impl RunFile {
             .create("count")
             .map_err(&e)?;
         annotate(&ds, "1", "Interactions stored for each frame").map_err(&e)?;
+        // Uncompressed: a chunk holds rows of several frames and is rewritten as frames are
+        // appended; a compressed chunk moves when it grows, and a run killed before the next
+        // flush would leave the file pointing at the old place (frames already flushed lost).
+        // An uncompressed chunk is rewritten where it is, with the earlier rows unchanged.
         let rows = 4096;
         let ds = g
             .new_dataset::<u32>()
             .chunk((rows,))
             .shape((0..,))
-            .deflate(4)
             .create("i")
             .map_err(&e)?;
         annotate(&ds, "1", "First particle (storage index = id)").map_err(&e)?;
@@ -411,7 +414,6 @@ impl RunFile {
             .new_dataset::<u32>()
             .chunk((rows,))
             .shape((0..,))
-            .deflate(4)
             .create("j")
             .map_err(&e)?;
         annotate(&ds, "1", "Second particle").map_err(&e)?;
@@ -419,7 +421,6 @@ impl RunFile {
             .new_dataset::<u8>()
             .chunk((rows,))
             .shape((0..,))
-            .deflate(4)
             .create("bonded")
             .map_err(&e)?;
         annotate(&ds, "1", "1 for an intact bond, 0 for an unbonded contact").map_err(&e)?;
@@ -427,7 +428,6 @@ impl RunFile {
             .new_dataset::<f64>()
             .chunk((rows, 2))
             .shape((0.., 2))
-            .deflate(4)
             .create("force")
             .map_err(&e)?;
         annotate(
@@ -494,6 +494,7 @@ impl RunFile {
              channels frame_channel_offset[k]..[k+1] (channel/*)",
         )
         .map_err(&e)?;
+        // Uncompressed for the reason given in `enable_interactions`.
         let mk =
             |g: &hdf5::Group, name: &str, kind: u8, units: &str, desc: &str| -> hdf5::Result<()> {
                 let ds = match kind {
@@ -501,13 +502,11 @@ impl RunFile {
                         .new_dataset::<f64>()
                         .chunk(4096)
                         .shape((0..,))
-                        .deflate(4)
                         .create(name)?,
                     1 => g
                         .new_dataset::<u32>()
                         .chunk(4096)
                         .shape((0..,))
-                        .deflate(4)
                         .create(name)?,
                     _ => g
                         .new_dataset::<u64>()

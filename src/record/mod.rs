@@ -423,6 +423,9 @@ pub fn run(
                 }
             }
             if step % rec.checkpoint_every == 0 && stop_reason.is_empty() {
+                // The frames the checkpoint counts must be on disk before it is: a kill after
+                // this point must not leave them only in HDF5's chunk cache.
+                file.flush()?;
                 let cp = capture(scene, &log, cols.len(), &frame_steps);
                 crate::archive::h5::write_checkpoint_file(&paths.checkpoint, &cp, prov)?;
                 write_tables(paths, &cols, &log, scene.dt, prov)?;
