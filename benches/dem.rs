@@ -8,7 +8,8 @@
 //!   B: 18,158 bonds between glued platen strips, the top strip moving down at 0.05 m/s;
 //! - `B1`, `B1dry`: thesis hydrofrac case B1 (`pipelines/hydrofrac_granite_B1.yaml`, about 18,500
 //!   bonded discs, servo walls, borehole) with the pore network injecting, and the same scene with
-//!   the fluid removed: the cost of the fluid.
+//!   the fluid removed: the cost of the fluid; `B1/N`: B1 with the network advancing every N-th
+//!   step (`numerics.fluid_every: N`).
 //! Prints one line: case, threads, particles, steps, wall seconds, particle-steps/s.
 //! `benches/run_benches.sh` runs them all under `/usr/bin/time` for the peak RSS.
 
@@ -196,8 +197,11 @@ fn main() {
         let mut s = match case.as_str() {
             "A" => peers_scene(&data, false),
             "B" => peers_scene(&data, true),
-            "B1" | "B1dry" => {
+            c if c == "B1" || c == "B1dry" || c.starts_with("B1/") => {
                 let mut s = pipeline_scene("pipelines/hydrofrac_granite_B1.yaml");
+                if let Some(n) = c.strip_prefix("B1/") {
+                    s.fluid_every = n.parse().expect("B1/N: N an integer");
+                }
                 if case == "B1dry" {
                     s.flow = None;
                 } else if let Some(f) = &mut s.flow {

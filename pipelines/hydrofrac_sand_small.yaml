@@ -3,6 +3,8 @@
 # cased borehole of fig 6.12 (20 mm bore, 2 mm casing, 0.5 mm slit facing +x), sand of table 6.2.
 # w0 = 5.06 um gives 5 mD on this packing (13.73 um: 100 mD; permeability scene, gap_max 0.15 mm).
 # Every cell loads the mechanics at the same compressed rate: time compression = 100 / thesis_rate.
+# A run ends when the borehole pressure reaches an equilibrium (loading.plateau_steps, default
+# 50,000 steps: the NF plateau or the plateau after breakdown), at the latest after 1.2 million steps.
 name: hydrofrac_sand_small
 seed: 1
 scene: hydrofrac_sand
@@ -21,7 +23,7 @@ material:
 loading:
   confining_x: 3 MPa
   confining_y: 2 MPa
-  max_steps: 300000
+  max_steps: 1200000
   stop_below_peak: 0.3
 fluid:
   viscosity: 100 mPa.s

@@ -397,6 +397,46 @@ print('ok')
     );
 }
 
+/// `numerics.fluid_every`: the network advancing every 4th step over 4 steps keeps the volume
+/// balance exact and follows the every-step borehole pressure while it rises (within 2% of its
+/// peak), and really solves less often.
+#[test]
+fn a_fluid_step_every_few_mechanical_steps_tracks_the_every_step_run() {
+    let every = tempfile::tempdir().unwrap();
+    run_tiny_ok(every.path(), TINY_HYDROFRAC, 2);
+    let few = tempfile::tempdir().unwrap();
+    let yaml = TINY_HYDROFRAC.replace("record: {", "numerics: {fluid_every: 4}\nrecord: {");
+    run_tiny_ok(few.path(), &yaml, 2);
+    let script = r#"
+import sys, h5py, numpy as np, polars as pl
+a, b = sys.argv[1], sys.argv[2]
+def load(d):
+    s = pl.read_parquet(d + '/series.parquet')
+    with h5py.File(d + '/run.h5') as f:
+        it = f['results'].attrs['fluid_solver_iterations']
+    return s, it
+(sa, ia), (sb, ib) = load(a), load(b)
+inj, dr, st = (sb[c].to_numpy() for c in ('injected_volume_m2', 'drained_volume_m2', 'stored_volume_m2'))
+err = np.abs((inj - dr) - (st - st[0])).max()
+assert err <= 1e-9 * max(inj.max(), st[0]), err
+n = min(sa.height, sb.height)
+pa, pb = sa['borehole_pressure_pa'].to_numpy()[:n], sb['borehole_pressure_pa'].to_numpy()[:n]
+k = int(np.argmax(pa))
+assert pa[k] > 1e6, pa[k]
+dev = np.abs(pa[:k] - pb[:k]).max() / pa[k]
+assert dev <= 0.02, dev
+assert ib < 0.5 * ia, (ia, ib)
+print('ok', dev, ia, ib)
+"#;
+    run_ok(
+        Command::new(python())
+            .arg("-c")
+            .arg(script)
+            .arg(every.path().join("out/tiny_hf"))
+            .arg(few.path().join("out/tiny_hf")),
+    );
+}
+
 const TINY_SAND: &str = "\
 name: tiny_sand
 seed: 2
@@ -436,7 +476,7 @@ assert err <= 1e-9 * max(inj.max(), st[0]), err
 on = s.filter(pl.col('injecting') == 1)
 assert on.height > 10 and on['borehole_pressure_pa'].max() > 1e5, on.height
 p = pl.read_parquet(d + '/analysis/pattern.parquet')
-assert p.height == 1 and p['pattern'][0] in ('NF', 'SF', 'CE', 'LF', 'BF'), p
+assert p.height == 1 and p['pattern'][0] in ('NF', 'SF', 'CE', 'LF', 'BF', 'UN'), p
 print('ok', p['pattern'][0], p['rule'][0])
 "#;
     python_ok(script, &run_dir);

@@ -270,17 +270,22 @@ fn classify(edit: &[(&str, &str)]) -> (String, String) {
     (w.next().unwrap().to_string(), w.next().unwrap().to_string())
 }
 
-/// The thesis's LF cell (5 mD, 100 mPa.s, q = 10; table 6.5) on the small model is a linear
-/// fracture, decided by the geometry rule.
+/// The thesis's LF cell at the lowest rate (5 mD, 100 mPa.s, q = 1; table 6.5) on the small
+/// model, run to its equilibrium after breakdown, is a linear fracture, decided by the geometry
+/// rule. (At q = 10 the fracture branches on its way to equilibrium: BF.)
 #[test]
 fn small_low_mobility_cell_is_a_linear_fracture() {
-    assert_eq!(classify(&[]), ("LF".to_string(), "R3".to_string()));
+    assert_eq!(
+        classify(&[("  thesis_rate: 10\n", "  thesis_rate: 1\n")]),
+        ("LF".to_string(), "R3".to_string())
+    );
 }
 
-/// The thesis's NF cell (100 mD, 1 mPa.s, q = 1; table 6.4): the fluid leaks off, no fracture.
+/// The thesis's NF cell (100 mD, 1 mPa.s, q = 1; table 6.4): the fluid leaks off and the
+/// pressure levels off (the run ends at equilibrium), no fracture.
 #[test]
 fn small_high_mobility_cell_does_not_fracture() {
-    let (pattern, _) = classify(&[
+    let (pattern, rule) = classify(&[
         ("  viscosity: 100 mPa.s\n", "  viscosity: 1 mPa.s\n"),
         (
             "  initial_aperture: 5.06 um\n",
@@ -288,5 +293,20 @@ fn small_high_mobility_cell_does_not_fracture() {
         ),
         ("  thesis_rate: 10\n", "  thesis_rate: 1\n"),
     ]);
-    assert_eq!(pattern, "NF");
+    assert_eq!((pattern.as_str(), rule.as_str()), ("NF", "R1"));
+}
+
+/// The thesis's CE cell at the lowest rate (100 mD, 10 mPa.s, q = 1; table 6.4): the sand in
+/// front of the slit loosens into a cavity (porosity up by more than 0.1), no long fracture.
+#[test]
+fn small_intermediate_mobility_cell_is_a_cavity() {
+    let (pattern, rule) = classify(&[
+        ("  viscosity: 100 mPa.s\n", "  viscosity: 10 mPa.s\n"),
+        (
+            "  initial_aperture: 5.06 um\n",
+            "  initial_aperture: 13.73 um\n",
+        ),
+        ("  thesis_rate: 10\n", "  thesis_rate: 1\n"),
+    ]);
+    assert_eq!((pattern.as_str(), rule.as_str()), ("CE", "R2"));
 }

@@ -143,8 +143,9 @@ fn draw_inner(r: &Results, out: &Path, files: &mut Vec<String>) -> Fallible {
     Ok(())
 }
 
-/// Thesis figs 6.20 and 6.29: cracks (the slit's fracture in red, others grey) over the pore
-/// pressure of the saturated domains at the last flow frame, the casing; beside it the
+/// Thesis figs 6.20 and 6.29: cracks (the slit's fracture in red, others black) and slips
+/// (green) over the pore pressure of the saturated domains at the last flow frame, the casing;
+/// beside it the
 /// pressure-time curve with its peak and kink.
 fn pattern_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -179,7 +180,7 @@ where
     let mut ch = ChartBuilder::on(&left)
         .caption(
             format!(
-                "{} ({}): cracks (slit's fracture red), pore pressure 0 (blue) .. {:.2} MPa (red), step {step}",
+                "{} ({}): cracks (slit's fracture red, others black), slips (green), pore pressure 0 (blue) .. {:.2} MPa (red), step {step}",
                 h.pattern(),
                 h.rule.name,
                 hi_p / 1e6
@@ -205,6 +206,11 @@ where
                 }),
         )?;
     }
+    ch.draw_series(
+        h.slips
+            .iter()
+            .map(|p| Circle::new((p[0], p[1]), 2, RGBColor(20, 150, 40).filled())),
+    )?;
     let mut on = vec![false; h.cracks.len()];
     for &k in &h.net().connected {
         on[k] = true;
@@ -214,7 +220,7 @@ where
             .iter()
             .zip(&on)
             .filter(|(_, on)| !**on)
-            .map(|(p, _)| Circle::new((p[0], p[1]), 2, SLIP.filled())),
+            .map(|(p, _)| Circle::new((p[0], p[1]), 2, BLACK.filled())),
     )?;
     ch.draw_series(
         h.cracks

@@ -58,6 +58,8 @@ pub struct Hydrofrac {
     pub link_distance: f64,
     pub mouth_distance: f64,
     pub cracks: Vec<[f64; 2]>,
+    /// Slip events' positions [m] (for the figure).
+    pub slips: Vec<[f64; 2]>,
     pub features: Features,
     pub rules: Vec<Rule>,
     pub rule: Rule,
@@ -151,6 +153,7 @@ impl Hydrofrac {
             ("kink_ratio", "1", cv(|c| c.kink_ratio)),
             ("kink_time_s", "s", cv(|c| c.kink_time)),
             ("kink_pressure_pa", "Pa", cv(|c| c.kink_pressure)),
+            ("end_rise", "1", cv(|c| c.end_rise)),
         ]
     }
 }
@@ -413,6 +416,12 @@ pub fn analyse(
         link_distance: link,
         mouth_distance: seed,
         cracks,
+        slips: a
+            .events
+            .iter()
+            .filter(|e| !e.kind.is_crack())
+            .map(|e| [e.x, e.y])
+            .collect(),
         features,
         rules,
         rule,

@@ -317,6 +317,9 @@ pub struct Curve {
     pub kink_ratio: f64,
     pub kink_time: f64,
     pub kink_pressure: f64,
+    /// Slope over the last tenth of the rows (at least 3) over the mean rise rate to the peak:
+    /// about 1 while the pressure still climbs as before, about 0 at a plateau.
+    pub end_rise: f64,
 }
 
 /// Least-squares slope of p against t over rows a..=b.
@@ -377,6 +380,12 @@ pub fn curve(t: &[f64], p: &[f64], peak_drop: f64, kink_ratio: f64) -> Option<Cu
             }
         }
     }
+    let tail = (n / 10).max(3).min(n - 1);
+    let end_rise = if mean_rate > 0.0 {
+        slope(t, p, n - 1 - tail, n - 1) / mean_rate
+    } else {
+        0.0
+    };
     let shape = if drop >= peak_drop {
         CurveShape::PeakDrop
     } else if kr >= kink_ratio {
@@ -393,6 +402,7 @@ pub fn curve(t: &[f64], p: &[f64], peak_drop: f64, kink_ratio: f64) -> Option<Cu
         kink_ratio: kr,
         kink_time: kt,
         kink_pressure: kp,
+        end_rise,
     })
 }
 
@@ -498,6 +508,10 @@ pub fn rules(f: &Features, s: &PatternParams) -> Vec<Rule> {
     let shape = f.curve.map(|c| c.shape);
     let angle = f.angle_to_sigma_max();
     let rb = f.borehole_radius;
+    // Still climbing at the end, no drop: the run stopped before the pattern settled.
+    let rising = f
+        .curve
+        .is_some_and(|c| c.shape != CurveShape::PeakDrop && c.end_rise >= s.rising_share);
     let rule = |name, pattern, text: String, fires| Rule {
         name,
         pattern,
@@ -509,19 +523,19 @@ pub fn rules(f: &Features, s: &PatternParams) -> Vec<Rule> {
             "R1",
             "NF",
             format!(
-                "R1 NF: fewer than {} cracks connected to the slit and porosity in front of the slit up by less than {}",
-                s.min_cracks, s.cavity_porosity_increase
+                "R1 NF: fewer than {} cracks connected to the slit, porosity in front of the slit up by less than {}, and the pressure no longer rising (end slope < {} of the mean rise)",
+                s.min_cracks, s.cavity_porosity_increase, s.rising_share
             ),
-            few && !cavity,
+            few && !cavity && !rising,
         ),
         rule(
             "R2",
             "CE",
             format!(
-                "R2 CE: porosity in front of the slit up by at least {} and the slit's cracks compact (aspect < {})",
-                s.cavity_porosity_increase, s.linear_aspect
+                "R2 CE: porosity in front of the slit up by at least {} and no fracture from the slit as long as {} casing radii",
+                s.cavity_porosity_increase, s.long_fracture
             ),
-            cavity && !(long && straight),
+            cavity && !long,
         ),
         rule(
             "R3",
@@ -565,8 +579,17 @@ pub fn rules(f: &Features, s: &PatternParams) -> Vec<Rule> {
         rule(
             "R7",
             "NF",
-            "R7 NF: none of the above (cracks near the slit, but no long fracture, cavity, kink or shear fracture)"
+            "R7 NF: none of the above and the pressure no longer rising (cracks near the slit, but no long fracture, cavity, kink or shear fracture)"
                 .into(),
+            !rising,
+        ),
+        rule(
+            "R8",
+            "UN",
+            format!(
+                "R8 UN (undetermined): none of the above while the pressure still rises at the end (end slope >= {} of the mean rise); run longer",
+                s.rising_share
+            ),
             true,
         ),
     ]
@@ -759,6 +782,25 @@ mod tests {
         assert_eq!(classify(&f, &s).pattern, "LF");
     }
 
+    #[test]
+    fn a_long_fracture_with_a_loosened_mouth_is_still_a_fracture_not_a_cavity() {
+        // After breakdown the sand at the slit loosens too; the long fracture decides.
+        let s = PatternParams::default();
+        let mut cracks = line(MOUTH, 0.0, 0.05, 2.0 * RMAX);
+        let fork = [MOUTH[0] + 0.05, MOUTH[1]];
+        cracks.extend(line(fork, 30.0, 0.04, 2.0 * RMAX));
+        cracks.extend(line(fork, -30.0, 0.04, 2.0 * RMAX));
+        let f = features(&cracks, 0.2, Some(shape_of(peak_drop())), &s);
+        assert_eq!(classify(&f, &s).pattern, "BF");
+        let straight = line(MOUTH, 0.0, 0.08, 2.0 * RMAX);
+        let f = features(&straight, 0.2, Some(shape_of(peak_drop())), &s);
+        assert_eq!(classify(&f, &s).pattern, "LF");
+        // Cut short, the same loosened mouth is a cavity.
+        let short = line(MOUTH, 0.0, 0.02, 2.0 * RMAX);
+        let f = features(&short, 0.2, Some(shape_of(peak_drop())), &s);
+        assert_eq!(classify(&f, &s).pattern, "CE");
+    }
+
     fn blob() -> Vec<[f64; 2]> {
         // Cracks on a 2 mm grid filling a disc of 10 mm radius in front of the slit.
         let mut v = Vec::new();
@@ -807,6 +849,34 @@ mod tests {
         assert_eq!(f.net.connected.len(), 1);
         let r = classify(&f, &s);
         assert_eq!((r.pattern, r.name), ("NF", "R1"), "{r:?}");
+    }
+
+    #[test]
+    fn a_curve_still_rising_at_the_end_is_undetermined_not_nf() {
+        let s = PatternParams::default();
+        let cracks = vec![[MOUTH[0] + 2e-3, MOUTH[1]]];
+        // A steady rise that the run cut off: as steep at the end as on average.
+        let t = times(1000);
+        let ramp: Vec<f64> = t.iter().map(|&t| 1e6 * t).collect();
+        let c = curve(&t, &ramp, 0.15, 2.5).unwrap();
+        assert!((c.end_rise - 1.0).abs() < 1e-6, "{c:?}");
+        let r = classify(&features(&cracks, 0.0, Some(c), &s), &s);
+        assert_eq!((r.pattern, r.name), ("UN", "R8"), "{r:?}");
+        // The same rise levelling off into a plateau is NF.
+        let c = shape_of(smooth());
+        assert!(c.end_rise < 0.1, "{c:?}");
+        let r = classify(&features(&cracks, 0.0, Some(c), &s), &s);
+        assert_eq!((r.pattern, r.name), ("NF", "R1"), "{r:?}");
+        // A looser threshold takes the cut-off ramp for a plateau.
+        let loose = PatternParams {
+            rising_share: 1.5,
+            ..s.clone()
+        };
+        let c = curve(&t, &ramp, 0.15, 2.5).unwrap();
+        assert_eq!(
+            classify(&features(&cracks, 0.0, Some(c), &loose), &loose).pattern,
+            "NF"
+        );
     }
 
     #[test]

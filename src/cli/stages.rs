@@ -288,7 +288,11 @@ pub(crate) fn run_is_fresh(pl: &Pipeline) -> bool {
     matches!(h5::root_attr(&run, "config_sha256"), Ok(h) if h == prov.config_sha256)
 }
 
-/// Whether the run is fresh and finished: its `/results` record why it stopped.
+/// Whether the run is fresh and finished: its `/results` record why it stopped, and no error (a
+/// run stopped by the stability guard is not finished).
 pub(crate) fn run_is_finished(pl: &Pipeline) -> bool {
-    run_is_fresh(pl) && h5::results_text(&pl.run_dir().join("run.h5"), "stop_reason").is_ok()
+    let run = pl.run_dir().join("run.h5");
+    run_is_fresh(pl)
+        && h5::results_text(&run, "stop_reason").is_ok_and(|s| !s.is_empty())
+        && h5::results_text(&run, "error").is_err()
 }

@@ -54,6 +54,7 @@ pub struct RawPattern {
     pub cavity_porosity_increase: Q,
     pub peak_drop: Q,
     pub kink_ratio: Q,
+    pub rising_share: Q,
     pub invaded_pressure: Q,
     pub shear_length_min: Q,
     pub shear_length_max: Q,
@@ -189,6 +190,10 @@ pub struct PatternParams {
     pub peak_drop: f64,
     /// Slope before over slope after at a point of the rise that makes a kink (CE). Default: 2.5.
     pub kink_ratio: f64,
+    /// A curve without a drop whose slope over its last tenth is at least this share of the
+    /// mean rise rate is still rising: the run ended before it reached an equilibrium, and the
+    /// pattern is undetermined (UN) unless a fracture, cavity or kink shows. Default: 0.2.
+    pub rising_share: f64,
     /// A saturated domain is invaded above this share of the peak borehole pressure. Default: 0.1.
     pub invaded_pressure: f64,
     /// Length range of a shear fracture [borehole radii] (thesis fig 6.3b). Default: 0.5 .. 2.
@@ -222,6 +227,7 @@ impl Default for PatternParams {
             cavity_porosity_increase: 0.1,
             peak_drop: 0.15,
             kink_ratio: 2.5,
+            rising_share: 0.2,
             invaded_pressure: 0.1,
             shear_length_min: 0.5,
             shear_length_max: 2.0,
@@ -466,6 +472,7 @@ fn resolve_pattern(r: &mut Resolver, a: &RawPattern) -> PatternParams {
             d.kink_ratio,
             Range::new(1.0, true, f64::INFINITY, true),
         ),
+        rising_share: num(r, &a.rising_share, "rising_share", d.rising_share, fraction),
         invaded_pressure: num(
             r,
             &a.invaded_pressure,

@@ -144,6 +144,8 @@ pub struct RawLoading {
     pub wall_support: S,
     pub wall_support_modulus: Q,
     pub settle_steps: U,
+    pub plateau_steps: U,
+    pub plateau_share: Q,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -160,6 +162,7 @@ pub struct RawNumerics {
     pub fluid_solver: S,
     pub fluid_substeps: B,
     pub fluid_tolerance: Q,
+    pub fluid_every: U,
     pub fluid_dt: Q,
     pub max_pressure: Q,
 }
@@ -446,6 +449,13 @@ pub struct LoadingParams {
     /// Steps the confined specimen settles on its walls before injection or axial loading.
     /// Default: 0 (hydrofrac_rock), 2,000 (sand scenes, biaxial).
     pub settle_steps: u64,
+    /// hydrofrac_sand: the run ends at equilibrium, when over the last `plateau_steps` steps the
+    /// borehole pressure moved by less than `plateau_share` of what a closed borehole would have
+    /// gained at the injection rate (so nearly all the injected fluid leaks off: the NF plateau,
+    /// or the plateau after a breakdown). 0 turns it off. Default: 50,000 (hydrofrac_sand), 0.
+    pub plateau_steps: u64,
+    /// Default: 0.05.
+    pub plateau_share: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -472,6 +482,10 @@ pub struct NumericsParams {
     pub fluid_substeps: bool,
     /// Relative residual of the conjugate-gradient solve. Default: 1e-10.
     pub fluid_tolerance: f64,
+    /// The pore network advances once every this many mechanical steps, over all of them (the
+    /// particles feel the latest pressures in between). Default: 1. The implicit solver is
+    /// stable for any such step; the error it costs is measured in the README.
+    pub fluid_every: u64,
     /// Time step of a scene without mechanics (permeability) [s]. Default: explicit: 0.9 of the
     /// stability limit; implicit: 1000 times it.
     pub fluid_dt: Option<f64>,
@@ -1092,6 +1106,23 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             },
             0,
         ),
+        plateau_steps: r.u(
+            &l.plateau_steps,
+            "loading.plateau_steps",
+            if scene == SceneKind::HydrofracSand {
+                50_000
+            } else {
+                0
+            },
+            0,
+        ),
+        plateau_share: r.q(
+            &l.plateau_share,
+            "loading.plateau_share",
+            Dim::Dimensionless,
+            0.05,
+            FRACTION_OPEN,
+        ),
     };
     let n = &raw.numerics;
     let numerics = NumericsParams {
@@ -1158,6 +1189,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             1e-10,
             Range::new(1e-15, false, 1e-2, false),
         ),
+        fluid_every: r.u(&n.fluid_every, "numerics.fluid_every", 1, 1),
         fluid_dt: n
             .fluid_dt
             .as_ref()

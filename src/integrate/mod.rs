@@ -191,7 +191,7 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     if s.frozen {
         // Only the fluid advances (the permeameter): the particles are at rest.
         s.forces.events.clear();
-        fluid_step(s)?;
+        fluid_step(s, s.dt)?;
         s.step += 1;
         s.time = s.step as f64 * s.dt;
         return Ok(StepOutcome {
@@ -220,7 +220,12 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
         });
     }
     let dt = s.dt;
-    fluid_step(s)?;
+    // The network advances over the next `fluid_every` steps at once; the particles feel its
+    // pressures every step.
+    let every = s.fluid_every.max(1);
+    if s.step % every == 0 {
+        fluid_step(s, dt * every as f64)?;
+    }
     if let Some(f) = &mut s.flow {
         f.apply_forces(&mut s.particles);
     }
@@ -291,8 +296,8 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     })
 }
 
-/// Advance the pore network over this step at the current positions and forces.
-fn fluid_step(s: &mut Scene) -> Result<(), Blowup> {
+/// Advance the pore network over `h` [s] from this step at the current positions and forces.
+fn fluid_step(s: &mut Scene, h: f64) -> Result<(), Blowup> {
     match &mut s.flow {
         Some(f) => f
             .step(
@@ -300,7 +305,7 @@ fn fluid_step(s: &mut Scene) -> Result<(), Blowup> {
                 s.bonds.as_ref(),
                 &s.contacts,
                 s.neighbors.builds,
-                s.dt,
+                h,
                 s.step,
             )
             .map_err(Blowup::Fluid),

@@ -108,6 +108,11 @@ pub struct Protocol {
     /// Biaxial test: step axial loading started, top platen position [m] and specimen height
     /// [m] then.
     pub axial_start: Option<(u64, f64, f64)>,
+    /// hydrofrac_sand equilibrium stop: window [steps], share of the closed-borehole rise, and
+    /// the (step, time [s], borehole pressure [Pa]) samples inside the window.
+    pub plateau_steps: u64,
+    pub plateau_share: f64,
+    pub plateau_samples: std::collections::VecDeque<(u64, f64, f64)>,
 }
 
 /// A confining wall held at a stress by moving it.
@@ -140,6 +145,10 @@ pub struct Reading {
     pub confining_y: f64,
     /// Borehole pressure [Pa] (hydrofrac).
     pub pressure: f64,
+    /// Rate at which the borehole pressure would rise if the borehole were closed [Pa/s]
+    /// (hydrofrac_sand), and the simulated time [s].
+    pub closed_rate: f64,
+    pub time: f64,
     /// Flow in at the inlet and out at the outlet [m^2/s] (permeability).
     pub inflow: f64,
     pub outflow: f64,
@@ -186,6 +195,9 @@ impl Protocol {
             wall_support: pl.loading.wall_support,
             casing: None,
             axial_start: None,
+            plateau_steps: pl.loading.plateau_steps,
+            plateau_share: pl.loading.plateau_share,
+            plateau_samples: Default::default(),
         };
         // Bounds of the packed particles (a disc or rectangle may not reach its outline exactly).
         let (ymin, ymax) = extent(p, 1);
@@ -468,6 +480,11 @@ impl Protocol {
                 r.confining_y = 0.5 * (sv(2) + sv(3));
                 r.pressure = flow.map_or(0.0, |f| f.borehole_pressure());
                 r.stress = r.pressure;
+                r.closed_rate = flow.map_or(0.0, |f| {
+                    f.injection_rate * f.params.bulk_modulus
+                        / f.borehole_volume.max(f64::MIN_POSITIVE)
+                });
+                r.time = time;
             }
             SceneKind::Biaxial => {
                 let (left, right) = (&walls.list[0], &walls.list[1]);
@@ -496,6 +513,39 @@ impl Protocol {
             SceneKind::Relax => {}
         }
         r
+    }
+
+    /// hydrofrac_sand: whether the borehole pressure has reached an equilibrium (see
+    /// `LoadingParams::plateau_steps`), from the readings since injection started.
+    fn plateau(&mut self, r: &Reading, step: u64) -> Option<String> {
+        let start = self.injection_step?;
+        if self.plateau_steps == 0 || r.closed_rate <= 0.0 {
+            return None;
+        }
+        let w = &mut self.plateau_samples;
+        w.push_back((step, r.time, r.pressure));
+        while w.len() > 2 && w[1].0 + self.plateau_steps <= step {
+            w.pop_front();
+        }
+        let (s0, t0, _) = w[0];
+        if s0 < start || s0 + self.plateau_steps > step {
+            return None;
+        }
+        let (lo, hi) = w
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x.2), b.max(x.2))
+            });
+        let closed = r.closed_rate * (r.time - t0);
+        (hi - lo < self.plateau_share * closed).then(|| {
+            format!(
+                "borehole pressure at equilibrium: it moved {:.3e} Pa over the last {} steps, under loading.plateau_share = {} of the {:.3e} Pa a closed borehole would gain",
+                hi - lo,
+                step - s0,
+                self.plateau_share,
+                closed
+            )
+        })
     }
 
     /// Update the peak; return why the test is over, if it is.
@@ -540,7 +590,7 @@ impl Protocol {
                         self.peak
                     ));
                 }
-                return None;
+                return self.plateau(r, step);
             }
             SceneKind::HydrofracRock => {
                 // Breakdown: the borehole pressure falls after its peak, with cracks past it.

@@ -30,6 +30,8 @@ pub struct Scene {
     pub flow: Option<Flow>,
     /// No mechanics: particles stay where they are and only the fluid advances (permeability).
     pub frozen: bool,
+    /// The pore network advances once every this many steps (`numerics.fluid_every`).
+    pub fluid_every: u64,
     /// Body acceleration [m/s^2]; zero (the thesis's tests) skips it.
     pub gravity: [f64; 2],
     /// Time step [s] and the critical step it was derived from [s].
@@ -268,6 +270,7 @@ impl Scene {
             protocol,
             flow,
             frozen,
+            fluid_every: pl.numerics.fluid_every,
             gravity: [0.0; 2],
             dt,
             dt_critical: crit,
