@@ -10,6 +10,7 @@
 //!   bonded discs, servo walls, borehole) with the pore network injecting, and the same scene with
 //!   the fluid removed: the cost of the fluid; `B1/N`: B1 with the network advancing every N-th
 //!   step (`numerics.fluid_every: N`).
+//!
 //! Prints one line: case, threads, particles, steps, wall seconds, particle-steps/s.
 //! `benches/run_benches.sh` runs them all under `/usr/bin/time` for the peak RSS.
 

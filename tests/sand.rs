@@ -281,18 +281,23 @@ fn small_low_mobility_cell_is_a_linear_fracture() {
     );
 }
 
-/// The thesis's NF cell (100 mD, 1 mPa.s, q = 1; table 6.4): the fluid leaks off and the
-/// pressure levels off (the run ends at equilibrium), no fracture.
-#[test]
-fn small_high_mobility_cell_does_not_fracture() {
-    let (pattern, rule) = classify(&[
-        ("  viscosity: 100 mPa.s\n", "  viscosity: 1 mPa.s\n"),
+/// Pattern and rule of the small model at 100 mD and q = 1 with the given viscosity line.
+fn classify_100md_q1(viscosity: &str) -> (String, String) {
+    classify(&[
+        ("  viscosity: 100 mPa.s\n", viscosity),
         (
             "  initial_aperture: 5.06 um\n",
             "  initial_aperture: 13.73 um\n",
         ),
         ("  thesis_rate: 10\n", "  thesis_rate: 1\n"),
-    ]);
+    ])
+}
+
+/// The thesis's NF cell (100 mD, 1 mPa.s, q = 1; table 6.4): the fluid leaks off and the
+/// pressure levels off (the run ends at equilibrium), no fracture.
+#[test]
+fn small_high_mobility_cell_does_not_fracture() {
+    let (pattern, rule) = classify_100md_q1("  viscosity: 1 mPa.s\n");
     assert_eq!((pattern.as_str(), rule.as_str()), ("NF", "R1"));
 }
 
@@ -300,13 +305,6 @@ fn small_high_mobility_cell_does_not_fracture() {
 /// front of the slit loosens into a cavity (porosity up by more than 0.1), no long fracture.
 #[test]
 fn small_intermediate_mobility_cell_is_a_cavity() {
-    let (pattern, rule) = classify(&[
-        ("  viscosity: 100 mPa.s\n", "  viscosity: 10 mPa.s\n"),
-        (
-            "  initial_aperture: 5.06 um\n",
-            "  initial_aperture: 13.73 um\n",
-        ),
-        ("  thesis_rate: 10\n", "  thesis_rate: 1\n"),
-    ]);
+    let (pattern, rule) = classify_100md_q1("  viscosity: 10 mPa.s\n");
     assert_eq!((pattern.as_str(), rule.as_str()), ("CE", "R2"));
 }

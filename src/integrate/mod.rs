@@ -223,7 +223,7 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     // The network advances over the next `fluid_every` steps at once; the particles feel its
     // pressures every step.
     let every = s.fluid_every.max(1);
-    if s.step % every == 0 {
+    if s.step.is_multiple_of(every) {
         fluid_step(s, dt * every as f64)?;
     }
     if let Some(f) = &mut s.flow {
