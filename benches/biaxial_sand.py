@@ -1,11 +1,14 @@
 """Mohr-Coulomb strength of the sand model from two biaxial tests (thesis 6.4.1, fig 6.11).
 
     .venv/bin/python benches/biaxial_sand.py out/biaxial_sand out/biaxial_sand_6mpa [--plot FILE.png]
+        [--curves FILE.png]
 
 Reads each run's /results (peak axial stress and the confining stress at the peak), fits the
 Mohr-Coulomb line tangent to both circles, sigma_1 = N sigma_3 + 2 c sqrt(N) with
 N = (1 + sin phi) / (1 - sin phi), and prints the friction angle, the cohesion and the secant
-Young's moduli beside table 6.2 (simulation: 108.6 MPa, 28.71 deg, 0.087 MPa).
+Young's moduli beside table 6.2 (simulation: 108.6 MPa, 28.71 deg, 0.087 MPa). `--plot` draws
+the Mohr circles and the envelope (fig 6.11), `--curves` the deviator and the volumetric strain
+against the axial strain of both runs from their series.parquet (fig 6.10).
 """
 
 import argparse
@@ -25,6 +28,7 @@ def main():
     ap.add_argument("low")
     ap.add_argument("high")
     ap.add_argument("--plot")
+    ap.add_argument("--curves")
     a = ap.parse_args()
     (s3a, s1a, ea), (s3b, s1b, eb) = peak(a.low), peak(a.high)
     n = (s1b - s1a) / (s3b - s3a)
@@ -56,7 +60,37 @@ def main():
         ax.legend()
         fig.tight_layout()
         fig.savefig(a.plot, dpi=120)
+    if a.curves:
+        curves(a.curves, (a.low, a.high))
     return 0
+
+
+def curves(path, runs):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pyarrow.parquet as pq
+
+    fig, (ax, av) = plt.subplots(1, 2, figsize=(10, 4))
+    for run in runs:
+        t = pq.read_table(f"{run}/series.parquet").to_pydict()
+        rows = [k for k, on in enumerate(t["loading"]) if on]
+        e1 = [100.0 * t["axial_strain"][k] for k in rows]
+        dev = [(t["axial_stress_pa"][k] - t["confining_pa"][k]) / 1e6 for k in rows]
+        ev = [100.0 * t["volumetric_strain"][k] for k in rows]
+        s3 = t["confining_pa"][rows[0]] / 1e6 if rows else float("nan")
+        ax.plot(e1, dev, label=f"sigma_3 = {s3:.0f} MPa")
+        av.plot(e1, ev, label=f"sigma_3 = {s3:.0f} MPa")
+    ax.set_xlabel("axial strain [%]")
+    ax.set_ylabel("deviator stress sigma_1 - sigma_3 [MPa]")
+    av.set_xlabel("axial strain [%]")
+    av.set_ylabel("volumetric strain [%] (compression positive)")
+    for a in (ax, av):
+        a.grid(alpha=0.3)
+        a.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
 
 
 if __name__ == "__main__":

@@ -23,9 +23,12 @@ loading:
   confining_y: 3 MPa
   wall_friction: 0
   velocity: 0.2 m/s
-  max_strain: 0.03
-  stop_below_peak: 0.5
-  max_steps: 2000000
+  max_strain: 0.15
+  stop_below_peak: 0.9
+  max_steps: 4000000
 record:
   series_every: 500
   frame_every: 50000
+numerics:
+  # 500 MPa grains at 6-20 MPa: Hertz overlaps beyond a quarter of the radius before the peak
+  max_overlap: 0.45

@@ -87,6 +87,35 @@ fn two_bonded_discs_shear_rotation_mode_matches_analytic_frequency() {
     );
 }
 
+/// A bonded pair spinning as one rigid body stores no shear force (the rotation term of eq 2.2
+/// cancels the transverse motion); a wrong sign of that term would store ks L w t.
+#[test]
+fn a_rigidly_rotating_bonded_pair_carries_no_shear_force() {
+    let pack = two_discs(1e-3);
+    let s0 = scene(DRY, &pack);
+    let dt = s0.dt_critical / 40.0;
+    let mut s = scene(&format!("{DRY}  dt: {dt:e}\n"), &pack);
+    let x = &s.particles.pos;
+    let (c, half) = (0.5 * (x[0][0] + x[1][0]), 0.5 * (x[1][0] - x[0][0]));
+    assert!((x[0][1] - x[1][1]).abs() < 1e-12 && half > 0.0 && c.is_finite());
+    let w = 10.0; // rad/s: the pair turns by w t = 0.02 rad over the run
+    s.particles.vel[0] = [0.0, -w * half];
+    s.particles.vel[1] = [0.0, w * half];
+    s.particles.omega = vec![w, w];
+    let steps = (0.02 / w / dt) as usize;
+    let mut worst: f64 = 0.0;
+    for _ in 0..steps {
+        integrate::step(&mut s).unwrap();
+        worst = worst.max(s.bonds.as_ref().unwrap().state[0].fs.abs());
+    }
+    let b = s.bonds.as_ref().unwrap();
+    let wrong_sign = b.ks[0] * b.length[0] * 0.02;
+    assert!(
+        worst < 1e-3 * wrong_sign,
+        "shear force {worst:e} N/m under rigid rotation (a wrong sign would give {wrong_sign:e})"
+    );
+}
+
 #[test]
 fn two_bonded_discs_counter_rotation_mode_matches_analytic_frequency() {
     let (p, s) = oscillate(

@@ -165,6 +165,7 @@ pub struct RawNumerics {
     pub fluid_every: U,
     pub fluid_dt: Q,
     pub max_pressure: Q,
+    pub max_overlap: Q,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -491,6 +492,8 @@ pub struct NumericsParams {
     pub fluid_dt: Option<f64>,
     /// A domain pressure above this stops the run as a blow-up [Pa]. Default: 1 GPa.
     pub max_pressure: f64,
+    /// An overlap beyond this fraction of the smaller radius stops the run. Default: 0.25.
+    pub max_overlap: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -612,9 +615,18 @@ impl Range {
         let hi = if self.hi.is_infinite() {
             "inf".to_string()
         } else {
-            format!("{:e}", self.hi)
+            number(self.hi)
         };
-        format!("{l}{:e}, {hi}{h}{u}", self.lo)
+        format!("{l}{}, {hi}{h}{u}", number(self.lo))
+    }
+}
+
+/// A number as people write it: plain between 1e-3 and 1e6, else in exponent form.
+fn number(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
 
@@ -641,10 +653,15 @@ impl<'a> Resolver<'a> {
             Some(sp) => match sp.value.to_si(dim) {
                 Ok(v) if range.contains(v) => v,
                 Ok(v) => {
+                    // Quantities with units also show the SI value the range applies to.
+                    let si = if dim.si_name() == "1" {
+                        String::new()
+                    } else {
+                        format!(" (= {} {})", number(v), dim.si_name())
+                    };
                     let m = format!(
-                        "value {} (= {v:e} {}) is outside the allowed range {}",
+                        "value {}{si} is outside the allowed range {}",
                         sp.value.text,
-                        dim.si_name(),
                         range.describe(dim)
                     );
                     self.err(path, Some(sp.referenced), m);
@@ -1201,6 +1218,13 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             1e9,
             POSITIVE,
         ),
+        max_overlap: r.q(
+            &n.max_overlap,
+            "numerics.max_overlap",
+            Dim::Dimensionless,
+            0.25,
+            Range::new(0.0, true, 0.5, false),
+        ),
     };
     let fluid = resolve_fluid(&mut r, raw.fluid.as_ref(), scene, rmin);
     if matches!(scene, SceneKind::HydrofracSand) && shape != ShapeKind::Casing {
@@ -1522,7 +1546,7 @@ mod tests {
         assert!(msg.contains("t.yaml:3:"), "{msg}");
         assert!(msg.contains("material.young_modulus"), "{msg}");
         assert!(
-            msg.contains("-3 GPa") && msg.contains("(0e0, inf) Pa"),
+            msg.contains("-3 GPa") && msg.contains("(0, inf) Pa"),
             "{msg}"
         );
     }

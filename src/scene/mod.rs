@@ -110,7 +110,7 @@ impl Scene {
             }),
             friction: m.friction,
             damping: pl.numerics.damping,
-            max_overlap: 0.25,
+            max_overlap: pl.numerics.max_overlap,
         };
         let mut walls = Walls {
             list: Vec::new(),
