@@ -18,3 +18,4 @@ pub mod record;
 pub mod scene;
 pub mod state;
 pub mod sweep;
+pub mod team;

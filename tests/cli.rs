@@ -222,6 +222,45 @@ fn one_and_two_threads_give_bit_identical_archives() {
     );
 }
 
+/// A specimen large enough that every parallel loop of the step is cut into several pieces
+/// (about 800 particles and 1,600 bonds; pieces of 512), loaded fast enough to crack: 1, 2 and 3
+/// threads give the same archive, events included.
+#[test]
+fn a_specimen_cut_into_many_pieces_gives_the_same_archive_on_1_2_and_3_threads() {
+    let yaml = TINY
+        .replace("width: 16 mm", "width: 30 mm")
+        .replace("height: 32 mm", "height: 60 mm")
+        .replace("velocity: 0.5 m/s", "velocity: 8 m/s")
+        .replace("max_steps: 3000", "max_steps: 16000");
+    let dirs: Vec<_> = (0..3).map(|_| tempfile::tempdir().unwrap()).collect();
+    for (t, d) in dirs.iter().enumerate() {
+        run_tiny_ok(d.path(), &yaml, t + 1);
+    }
+    let run = |d: &tempfile::TempDir| d.path().join("out/tiny");
+    let h = hdf5::File::open(run(&dirs[0]).join("run.h5")).unwrap();
+    let n = h.dataset("particles/id").unwrap().size();
+    assert!(
+        n > 512,
+        "only {n} particles: the loops are not cut into pieces"
+    );
+    let events = std::fs::metadata(run(&dirs[0]).join("events.parquet")).unwrap();
+    let out = Command::new(python())
+        .arg("-c")
+        .arg("import sys, pyarrow.parquet as pq; print(pq.read_table(sys.argv[1]).num_rows)")
+        .arg(run(&dirs[0]).join("events.parquet"))
+        .output()
+        .unwrap();
+    let rows: usize = String::from_utf8_lossy(&out.stdout).trim().parse().unwrap();
+    assert!(
+        rows > 20 && events.len() > 0,
+        "only {rows} events: the run did not crack"
+    );
+    let first = fingerprint(&run(&dirs[0]));
+    for d in &dirs[1..] {
+        assert_eq!(first, fingerprint(&run(d)));
+    }
+}
+
 #[test]
 fn resumed_run_equals_uninterrupted_run() {
     let yaml = TINY

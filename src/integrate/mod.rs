@@ -244,27 +244,43 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     let p = &mut s.particles;
     let g = s.gravity;
     let has_gravity = g != [0.0; 2];
-    p.pos
-        .par_iter_mut()
-        .zip(p.vel.par_iter_mut())
-        .zip(p.rot.par_iter_mut().zip(p.omega.par_iter_mut()))
-        .enumerate()
-        .with_min_len(crate::physics::CHUNK)
-        .for_each(|(q, ((x, v), (th, w)))| {
-            if !p.kinematic[q] {
-                let a = p.inv_mass[q];
-                v[0] += p.force[q][0] * a * dt;
-                v[1] += p.force[q][1] * a * dt;
-                if has_gravity {
-                    v[0] += g[0] * dt;
-                    v[1] += g[1] * dt;
+    {
+        use crate::physics::CHUNK;
+        use crate::team::{self, Pieces};
+        let (force, torque, inv_mass, inv_inertia, kinematic) = (
+            &p.force,
+            &p.torque,
+            &p.inv_mass,
+            &p.inv_inertia,
+            &p.kinematic,
+        );
+        let pos = Pieces::new(&mut p.pos, CHUNK);
+        let vel = Pieces::new(&mut p.vel, CHUNK);
+        let rot = Pieces::new(&mut p.rot, CHUNK);
+        let omega = Pieces::new(&mut p.omega, CHUNK);
+        team::for_pieces(pos.count(), &|c| {
+            // Safety: each piece index comes once per call.
+            let (xs, vs, ths, ws) =
+                unsafe { (pos.piece(c), vel.piece(c), rot.piece(c), omega.piece(c)) };
+            for o in 0..xs.len() {
+                let q = c * CHUNK + o;
+                let (x, v, w) = (&mut xs[o], &mut vs[o], &mut ws[o]);
+                if !kinematic[q] {
+                    let a = inv_mass[q];
+                    v[0] += force[q][0] * a * dt;
+                    v[1] += force[q][1] * a * dt;
+                    if has_gravity {
+                        v[0] += g[0] * dt;
+                        v[1] += g[1] * dt;
+                    }
+                    *w += torque[q] * inv_inertia[q] * dt;
                 }
-                *w += p.torque[q] * p.inv_inertia[q] * dt;
+                x[0] += v[0] * dt;
+                x[1] += v[1] * dt;
+                ths[o] += *w * dt;
             }
-            x[0] += v[0] * dt;
-            x[1] += v[1] * dt;
-            *th += *w * dt;
         });
+    }
     if let Some(c) = &mut s.protocol.casing {
         c.place(p, dt);
     }

@@ -85,10 +85,19 @@ impl NeighborList {
             return true;
         }
         let lim2 = self.displacement_limit2(walls);
-        p.pos
-            .par_iter()
-            .zip(self.ref_pos.par_iter())
-            .any(|(x, r)| (x[0] - r[0]).powi(2) + (x[1] - r[1]).powi(2) > lim2)
+        let size = crate::physics::CHUNK;
+        let mut far = vec![false; p.len().div_ceil(size)];
+        let slots = crate::team::Pieces::new(&mut far, 1);
+        crate::team::for_pieces(slots.count(), &|c| {
+            let (lo, hi) = (c * size, ((c + 1) * size).min(p.len()));
+            let moved = (lo..hi).any(|q| {
+                let (x, r) = (p.pos[q], self.ref_pos[q]);
+                (x[0] - r[0]).powi(2) + (x[1] - r[1]).powi(2) > lim2
+            });
+            // Safety: each piece index comes once per call.
+            unsafe { slots.piece(c)[0] = moved };
+        });
+        far.contains(&true)
     }
 
     /// Rebuild the candidate pairs and wall candidates, keeping the history of surviving pairs.

@@ -11,12 +11,12 @@ pub mod contact;
 
 use crate::state::group::CASING;
 use crate::state::{Bonds, ContactHistory, Contacts, Particles, Walls};
+use crate::team::{self, Pieces};
 use bond::{BondOutcome, BondParams, CrackMode};
 use contact::{coulomb, Hertz, NormalLaw};
-use rayon::prelude::*;
 
 /// Interactions per parallel work item; fixed so results do not depend on the thread count.
-pub const CHUNK: usize = 1024;
+pub const CHUNK: usize = 512;
 
 /// Source mechanism of an acoustic-emission event.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -243,21 +243,24 @@ impl Forces {
         let (bb, cb) = (&self.bond_buf, &self.contact_buf);
         let (binc, cinc) = (&self.bond_inc, &self.contact_inc);
         let has_bonds = bonds_ref.is_some();
-        particles
-            .force
-            .par_iter_mut()
-            .zip(particles.torque.par_iter_mut())
-            .enumerate()
-            .with_min_len(CHUNK)
-            .for_each(|(p, (f, t))| {
+        let n = particles.len();
+        let forces = Pieces::new(&mut particles.force, CHUNK);
+        let torques = Pieces::new(&mut particles.torque, CHUNK);
+        team::for_pieces(forces.count(), &|c| {
+            // Safety: each piece index comes once per call.
+            let (f, t) = unsafe { (forces.piece(c), torques.piece(c)) };
+            for o in 0..f.len() {
+                let p = c * CHUNK + o;
+                debug_assert!(p < n);
                 let mut acc = [0.0f64; 3];
                 if has_bonds {
                     gather(&mut acc, binc, bb, p);
                 }
                 gather(&mut acc, cinc, cb, p);
-                *f = [acc[0], acc[1]];
-                *t = acc[2];
-            });
+                f[o] = [acc[0], acc[1]];
+                t[o] = acc[2];
+            }
+        });
         let kin = Kin::of(particles);
         let mut wall_out = std::mem::take(&mut self.wall_out);
         wall_out.clear();
@@ -285,61 +288,62 @@ impl Forces {
         // The state is moved out while the static arrays are read, then put back.
         let mut state = std::mem::take(&mut b.state);
         let bonds_static: &Bonds = b;
-        self.bond_buf
-            .par_chunks_mut(CHUNK)
-            .zip(state.par_chunks_mut(CHUNK))
-            .zip(self.chunk_events.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, ((buf, st), ev))| {
-                ev.clear();
-                for (o, (out, s)) in buf.iter_mut().zip(st.iter_mut()).enumerate() {
-                    let k = c * CHUNK + o;
-                    let (i, j) = (bonds_static.i[k] as usize, bonds_static.j[k] as usize);
-                    match bond::step_bond(
-                        bonds_static,
-                        k,
-                        s,
-                        kin.pos[i],
-                        kin.pos[j],
-                        kin.vel[i],
-                        kin.vel[j],
-                        kin.omega[i],
-                        kin.omega[j],
-                        kin.radius[i],
-                        dt,
-                        step,
-                        bp,
-                    ) {
-                        BondOutcome::Force(f) => *out = f,
-                        BondOutcome::Inactive => *out = [0.0; 4],
-                        BondOutcome::Broke {
+        let bufs = Pieces::new(&mut self.bond_buf, CHUNK);
+        let states = Pieces::new(&mut state, CHUNK);
+        let events = Pieces::new(&mut self.chunk_events[..nchunks], 1);
+        team::for_pieces(nchunks, &|c| {
+            // Safety: each piece index comes once per call.
+            let (buf, st, ev) =
+                unsafe { (bufs.piece(c), states.piece(c), &mut events.piece(c)[0]) };
+            ev.clear();
+            for (o, (out, s)) in buf.iter_mut().zip(st.iter_mut()).enumerate() {
+                let k = c * CHUNK + o;
+                let (i, j) = (bonds_static.i[k] as usize, bonds_static.j[k] as usize);
+                match bond::step_bond(
+                    bonds_static,
+                    k,
+                    s,
+                    kin.pos[i],
+                    kin.pos[j],
+                    kin.vel[i],
+                    kin.vel[j],
+                    kin.omega[i],
+                    kin.omega[j],
+                    kin.radius[i],
+                    dt,
+                    step,
+                    bp,
+                ) {
+                    BondOutcome::Force(f) => *out = f,
+                    BondOutcome::Inactive => *out = [0.0; 4],
+                    BondOutcome::Broke {
+                        sigma,
+                        tau,
+                        energy,
+                        point,
+                        normal,
+                    } => {
+                        *out = [0.0; 4];
+                        let kind = match bond::classify(sigma, tau) {
+                            CrackMode::Tensile => EventKind::Tensile,
+                            CrackMode::Shear => EventKind::Shear,
+                        };
+                        ev.push(Event {
+                            step,
+                            kind,
+                            x: point[0],
+                            y: point[1],
+                            energy,
+                            i: kin.id[i].0,
+                            j: Some(kin.id[j].0),
                             sigma,
                             tau,
-                            energy,
-                            point,
-                            normal,
-                        } => {
-                            *out = [0.0; 4];
-                            let kind = match bond::classify(sigma, tau) {
-                                CrackMode::Tensile => EventKind::Tensile,
-                                CrackMode::Shear => EventKind::Shear,
-                            };
-                            ev.push(Event {
-                                step,
-                                kind,
-                                x: point[0],
-                                y: point[1],
-                                energy,
-                                i: kin.id[i].0,
-                                j: Some(kin.id[j].0),
-                                sigma,
-                                tau,
-                                angle: crack_angle(normal),
-                            });
-                        }
+                            angle: crack_angle(normal),
+                        });
                     }
                 }
-            });
+            }
+        });
         b.state = state;
         for ev in &self.chunk_events {
             self.broke += ev.len();
@@ -360,35 +364,42 @@ impl Forces {
         self.chunk_events.resize_with(nchunks, Vec::new);
         self.chunk_faults.resize(nchunks, None);
         let (ci, cj, cbond) = (&contacts.i, &contacts.j, &contacts.bond);
-        self.contact_buf
-            .par_chunks_mut(CHUNK)
-            .zip(contacts.hist.par_chunks_mut(CHUNK))
-            .zip(self.chunk_events.par_iter_mut())
-            .zip(self.chunk_faults.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, (((buf, hist), ev), fault))| {
-                ev.clear();
-                *fault = None;
-                for (o, (out, h)) in buf.iter_mut().zip(hist.iter_mut()).enumerate() {
-                    let k = c * CHUNK + o;
-                    let bk = cbond[k];
-                    if bk != u32::MAX {
-                        if let Some(b) = bonds {
-                            if b.intact(bk as usize) {
-                                *out = [0.0; 4];
-                                continue;
-                            }
+        let bufs = Pieces::new(&mut self.contact_buf, CHUNK);
+        let hists = Pieces::new(&mut contacts.hist, CHUNK);
+        let events = Pieces::new(&mut self.chunk_events[..nchunks], 1);
+        let faults = Pieces::new(&mut self.chunk_faults[..nchunks], 1);
+        team::for_pieces(nchunks, &|c| {
+            // Safety: each piece index comes once per call.
+            let (buf, hist, ev, fault) = unsafe {
+                (
+                    bufs.piece(c),
+                    hists.piece(c),
+                    &mut events.piece(c)[0],
+                    &mut faults.piece(c)[0],
+                )
+            };
+            ev.clear();
+            *fault = None;
+            for (o, (out, h)) in buf.iter_mut().zip(hist.iter_mut()).enumerate() {
+                let k = c * CHUNK + o;
+                let bk = cbond[k];
+                if bk != u32::MAX {
+                    if let Some(b) = bonds {
+                        if b.intact(bk as usize) {
+                            *out = [0.0; 4];
+                            continue;
                         }
                     }
-                    let (i, j) = (ci[k] as usize, cj[k] as usize);
-                    if kin.group[i] == CASING && kin.group[j] == CASING {
-                        // Inside the rigid casing: no force matters.
-                        *out = [0.0; 4];
-                        continue;
-                    }
-                    *out = pair_contact(kin, i, j, h, cp, dt, step, ev, fault);
                 }
-            });
+                let (i, j) = (ci[k] as usize, cj[k] as usize);
+                if kin.group[i] == CASING && kin.group[j] == CASING {
+                    // Inside the rigid casing: no force matters.
+                    *out = [0.0; 4];
+                    continue;
+                }
+                *out = pair_contact(kin, i, j, h, cp, dt, step, ev, fault);
+            }
+        });
         for ev in &self.chunk_events[..nchunks] {
             self.events.extend_from_slice(ev);
         }
