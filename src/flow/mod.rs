@@ -15,8 +15,8 @@ pub mod solve;
 
 use crate::config::{FluidSolver, Injection};
 use crate::state::{Bonds, Contacts, Particles};
+use crate::team::{self, Pieces};
 use network::{group_domains, signed_area, Locator, Topology, INTERIOR, OUTSIDE, SLIVER_AREA};
-use rayon::prelude::*;
 use solve::System;
 
 /// Fixed settings of a scene's fluid.
@@ -341,15 +341,21 @@ impl Flow {
     fn update_areas(&mut self, p: &Particles) -> bool {
         self.tri_area.resize(self.topo.tri.len(), 0.0);
         let tri = &self.topo.tri;
-        self.tri_area
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(crate::physics::CHUNK)
-            .map(|(t, a)| {
-                *a = signed_area(&p.pos, tri[t]);
-                *a <= 0.0
-            })
-            .reduce(|| false, |x, y| x || y)
+        let size = crate::physics::CHUNK;
+        let mut flips = vec![false; tri.len().div_ceil(size)];
+        let areas = Pieces::new(&mut self.tri_area, size);
+        let fl = Pieces::new(&mut flips, 1);
+        team::for_pieces(fl.count(), &|c| {
+            // Safety: each piece index comes once per call.
+            let (areas, f) = unsafe { (areas.piece(c), &mut fl.piece(c)[0]) };
+            let mut any = false;
+            for (o, a) in areas.iter_mut().enumerate() {
+                *a = signed_area(&p.pos, tri[c * size + o]);
+                any |= *a <= 0.0;
+            }
+            *f = any;
+        });
+        flips.contains(&true)
     }
 
     /// Channel rule, apertures and conductances; returns whether the domain grouping changed.
@@ -387,65 +393,91 @@ impl Flow {
             &self.forced_open,
             &self.edge_kind,
         );
-        let changed = self
-            .gap_ref
-            .par_iter_mut()
-            .zip(self.channel.par_iter_mut())
-            .zip(self.aperture.par_iter_mut())
-            .zip(
-                self.conductance
-                    .par_iter_mut()
-                    .zip(self.open.par_iter_mut()),
-            )
-            .enumerate()
-            .with_min_len(crate::physics::CHUNK)
-            .map(|(e, (((gref, chan), ap), (cond, open)))| {
-                let [i, j] = edges[e];
-                let (i, j) = (i as usize, j as usize);
-                let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
-                let (ri, rj) = (p.radius[i], p.radius[j]);
-                let gap = (d[0] * d[0] + d[1] * d[1]).sqrt() - ri - rj;
-                if gref.is_nan() {
-                    *gref = gap.max(0.0);
-                }
-                let b = edge_bond[e];
-                let bonded = b != u32::MAX && bonds.is_some_and(|bs| bs.intact(b as usize));
-                let force = if bonded {
-                    bonds.map_or(0.0, |bs| bs.state[b as usize].fn_)
-                } else if edge_contact[e] != u32::MAX {
-                    contacts.hist[edge_contact[e] as usize].fn_
-                } else {
-                    0.0
-                };
-                let channel = match kind[e] {
-                    EDGE_SEALED => false,
-                    EDGE_SLIT => true,
-                    _ => bonded || gap < prm.gap_max,
-                };
-                let w = if kind[e] == EDGE_SLIT {
-                    // The slit's own width is an open aperture, not packing skeleton.
-                    prm.initial_aperture + gap.max(0.0)
-                } else if force > 0.0 {
-                    prm.initial_aperture * prm.half_aperture_force
-                        / (force + prm.half_aperture_force)
-                } else {
-                    prm.initial_aperture + (gap - *gref).max(0.0)
-                };
-                *chan = channel;
-                *ap = w;
-                // Lp = 2 (2 ri rj / (ri + rj)) (eq 5.2).
-                *cond = if channel {
-                    w * w * w * (ri + rj) / (48.0 * prm.viscosity * ri * rj)
-                } else {
-                    0.0
-                };
-                let o = kind[e] != EDGE_SEALED && (!channel || forced[e]);
-                let flipped = o != *open;
-                *open = o;
-                flipped
-            })
-            .reduce(|| false, |a, b| a || b);
-        changed
+        let edge = |e: usize,
+                    gref: &mut f64,
+                    chan: &mut bool,
+                    ap: &mut f64,
+                    cond: &mut f64,
+                    open: &mut bool|
+         -> bool {
+            let [i, j] = edges[e];
+            let (i, j) = (i as usize, j as usize);
+            let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let gap = (d[0] * d[0] + d[1] * d[1]).sqrt() - ri - rj;
+            if gref.is_nan() {
+                *gref = gap.max(0.0);
+            }
+            let b = edge_bond[e];
+            let bonded = b != u32::MAX && bonds.is_some_and(|bs| bs.intact(b as usize));
+            let force = if bonded {
+                bonds.map_or(0.0, |bs| bs.state[b as usize].fn_)
+            } else if edge_contact[e] != u32::MAX {
+                contacts.hist[edge_contact[e] as usize].fn_
+            } else {
+                0.0
+            };
+            let channel = match kind[e] {
+                EDGE_SEALED => false,
+                EDGE_SLIT => true,
+                _ => bonded || gap < prm.gap_max,
+            };
+            let w = if kind[e] == EDGE_SLIT {
+                // The slit's own width is an open aperture, not packing skeleton.
+                prm.initial_aperture + gap.max(0.0)
+            } else if force > 0.0 {
+                prm.initial_aperture * prm.half_aperture_force / (force + prm.half_aperture_force)
+            } else {
+                prm.initial_aperture + (gap - *gref).max(0.0)
+            };
+            *chan = channel;
+            *ap = w;
+            // Lp = 2 (2 ri rj / (ri + rj)) (eq 5.2).
+            *cond = if channel {
+                w * w * w * (ri + rj) / (48.0 * prm.viscosity * ri * rj)
+            } else {
+                0.0
+            };
+            let o = kind[e] != EDGE_SEALED && (!channel || forced[e]);
+            let flipped = o != *open;
+            *open = o;
+            flipped
+        };
+        // On the step's thread team, in fixed pieces (see `crate::team`).
+        let size = crate::physics::CHUNK;
+        let mut flips = vec![false; ne.div_ceil(size)];
+        let gr = Pieces::new(&mut self.gap_ref, size);
+        let ch = Pieces::new(&mut self.channel, size);
+        let apt = Pieces::new(&mut self.aperture, size);
+        let co = Pieces::new(&mut self.conductance, size);
+        let op = Pieces::new(&mut self.open, size);
+        let fl = Pieces::new(&mut flips, 1);
+        team::for_pieces(fl.count(), &|c| {
+            // Safety: each piece index comes once per call.
+            let (gr, ch, apt, co, op, f) = unsafe {
+                (
+                    gr.piece(c),
+                    ch.piece(c),
+                    apt.piece(c),
+                    co.piece(c),
+                    op.piece(c),
+                    &mut fl.piece(c)[0],
+                )
+            };
+            let mut any = false;
+            for o in 0..gr.len() {
+                any |= edge(
+                    c * size + o,
+                    &mut gr[o],
+                    &mut ch[o],
+                    &mut apt[o],
+                    &mut co[o],
+                    &mut op[o],
+                );
+            }
+            *f = any;
+        });
+        flips.contains(&true)
     }
 
     /// Install a grouping: domain of each triangle, CSR of triangles, held pressures, volumes.
