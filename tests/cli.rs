@@ -243,7 +243,6 @@ fn a_specimen_cut_into_many_pieces_gives_the_same_archive_on_1_2_and_3_threads()
         n > 512,
         "only {n} particles: the loops are not cut into pieces"
     );
-    let events = std::fs::metadata(run(&dirs[0]).join("events.parquet")).unwrap();
     let out = Command::new(python())
         .arg("-c")
         .arg("import sys, pyarrow.parquet as pq; print(pq.read_table(sys.argv[1]).num_rows)")
@@ -251,10 +250,7 @@ fn a_specimen_cut_into_many_pieces_gives_the_same_archive_on_1_2_and_3_threads()
         .output()
         .unwrap();
     let rows: usize = String::from_utf8_lossy(&out.stdout).trim().parse().unwrap();
-    assert!(
-        rows > 20 && events.len() > 0,
-        "only {rows} events: the run did not crack"
-    );
+    assert!(rows > 20, "only {rows} events: the run did not crack");
     let first = fingerprint(&run(&dirs[0]));
     for d in &dirs[1..] {
         assert_eq!(first, fingerprint(&run(d)));
