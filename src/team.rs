@@ -227,6 +227,47 @@ impl<'a, T> Pieces<'a, T> {
     }
 }
 
+/// A slice whose distinct elements may be written from different team members.
+pub struct Scatter<'a, T> {
+    ptr: *mut T,
+    len: usize,
+    _borrow: PhantomData<&'a mut [T]>,
+}
+
+unsafe impl<T: Send> Sync for Scatter<'_, T> {}
+unsafe impl<T: Send> Send for Scatter<'_, T> {}
+
+impl<'a, T> Scatter<'a, T> {
+    pub fn new(data: &'a mut [T]) -> Scatter<'a, T> {
+        Scatter {
+            ptr: data.as_mut_ptr(),
+            len: data.len(),
+            _borrow: PhantomData,
+        }
+    }
+
+    /// Write element `k`.
+    ///
+    /// # Safety
+    /// No two callers may write the same element during one `for_pieces` call.
+    pub unsafe fn write(&self, k: usize, v: T) {
+        assert!(k < self.len);
+        unsafe { *self.ptr.add(k) = v }
+    }
+
+    /// Read element `k`.
+    ///
+    /// # Safety
+    /// No other caller may write element `k` during one `for_pieces` call.
+    pub unsafe fn read(&self, k: usize) -> T
+    where
+        T: Copy,
+    {
+        assert!(k < self.len);
+        unsafe { *self.ptr.add(k) }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -188,7 +188,7 @@ fn mass_balance_is_exact_across_network_rebuilds() {
             }
             builds += 1;
         }
-        f.step(&p, None, &contacts, builds, dt, step)
+        f.step(&p, None, &contacts, builds, dt, step, 1, 0)
             .expect("flow step");
         let lhs = f.injected - f.drained;
         let rhs = f.stored() - stored0;
@@ -222,7 +222,7 @@ fn an_unsaturated_domain_keeps_zero_pressure_until_full() {
     let mut filled = 0;
     let mut was_dry = vec![false; f.domains()];
     for step in 0..3000u64 {
-        f.step(&p, None, &contacts, 0, 1e-4, step)
+        f.step(&p, None, &contacts, 0, 1e-4, step, 1, 0)
             .expect("flow step");
         for d in 0..f.domains() {
             if d == src {
@@ -276,7 +276,7 @@ fn borehole_history(
     f.injecting = true;
     let mut h = Vec::new();
     for step in 0..steps {
-        f.step(&p, None, &contacts, 0, dt, step)
+        f.step(&p, None, &contacts, 0, dt, step, 1, 0)
             .map_err(|e| e.to_string())?;
         h.push(f.borehole_pressure());
     }
@@ -413,4 +413,83 @@ fn a_dry_scene_has_no_fluid() {
         "{}",
         err[0]
     );
+}
+
+/// A small bonded specimen with a borehole, injecting fast enough to crack within 30,000 steps.
+/// gap_max of 1 um makes a broken bond stop being a channel as soon as the crack opens.
+const CRACKING_BOREHOLE: &str = "\
+seed: 5
+scene: hydrofrac_rock
+specimen: {shape: borehole, width: 50 mm, height: 50 mm, borehole_radius: 6 mm, rmin: 0.75 mm, rmax: 1.5 mm}
+material: {young_modulus: 66 GPa, stiffness_ratio: 0.55, shear_strength: 157.5 MPa, tensile_strength: 15.8 MPa, friction: 0.5, poisson_ratio: 0.25}
+loading: {confining_x: 10 MPa, confining_y: 5 MPa, confine_tolerance: 0.05, max_steps: 60000}
+fluid: {viscosity: 0.1 mPa.s, initial_aperture: 7e-7 m, gap_max: 0.001 mm, pressurization_rate: 50 MPa/s, time_compression: 100000}
+";
+
+/// The network computes apertures and flows only on the edges next to live domains and
+/// measures gaps only of pairs without an intact bond. Against the same run computing every
+/// edge each step (as before a recorded frame), nothing may differ in any bit, through cracking
+/// and regroupings; and the channel flags equal the channel rule evaluated from scratch.
+#[test]
+fn skipping_dry_edges_and_bonded_pairs_changes_nothing() {
+    let pl = pipeline(CRACKING_BOREHOLE);
+    let pack = dempipe::pack::pack(&dempipe::pack::PackParams::of(&pl)).expect("pack");
+    let mut lazy = Scene::build(&pl, &pack).expect("scene");
+    let mut full = Scene::build(&pl, &pack).expect("scene");
+    full.flow.as_mut().unwrap().frame_every = 1;
+    let mut peak: f64 = 0.0;
+    let mut partial_steps = 0;
+    for step in 0..60_000 {
+        for s in [&mut lazy, &mut full] {
+            s.prepare_step();
+            dempipe::integrate::step(s).expect("step");
+        }
+        let (a, b) = (lazy.flow.as_ref().unwrap(), full.flow.as_ref().unwrap());
+        assert_eq!(
+            a.borehole_pressure().to_bits(),
+            b.borehole_pressure().to_bits(),
+            "step {step}"
+        );
+        assert_eq!(a.fluid, b.fluid, "step {step}");
+        assert_eq!(a.flow_rate, b.flow_rate, "step {step}");
+        assert_eq!(lazy.particles.pos, full.particles.pos, "step {step}");
+        peak = peak.max(a.borehole_pressure());
+        let flowing = a.flow_rate.iter().filter(|&&q| q != 0.0).count();
+        if flowing > 0 && 4 * flowing < a.topo.edge.len() {
+            partial_steps += 1;
+        }
+        if lazy.cracks_tensile + lazy.cracks_shear >= 20 {
+            break;
+        }
+    }
+    let f = lazy.flow.as_ref().unwrap();
+    let cracks = lazy.cracks_tensile + lazy.cracks_shear;
+    assert!(cracks >= 20, "{cracks} cracks, peak {peak:e} Pa");
+    assert!(f.domain_rebuilds > 0, "no regrouping");
+    assert!(
+        partial_steps > 1000,
+        "{partial_steps} steps with a partly wet network"
+    );
+    // The channel rule from scratch: an intact bond, or a gap under gap_max.
+    let (p, bonds) = (&lazy.particles, lazy.bonds.as_ref().unwrap());
+    let mut broken_channels = 0;
+    for (e, &[i, j]) in f.topo.edge.iter().enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        let k = (0..bonds.len()).find(|&k| {
+            let (a, b) = (bonds.i[k] as usize, bonds.j[k] as usize);
+            (a.min(b), a.max(b)) == (i.min(j), i.max(j))
+        });
+        let intact = k.is_some_and(|k| bonds.intact(k));
+        let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
+        let gap = (d[0] * d[0] + d[1] * d[1]).sqrt() - p.radius[i] - p.radius[j];
+        assert_eq!(
+            f.channel[e],
+            intact || gap < f.params.gap_max,
+            "edge {e} ({i}, {j})"
+        );
+        if k.is_some() && !intact && !f.channel[e] {
+            broken_channels += 1;
+        }
+    }
+    assert!(broken_channels > 0, "no broken bond opened a crack");
 }

@@ -15,7 +15,7 @@ pub mod solve;
 
 use crate::config::{FluidSolver, Injection};
 use crate::state::{Bonds, Contacts, Particles};
-use crate::team::{self, Pieces};
+use crate::team::{self, Pieces, Scatter};
 use network::{group_domains, signed_area, Locator, Topology, INTERIOR, OUTSIDE, SLIVER_AREA};
 use solve::System;
 
@@ -79,6 +79,12 @@ const EDGE_SEALED: u8 = 1;
 /// The slit: a channel of the slit's clear width.
 const EDGE_SLIT: u8 = 2;
 
+/// Edge classes of the channel rule: a casing edge never changes, a pair with an intact bond is
+/// a channel until the bond breaks, and any other pair is a channel while its gap is small.
+const CLASS_FIXED: u8 = 0;
+const CLASS_BONDED: u8 = 1;
+const CLASS_FREE: u8 = 2;
+
 /// The pressure update diverged.
 #[derive(Debug, Clone, thiserror::Error)]
 #[error("step {step}: fluid pressure {pressure:.4e} Pa in domain {domain} near ({x:.4e}, {y:.4e}) m is not finite or exceeds numerics.max_pressure = {limit:.3e} Pa: the {solver} pressure update is unstable at {substep:.4e} s per fluid step (explicit limit {stable:.4e} s); use numerics.fluid_solver: implicit or numerics.fluid_substeps: true")]
@@ -131,10 +137,29 @@ pub struct Flow {
     gap_ref: Vec<f64>,
     pub channel: Vec<bool>,
     /// Aperture w [m], conductance w^3/(12 mu Lp) [m^2/(Pa s)] and flow rate of the last step
-    /// from the edge's first triangle to its second (or out of the specimen) [m^2/s].
+    /// from the edge's first triangle to its second (or out of the specimen) [m^2/s]. Aperture
+    /// and conductance are current on the `wet` edges (on all edges after a full pass).
     pub aperture: Vec<f64>,
     pub conductance: Vec<f64>,
     pub flow_rate: Vec<f64>,
+    /// Edges that can carry flow this step (ascending), the pieces they were found in, and the
+    /// edges whose flow rate the last move wrote.
+    wet: Vec<u32>,
+    piece_wet: Vec<Vec<u32>>,
+    /// Edges with an intact bond and the other edges outside the casing (valid while
+    /// `classed`), the bond breaks seen when they were last sorted, and whether classing
+    /// changed an open flag.
+    bonded_edges: Vec<u32>,
+    free_edges: Vec<u32>,
+    classed: bool,
+    breaks_seen: u64,
+    flags_changed: bool,
+    moved: Vec<u32>,
+    /// Per domain: it has fluid under pressure, or could take some this step (free domains that
+    /// are saturated or pressurized, the injection domain, domains held above zero).
+    live: Vec<bool>,
+    /// Every step whose network is recorded in a frame computes all apertures (0: none).
+    pub frame_every: u64,
     pub tri_area: Vec<f64>,
     pub tri_domain: Vec<u32>,
     /// Per edge: the domains of its two triangles (OUTSIDE beyond the hull).
@@ -169,6 +194,18 @@ pub struct Flow {
     /// Fluid force on each particle in the last step [N/m].
     pub force: Vec<[f64; 2]>,
     sys: System,
+    /// Implicit solve: candidate domains of this step, the domains whose flow pressure it set
+    /// (reset next step), whether `flux_p` must be rebuilt (new domains), row of each domain and
+    /// whether it is in the system (all false between steps).
+    cand: Vec<u32>,
+    flux_set: Vec<u32>,
+    flux_stale: bool,
+    active: Vec<bool>,
+    /// Live domains, ascending, and the pieces they were found in.
+    live_list: Vec<u32>,
+    piece_live: Vec<Vec<u32>>,
+    /// A pressure of the last update is not finite or above `max_pressure`.
+    pressure_bad: bool,
     row_of: Vec<u32>,
     x: Vec<f64>,
     flux_p: Vec<f64>,
@@ -215,6 +252,16 @@ impl Flow {
             aperture: Vec::new(),
             conductance: Vec::new(),
             flow_rate: Vec::new(),
+            wet: Vec::new(),
+            piece_wet: Vec::new(),
+            bonded_edges: Vec::new(),
+            free_edges: Vec::new(),
+            classed: false,
+            breaks_seen: 0,
+            flags_changed: false,
+            moved: Vec::new(),
+            live: Vec::new(),
+            frame_every: 0,
             tri_area: Vec::new(),
             tri_domain: Vec::new(),
             edge_dom: Vec::new(),
@@ -240,6 +287,13 @@ impl Flow {
             substeps: 1,
             force: vec![[0.0; 2]; p.len()],
             sys: System::default(),
+            cand: Vec::new(),
+            flux_set: Vec::new(),
+            flux_stale: true,
+            active: Vec::new(),
+            live_list: Vec::new(),
+            piece_live: Vec::new(),
+            pressure_bad: false,
             row_of: Vec::new(),
             x: Vec::new(),
             flux_p: Vec::new(),
@@ -247,7 +301,7 @@ impl Flow {
         };
         f.attach(p, bonds, contacts);
         f.update_areas(p);
-        f.update_channels(p, bonds, contacts);
+        f.update_channels(p, bonds, contacts, true, 0);
         let (dom, n) = group_domains(&f.topo, &f.open);
         f.set_domains(dom, n, p);
         // Initial fluid: the borehole full at zero pressure, the rock at its initial saturation.
@@ -324,6 +378,7 @@ impl Flow {
         let ne = self.topo.edge.len();
         self.edge_contact.clear();
         self.edge_bond.clear();
+        self.classed = false;
         for e in &self.topo.edge {
             let (i, j) = (e[0], e[1]);
             let c = bsearch_pair(&contacts.i, &contacts.j, i, j);
@@ -358,22 +413,27 @@ impl Flow {
         flips.contains(&true)
     }
 
-    /// Channel rule, apertures and conductances; returns whether the domain grouping changed.
+    /// Channel rule for every edge, then apertures and conductances for the edges that can carry
+    /// flow this step (`wet`: those touching a live domain or a side held above zero, or all of
+    /// them when `all`); returns whether the domain grouping changed. Apertures and conductances
+    /// of the other edges are stale: between two domains at zero pressure no fluid moves whatever
+    /// their value, so the pressure solve and the flows skip them with the same result.
     fn update_channels(
         &mut self,
         p: &Particles,
         bonds: Option<&Bonds>,
         contacts: &Contacts,
+        all: bool,
+        breaks: u64,
     ) -> bool {
         let ne = self.topo.edge.len();
-        let prm = &self.params;
         if self.forced_open.len() != ne {
-            self.edge_kind = casing_edges(&self.topo, prm.casing.as_ref(), &p.pos);
+            self.edge_kind = casing_edges(&self.topo, self.params.casing.as_ref(), &p.pos);
             self.forced_open = sliver_edges(
                 &self.topo,
                 &self.tri_area,
                 &p.pos,
-                prm.rmin,
+                self.params.rmin,
                 &self.edge_kind,
             );
             if self.gap_ref.len() != ne {
@@ -384,105 +444,239 @@ impl Flow {
             self.aperture = vec![0.0; ne];
             self.conductance = vec![0.0; ne];
             self.flow_rate = vec![0.0; ne];
+            self.moved.clear();
+            self.classed = false;
         }
-        // Each edge writes only its own slots: parallel and deterministic.
-        let edges = &self.topo.edge;
-        let (edge_bond, edge_contact, forced, kind) = (
-            &self.edge_bond,
-            &self.edge_contact,
-            &self.forced_open,
-            &self.edge_kind,
-        );
-        let edge = |e: usize,
-                    gref: &mut f64,
-                    chan: &mut bool,
-                    ap: &mut f64,
-                    cond: &mut f64,
-                    open: &mut bool|
-         -> bool {
-            let [i, j] = edges[e];
-            let (i, j) = (i as usize, j as usize);
-            let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
-            let (ri, rj) = (p.radius[i], p.radius[j]);
-            let gap = (d[0] * d[0] + d[1] * d[1]).sqrt() - ri - rj;
-            if gref.is_nan() {
-                *gref = gap.max(0.0);
-            }
-            let b = edge_bond[e];
-            let bonded = b != u32::MAX && bonds.is_some_and(|bs| bs.intact(b as usize));
-            let force = if bonded {
-                bonds.map_or(0.0, |bs| bs.state[b as usize].fn_)
-            } else if edge_contact[e] != u32::MAX {
-                contacts.hist[edge_contact[e] as usize].fn_
-            } else {
-                0.0
-            };
-            let channel = match kind[e] {
-                EDGE_SEALED => false,
-                EDGE_SLIT => true,
-                _ => bonded || gap < prm.gap_max,
-            };
-            let w = if kind[e] == EDGE_SLIT {
-                // The slit's own width is an open aperture, not packing skeleton.
-                prm.initial_aperture + gap.max(0.0)
-            } else if force > 0.0 {
-                prm.initial_aperture * prm.half_aperture_force / (force + prm.half_aperture_force)
-            } else {
-                prm.initial_aperture + (gap - *gref).max(0.0)
-            };
-            *chan = channel;
-            *ap = w;
-            // Lp = 2 (2 ri rj / (ri + rj)) (eq 5.2).
-            *cond = if channel {
-                w * w * w * (ri + rj) / (48.0 * prm.viscosity * ri * rj)
-            } else {
-                0.0
-            };
-            let o = kind[e] != EDGE_SEALED && (!channel || forced[e]);
-            let flipped = o != *open;
-            *open = o;
-            flipped
-        };
-        // On the step's thread team, in fixed pieces (see `crate::team`).
+        let flipped = self.update_flags(p, bonds, breaks);
+        self.collect_wet(all);
+        self.wet_hydraulics(p, bonds, contacts);
+        flipped
+    }
+
+    /// Channel and open flags of every edge; true if any open flag changed. Once the edges are
+    /// classed, only pairs without an intact bond need their gap measured: a bonded pair stays a
+    /// channel until its bond breaks (checked only when `breaks` moved) and casing edges never
+    /// change.
+    fn update_flags(&mut self, p: &Particles, bonds: Option<&Bonds>, breaks: u64) -> bool {
         let size = crate::physics::CHUNK;
-        let mut flips = vec![false; ne.div_ceil(size)];
+        if !self.classed {
+            self.classify(p, bonds);
+            self.breaks_seen = breaks;
+            return self.flags_changed;
+        }
+        if breaks != self.breaks_seen {
+            self.breaks_seen = breaks;
+            let edge_bond = &self.edge_bond;
+            let intact = |e: &u32| {
+                let b = edge_bond[*e as usize];
+                bonds.is_some_and(|bs| bs.intact(b as usize))
+            };
+            let before = self.free_edges.len();
+            for &e in &self.bonded_edges {
+                if !intact(&e) {
+                    self.free_edges.push(e);
+                }
+            }
+            if self.free_edges.len() > before {
+                self.bonded_edges.retain(intact);
+            }
+        }
+        let free = &self.free_edges;
+        let pieces = free.len().div_ceil(size);
+        let mut flips = vec![false; pieces];
+        let edges = &self.topo.edge;
+        let forced = &self.forced_open;
+        let gap_max = self.params.gap_max;
+        let ch = Scatter::new(&mut self.channel);
+        let op = Scatter::new(&mut self.open);
+        let fl = Pieces::new(&mut flips, 1);
+        team::for_pieces(pieces, &|c| {
+            let mut any = false;
+            for &e in &free[c * size..((c + 1) * size).min(free.len())] {
+                let e = e as usize;
+                let [i, j] = edges[e];
+                let (i, j) = (i as usize, j as usize);
+                let channel = gap_below(p, i, j, gap_max);
+                let open = !channel || forced[e];
+                // Safety: the free edges are distinct, each in one piece.
+                unsafe {
+                    any |= open != op.read(e);
+                    ch.write(e, channel);
+                    op.write(e, open);
+                }
+            }
+            // Safety: each piece index comes once per call.
+            unsafe { fl.piece(c)[0] = any };
+        });
+        flips.contains(&true)
+    }
+
+    /// Flags of every edge from scratch, reference gaps of new edges, and the edge classes.
+    fn classify(&mut self, p: &Particles, bonds: Option<&Bonds>) {
+        let ne = self.topo.edge.len();
+        let size = crate::physics::CHUNK;
+        let pieces = ne.div_ceil(size);
+        let mut flips = vec![false; pieces];
+        let mut class = vec![CLASS_FIXED; ne];
+        let edges = &self.topo.edge;
+        let (edge_bond, forced, kind) = (&self.edge_bond, &self.forced_open, &self.edge_kind);
+        let gap_max = self.params.gap_max;
         let gr = Pieces::new(&mut self.gap_ref, size);
         let ch = Pieces::new(&mut self.channel, size);
-        let apt = Pieces::new(&mut self.aperture, size);
-        let co = Pieces::new(&mut self.conductance, size);
         let op = Pieces::new(&mut self.open, size);
+        let cl = Pieces::new(&mut class, size);
         let fl = Pieces::new(&mut flips, 1);
-        team::for_pieces(fl.count(), &|c| {
+        team::for_pieces(pieces, &|c| {
             // Safety: each piece index comes once per call.
-            let (gr, ch, apt, co, op, f) = unsafe {
+            let (gr, ch, op, cl, f) = unsafe {
                 (
                     gr.piece(c),
                     ch.piece(c),
-                    apt.piece(c),
-                    co.piece(c),
                     op.piece(c),
+                    cl.piece(c),
                     &mut fl.piece(c)[0],
                 )
             };
             let mut any = false;
             for o in 0..gr.len() {
-                any |= edge(
-                    c * size + o,
-                    &mut gr[o],
-                    &mut ch[o],
-                    &mut apt[o],
-                    &mut co[o],
-                    &mut op[o],
-                );
+                let e = c * size + o;
+                let [i, j] = edges[e];
+                let (i, j) = (i as usize, j as usize);
+                if gr[o].is_nan() {
+                    gr[o] = gap(p, i, j).max(0.0);
+                }
+                let b = edge_bond[e];
+                let bonded = b != u32::MAX && bonds.is_some_and(|bs| bs.intact(b as usize));
+                let channel = match kind[e] {
+                    EDGE_SEALED => false,
+                    EDGE_SLIT => true,
+                    _ if bonded => true,
+                    _ => gap_below(p, i, j, gap_max),
+                };
+                cl[o] = if kind[e] != EDGE_NORMAL {
+                    CLASS_FIXED
+                } else if bonded {
+                    CLASS_BONDED
+                } else {
+                    CLASS_FREE
+                };
+                ch[o] = channel;
+                let open = kind[e] != EDGE_SEALED && (!channel || forced[e]);
+                any |= open != op[o];
+                op[o] = open;
             }
             *f = any;
         });
-        flips.contains(&true)
+        self.bonded_edges.clear();
+        self.free_edges.clear();
+        for (e, &c) in class.iter().enumerate() {
+            match c {
+                CLASS_BONDED => self.bonded_edges.push(e as u32),
+                CLASS_FREE => self.free_edges.push(e as u32),
+                _ => {}
+            }
+        }
+        self.classed = true;
+        self.flags_changed = flips.contains(&true);
+    }
+
+    /// The edges that can carry flow this step, ascending: all of them, or those of the live
+    /// domains' triangles and the hull edges on sides held above zero (when few domains are
+    /// live), or those the flat test picks.
+    fn collect_wet(&mut self, all: bool) {
+        let ne = self.topo.edge.len();
+        self.wet.clear();
+        if all {
+            self.wet.extend(0..ne as u32);
+            return;
+        }
+        let live = &self.live_list;
+        let side_live = self.params.sides.map(|s| s.is_some_and(|ps| ps != 0.0));
+        if live.len() * 8 <= self.live.len() {
+            for &d in live {
+                let (lo, hi) = (self.dom_offset[d as usize], self.dom_offset[d as usize + 1]);
+                for &t in &self.dom_tri[lo as usize..hi as usize] {
+                    self.wet.extend_from_slice(&self.topo.tri_edge[t as usize]);
+                }
+            }
+            if side_live.contains(&true) {
+                for e in 0..ne {
+                    let s = self.topo.edge_side[e];
+                    if s != INTERIOR && side_live[s as usize] {
+                        self.wet.push(e as u32);
+                    }
+                }
+            }
+            self.wet.sort_unstable();
+            self.wet.dedup();
+            return;
+        }
+        let size = crate::physics::CHUNK;
+        let pieces = ne.div_ceil(size);
+        self.piece_wet.resize_with(pieces, Vec::new);
+        let (live, edge_dom, edge_side) = (&self.live, &self.edge_dom, &self.topo.edge_side);
+        let wl = Pieces::new(&mut self.piece_wet, 1);
+        team::for_pieces(pieces, &|c| {
+            // Safety: each piece index comes once per call.
+            let wet = unsafe { &mut wl.piece(c)[0] };
+            wet.clear();
+            for e in c * size..((c + 1) * size).min(ne) {
+                let [da, db] = edge_dom[e];
+                let on = live[da as usize]
+                    || if db == OUTSIDE {
+                        side_live[edge_side[e] as usize]
+                    } else {
+                        live[db as usize]
+                    };
+                if on {
+                    wet.push(e as u32);
+                }
+            }
+        });
+        for w in &self.piece_wet {
+            self.wet.extend_from_slice(w);
+        }
+    }
+
+    /// Apertures and conductances of the wet edges.
+    fn wet_hydraulics(&mut self, p: &Particles, bonds: Option<&Bonds>, contacts: &Contacts) {
+        let size = crate::physics::CHUNK;
+        let (wet, edges, prm) = (&self.wet, &self.topo.edge, &self.params);
+        let (edge_bond, edge_contact, kind) =
+            (&self.edge_bond, &self.edge_contact, &self.edge_kind);
+        let (gref, channel) = (&self.gap_ref, &self.channel);
+        let apt = Scatter::new(&mut self.aperture);
+        let co = Scatter::new(&mut self.conductance);
+        team::for_pieces(wet.len().div_ceil(size), &|c| {
+            for &e in &wet[c * size..((c + 1) * size).min(wet.len())] {
+                let e = e as usize;
+                let [i, j] = edges[e];
+                let (i, j) = (i as usize, j as usize);
+                let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
+                let b = edge_bond[e];
+                let bonded = b != u32::MAX && bonds.is_some_and(|bs| bs.intact(b as usize));
+                let link = Link {
+                    gap: (d[0] * d[0] + d[1] * d[1]).sqrt() - p.radius[i] - p.radius[j],
+                    gap_ref: gref[e],
+                    channel: channel[e],
+                    bond: if bonded { b } else { u32::MAX },
+                    contact: edge_contact[e],
+                    kind: kind[e],
+                };
+                let (w, cond) = link.hydraulics(prm, i, j, p, bonds, contacts);
+                // Safety: the wet edges are distinct, each in one piece.
+                unsafe {
+                    apt.write(e, w);
+                    co.write(e, cond);
+                }
+            }
+        });
     }
 
     /// Install a grouping: domain of each triangle, CSR of triangles, held pressures, volumes.
     fn set_domains(&mut self, dom: Vec<u32>, n: usize, p: &Particles) {
         self.tri_domain = dom;
+        self.flux_stale = true;
         self.edge_dom = self
             .topo
             .edge_tri
@@ -682,7 +876,7 @@ impl Flow {
         self.forced_open.clear();
         self.attach(p, bonds, contacts);
         self.update_areas(p);
-        self.update_channels(p, bonds, contacts);
+        self.update_channels(p, bonds, contacts, true, self.breaks_seen);
         self.source_tri = OUTSIDE;
         self.install(p, &new, &new_p);
         self.retriangulations += 1;
@@ -698,36 +892,88 @@ impl Flow {
         self.derive_pressures();
     }
 
-    /// P = Kf max(0, Vf - Vc) / V for free domains; held domains keep their pressure.
+    /// P = Kf max(0, Vf - Vc) / V for free domains; held domains keep their pressure. Notes
+    /// whether any pressure is not finite or above `max_pressure`.
     fn derive_pressures(&mut self) {
         let kf = self.params.bulk_modulus;
-        for d in 0..self.domains() {
-            self.pressure[d] = if self.held[d].is_nan() {
-                if self.volume[d] > 0.0 {
-                    kf * (self.fluid[d] - self.capacity[d].max(0.0)).max(0.0) / self.volume[d]
+        let limit = self.params.max_pressure;
+        let (held, fluid, capacity, volume) =
+            (&self.held, &self.fluid, &self.capacity, &self.volume);
+        let size = crate::physics::CHUNK;
+        let pr = Pieces::new(&mut self.pressure, size);
+        let mut bad = vec![false; pr.count()];
+        let bd = Pieces::new(&mut bad, 1);
+        team::for_pieces(pr.count(), &|c| {
+            // Safety: each piece index comes once per call.
+            let (pr, bad) = unsafe { (pr.piece(c), &mut bd.piece(c)[0]) };
+            for (o, p) in pr.iter_mut().enumerate() {
+                let d = c * size + o;
+                *p = if held[d].is_nan() {
+                    if volume[d] > 0.0 {
+                        kf * (fluid[d] - capacity[d].max(0.0)).max(0.0) / volume[d]
+                    } else {
+                        0.0
+                    }
                 } else {
-                    0.0
-                }
-            } else {
-                self.held[d]
-            };
-        }
+                    held[d]
+                };
+                *bad |= !(p.is_finite() && *p <= limit);
+            }
+        });
+        self.pressure_bad = bad.contains(&true);
     }
 
-    /// Domain volumes from the triangle areas; every change of V is a change of pore space.
+    /// Domain volumes from the triangle areas (every change of V is a change of pore space), and
+    /// the live domains.
     fn update_volumes(&mut self) {
-        for d in 0..self.domains() {
-            let tris = &self.dom_tri[self.dom_offset[d] as usize..self.dom_offset[d + 1] as usize];
-            let v: f64 = tris
-                .iter()
-                .map(|&t| self.tri_area[t as usize].max(0.0))
-                .sum();
-            self.capacity[d] += v - self.volume[d];
-            self.volume[d] = v;
+        let n = self.domains();
+        self.live.resize(n, false);
+        let inj = self.injection_domain();
+        let (dom_offset, dom_tri, tri_area) = (&self.dom_offset, &self.dom_tri, &self.tri_area);
+        let (held, fluid, pressure) = (&self.held, &self.fluid, &self.pressure);
+        let size = crate::physics::CHUNK;
+        let vol = Pieces::new(&mut self.volume, size);
+        self.piece_live.resize_with(vol.count(), Vec::new);
+        let cap = Pieces::new(&mut self.capacity, size);
+        let live = Pieces::new(&mut self.live, size);
+        let ll = Pieces::new(&mut self.piece_live, 1);
+        team::for_pieces(vol.count(), &|c| {
+            // Safety: each piece index comes once per call.
+            let (vol, cap, live, list) = unsafe {
+                (
+                    vol.piece(c),
+                    cap.piece(c),
+                    live.piece(c),
+                    &mut ll.piece(c)[0],
+                )
+            };
+            list.clear();
+            for o in 0..vol.len() {
+                let d = c * size + o;
+                let tris = &dom_tri[dom_offset[d] as usize..dom_offset[d + 1] as usize];
+                let v: f64 = tris.iter().map(|&t| tri_area[t as usize].max(0.0)).sum();
+                cap[o] += v - vol[o];
+                vol[o] = v;
+                live[o] = Some(d) == inj
+                    || if held[d].is_nan() {
+                        fluid[d] > cap[o].max(0.0) || pressure[d] > 0.0
+                    } else {
+                        held[d] != 0.0
+                    };
+                if live[o] {
+                    list.push(d as u32);
+                }
+            }
+        });
+        self.live_list.clear();
+        for l in &self.piece_live[..vol.count()] {
+            self.live_list.extend_from_slice(l);
         }
     }
 
-    /// One step of the fluid, `dt` [s]: network update, pressure solve, flows.
+    /// One step of the fluid, `dt` [s] covering `covers` mechanical steps from `step`: network
+    /// update, pressure solve, flows. `breaks` counts the bond breaks so far (any change makes
+    /// the network look at its bonded pairs again).
     #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
@@ -737,6 +983,8 @@ impl Flow {
         neighbor_builds: u64,
         dt: f64,
         step: u64,
+        covers: u64,
+        breaks: u64,
     ) -> Result<(), FlowError> {
         if neighbor_builds != self.neighbor_builds_seen {
             self.neighbor_builds_seen = neighbor_builds;
@@ -759,12 +1007,23 @@ impl Flow {
             self.retriangulate(p, bonds, contacts);
         }
         self.update_volumes();
-        if self.update_channels(p, bonds, contacts) {
+        // A frame records every channel's aperture; the explicit limit needs every conductance.
+        let fe = self.frame_every;
+        let all = self.params.solver == FluidSolver::Explicit
+            || (fe > 0 && (step + covers) / fe > step / fe);
+        if self.update_channels(p, bonds, contacts, all, breaks) {
             self.regroup(p);
+            self.update_volumes();
+            self.collect_wet(all);
+            self.wet_hydraulics(p, bonds, contacts);
         }
         match self.params.solver {
             FluidSolver::Implicit => self.implicit(dt),
             FluidSolver::Explicit => self.explicit(dt),
+        }
+        if self.pressure_bad {
+            // Every conductance for the report's explicit limit.
+            self.update_channels(p, bonds, contacts, true, breaks);
         }
         self.check(p, dt, step)
     }
@@ -810,7 +1069,11 @@ impl Flow {
     fn move_fluid(&mut self, h: f64) {
         let mut bin = 0.0;
         let mut bout = 0.0;
-        for e in 0..self.topo.edge.len() {
+        for &e in &self.moved {
+            self.flow_rate[e as usize] = 0.0;
+        }
+        for &e in &self.wet {
+            let e = e as usize;
             let c = self.conductance[e];
             if c == 0.0 {
                 self.flow_rate[e] = 0.0;
@@ -865,6 +1128,7 @@ impl Flow {
                 _ => {}
             }
         }
+        self.moved.clone_from(&self.wet);
         if let Some(d) = self.injection_domain() {
             if self.held[d].is_nan() {
                 self.fluid[d] += self.injection_rate * h;
@@ -901,23 +1165,31 @@ impl Flow {
         let n = self.domains();
         let kf = self.params.bulk_modulus;
         let inj = self.injection_domain();
-        let mut active: Vec<bool> = (0..n)
-            .map(|d| {
-                self.held[d].is_nan() && {
-                    let extra = if Some(d) == inj {
-                        dt * self.injection_rate
-                    } else {
-                        0.0
-                    };
-                    self.fluid[d] + extra > self.capacity[d].max(0.0) || self.pressure[d] > 0.0
-                }
-            })
-            .collect();
+        // Candidates: the live free domains that are saturated or pressurized (ascending). The
+        // rest stay at zero pressure this step.
+        self.active.resize(n, false);
         self.row_of.resize(n, u32::MAX);
-        let any_active = active.iter().any(|&a| a);
-        for _pass in 0..if any_active { 8 } else { 0 } {
+        let mut cand = std::mem::take(&mut self.cand);
+        cand.clear();
+        for &d in &self.live_list {
+            let d = d as usize;
+            let extra = if Some(d) == inj {
+                dt * self.injection_rate
+            } else {
+                0.0
+            };
+            if self.held[d].is_nan()
+                && (self.fluid[d] + extra > self.capacity[d].max(0.0) || self.pressure[d] > 0.0)
+            {
+                cand.push(d as u32);
+                self.active[d] = true;
+            }
+        }
+        let mut active = std::mem::take(&mut self.active);
+        for _pass in 0..if cand.is_empty() { 0 } else { 8 } {
             let mut rows = 0u32;
-            for d in 0..n {
+            for &d in &cand {
+                let d = d as usize;
                 self.row_of[d] = if active[d] {
                     rows += 1;
                     rows - 1
@@ -927,7 +1199,8 @@ impl Flow {
             }
             self.sys.clear(rows as usize);
             self.x.clear();
-            for d in 0..n {
+            for &d in &cand {
+                let d = d as usize;
                 if active[d] {
                     let r = self.row_of[d] as usize;
                     self.sys.diag[r] = self.volume[d] / kf;
@@ -941,7 +1214,8 @@ impl Flow {
                 }
             }
             let known = |s: &Self, d: usize| if s.held[d].is_nan() { 0.0 } else { s.held[d] };
-            for e in 0..self.topo.edge.len() {
+            for &e in &self.wet {
+                let e = e as usize;
                 let c = self.conductance[e];
                 if c == 0.0 {
                     continue;
@@ -987,7 +1261,8 @@ impl Flow {
             let st = self.sys.solve(&mut x, self.params.tolerance, 10_000);
             self.solver_iterations += st.iterations as u64;
             let mut dropped = false;
-            for d in 0..n {
+            for &d in &cand {
+                let d = d as usize;
                 if active[d] && x[self.row_of[d] as usize] < 0.0 {
                     active[d] = false;
                     dropped = true;
@@ -998,26 +1273,51 @@ impl Flow {
                 break;
             }
         }
-        self.flux_p.resize(n, 0.0);
-        for d in 0..n {
-            self.flux_p[d] = if !self.held[d].is_nan() {
-                self.held[d]
-            } else if active[d] {
+        // Flow pressures: held domains at their pressure, candidates at the solution, the rest
+        // at zero (kept between steps; only the last candidates need resetting).
+        if self.flux_stale || self.flux_p.len() != n {
+            self.flux_p.clear();
+            self.flux_p
+                .extend(self.held.iter().map(|&h| if h.is_nan() { 0.0 } else { h }));
+            self.flux_stale = false;
+        } else {
+            for &d in &self.flux_set {
+                self.flux_p[d as usize] = 0.0;
+            }
+        }
+        for &d in &cand {
+            let d = d as usize;
+            self.flux_p[d] = if active[d] {
                 self.x[self.row_of[d] as usize].max(0.0)
             } else {
                 0.0
             };
         }
+        for &d in &cand {
+            active[d as usize] = false;
+        }
+        self.active = active;
+        self.flux_set.clone_from(&cand);
+        self.cand = cand;
         self.substeps = 1;
         self.move_fluid(dt);
         self.derive_pressures();
     }
 
+    /// A domain whose pressure is not finite or above `max_pressure`.
+    fn unstable(&self) -> Option<usize> {
+        let limit = self.params.max_pressure;
+        (0..self.domains()).find(|&d| !(self.pressure[d].is_finite() && self.pressure[d] <= limit))
+    }
+
     fn check(&self, p: &Particles, dt: f64, step: u64) -> Result<(), FlowError> {
         let limit = self.params.max_pressure;
-        if let Some(d) = (0..self.domains())
-            .find(|&d| !(self.pressure[d].is_finite() && self.pressure[d] <= limit))
-        {
+        let bad = if self.pressure_bad {
+            self.unstable()
+        } else {
+            None
+        };
+        if let Some(d) = bad {
             let t = self.topo.tri[self.dom_tri[self.dom_offset[d] as usize] as usize];
             let x = p.pos[t[0] as usize];
             return Err(FlowError {
@@ -1058,7 +1358,8 @@ impl Flow {
                 self.force[a][1] -= mag * u[1];
             }
         }
-        for e in 0..self.topo.edge.len() {
+        for &e in &self.moved {
+            let e = e as usize;
             let q = self.flow_rate[e];
             if q == 0.0 {
                 continue;
@@ -1164,6 +1465,78 @@ impl Flow {
             }
         }
         fr
+    }
+}
+
+/// Gap between particles `i` and `j` [m].
+fn gap(p: &Particles, i: usize, j: usize) -> f64 {
+    let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
+    (d[0] * d[0] + d[1] * d[1]).sqrt() - p.radius[i] - p.radius[j]
+}
+
+/// gap < gap_max, decided on the squared distance away from the threshold (where the rounding of
+/// the square root and the subtractions cannot matter) and on the gap itself near it.
+#[inline]
+fn gap_below(p: &Particles, i: usize, j: usize, gap_max: f64) -> bool {
+    let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
+    let d2 = d[0] * d[0] + d[1] * d[1];
+    let t = gap_max + p.radius[i] + p.radius[j];
+    if d2 < t * t * (1.0 - 1e-9) {
+        true
+    } else if d2 > t * t * (1.0 + 1e-9) {
+        false
+    } else {
+        d2.sqrt() - p.radius[i] - p.radius[j] < gap_max
+    }
+}
+
+/// What the aperture of one edge depends on.
+struct Link {
+    /// Gap between the two particles now and when the edge appeared [m].
+    gap: f64,
+    gap_ref: f64,
+    channel: bool,
+    /// Intact bond of the pair, else its contact slot (u32::MAX if none).
+    bond: u32,
+    contact: u32,
+    kind: u8,
+}
+
+impl Link {
+    /// Aperture w [m] (eq 5.3 in compression, w0 plus the opening when apart) and conductance
+    /// w^3 / (12 mu Lp) [m^2/(Pa s)] with Lp = 2 (2 ri rj / (ri + rj)) (eq 5.2).
+    #[allow(clippy::too_many_arguments)]
+    fn hydraulics(
+        &self,
+        prm: &FlowParams,
+        i: usize,
+        j: usize,
+        p: &Particles,
+        bonds: Option<&Bonds>,
+        contacts: &Contacts,
+    ) -> (f64, f64) {
+        let force = if self.bond != u32::MAX {
+            bonds.map_or(0.0, |bs| bs.state[self.bond as usize].fn_)
+        } else if self.contact != u32::MAX {
+            contacts.hist[self.contact as usize].fn_
+        } else {
+            0.0
+        };
+        let w = if self.kind == EDGE_SLIT {
+            // The slit's own width is an open aperture, not packing skeleton.
+            prm.initial_aperture + self.gap.max(0.0)
+        } else if force > 0.0 {
+            prm.initial_aperture * prm.half_aperture_force / (force + prm.half_aperture_force)
+        } else {
+            prm.initial_aperture + (self.gap - self.gap_ref).max(0.0)
+        };
+        let (ri, rj) = (p.radius[i], p.radius[j]);
+        let c = if self.channel {
+            w * w * w * (ri + rj) / (48.0 * prm.viscosity * ri * rj)
+        } else {
+            0.0
+        };
+        (w, c)
     }
 }
 

@@ -191,7 +191,7 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     if s.frozen {
         // Only the fluid advances (the permeameter): the particles are at rest.
         s.forces.events.clear();
-        fluid_step(s, s.dt)?;
+        fluid_step(s, s.dt, 1)?;
         s.step += 1;
         s.time = s.step as f64 * s.dt;
         return Ok(StepOutcome {
@@ -224,7 +224,7 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     // pressures every step.
     let every = s.fluid_every.max(1);
     if s.step.is_multiple_of(every) {
-        fluid_step(s, dt * every as f64)?;
+        fluid_step(s, dt * every as f64, every)?;
     }
     if let Some(f) = &mut s.flow {
         f.apply_forces(&mut s.particles);
@@ -312,8 +312,9 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     })
 }
 
-/// Advance the pore network over `h` [s] from this step at the current positions and forces.
-fn fluid_step(s: &mut Scene, h: f64) -> Result<(), Blowup> {
+/// Advance the pore network over `h` [s] (`covers` steps) from this step at the current
+/// positions and forces.
+fn fluid_step(s: &mut Scene, h: f64, covers: u64) -> Result<(), Blowup> {
     match &mut s.flow {
         Some(f) => f
             .step(
@@ -323,6 +324,8 @@ fn fluid_step(s: &mut Scene, h: f64) -> Result<(), Blowup> {
                 s.neighbors.builds,
                 h,
                 s.step,
+                covers,
+                s.cracks_tensile + s.cracks_shear,
             )
             .map_err(Blowup::Fluid),
         None => Ok(()),

@@ -332,6 +332,10 @@ pub fn run(
             file.create_flow()?;
         }
     }
+    if let Some(f) = &mut scene.flow {
+        // The flow steps before a frame compute every channel's aperture for it.
+        f.frame_every = if rec.frames { rec.frame_every } else { 0 };
+    }
     // The MCAP stream cannot be appended to: a resumed run writes it afresh from the resume point.
     let mut mcap = if rec.mcap {
         Some(McapStream::create(&paths.mcap)?)
