@@ -35,7 +35,7 @@ loading:
   wall_support: spring
   wall_support_modulus: 100 MPa
   wall_friction: 0
-  max_steps: 800000
+  max_steps: 1600000
   stop_below_peak: 0.3
 fluid:
   viscosity: 100 mPa.s
