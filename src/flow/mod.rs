@@ -147,13 +147,11 @@ pub struct Flow {
     wet: Vec<u32>,
     piece_wet: Vec<Vec<u32>>,
     /// Edges with an intact bond and the other edges outside the casing (valid while
-    /// `classed`), the bond breaks seen when they were last sorted, and whether classing
-    /// changed an open flag.
+    /// `classed`) and the bond breaks seen when they were last sorted.
     bonded_edges: Vec<u32>,
     free_edges: Vec<u32>,
     classed: bool,
     breaks_seen: u64,
-    flags_changed: bool,
     moved: Vec<u32>,
     /// Per domain: it has fluid under pressure, or could take some this step (free domains that
     /// are saturated or pressurized, the injection domain, domains held above zero).
@@ -258,7 +256,6 @@ impl Flow {
             free_edges: Vec::new(),
             classed: false,
             breaks_seen: 0,
-            flags_changed: false,
             moved: Vec::new(),
             live: Vec::new(),
             frame_every: 0,
@@ -460,9 +457,8 @@ impl Flow {
     fn update_flags(&mut self, p: &Particles, bonds: Option<&Bonds>, breaks: u64) -> bool {
         let size = crate::physics::CHUNK;
         if !self.classed {
-            self.classify(p, bonds);
             self.breaks_seen = breaks;
-            return self.flags_changed;
+            return self.classify(p, bonds);
         }
         if breaks != self.breaks_seen {
             self.breaks_seen = breaks;
@@ -511,8 +507,9 @@ impl Flow {
         flips.contains(&true)
     }
 
-    /// Flags of every edge from scratch, reference gaps of new edges, and the edge classes.
-    fn classify(&mut self, p: &Particles, bonds: Option<&Bonds>) {
+    /// Flags of every edge from scratch, reference gaps of new edges, and the edge classes; true
+    /// if an open flag changed.
+    fn classify(&mut self, p: &Particles, bonds: Option<&Bonds>) -> bool {
         let ne = self.topo.edge.len();
         let size = crate::physics::CHUNK;
         let pieces = ne.div_ceil(size);
@@ -577,7 +574,7 @@ impl Flow {
             }
         }
         self.classed = true;
-        self.flags_changed = flips.contains(&true);
+        flips.contains(&true)
     }
 
     /// The edges that can carry flow this step, ascending: all of them, or those of the live
