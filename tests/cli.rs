@@ -145,7 +145,7 @@ fn pack_run_inspect_and_archives_match_the_schema() {
     assert!(insp.status.success());
     for needle in [
         "/frames/position",
-        "schema_version = 1.1.0",
+        "schema_version = 1.2.0",
         "/results/",
         "ucs_pa",
         "elastic_method",
@@ -265,12 +265,17 @@ fn resumed_run_equals_uninterrupted_run() {
         .replace("velocity: 0.5 m/s", "velocity: 0.05 m/s")
         // Interaction forces recorded too: a resume must carry them over frame for frame.
         .replace("  mcap: true\n", "  interactions: true\n");
+    assert_resume_equals_uninterrupted(&yaml, "tiny");
+}
+
+/// Run `yaml` once to the end; run it again, kill it hard once it has written a checkpoint and
+/// resume it: both archives must agree in every bit (provenance timestamps aside).
+fn assert_resume_equals_uninterrupted(yaml: &str, name: &str) {
     let full = tempfile::tempdir().unwrap();
-    run_tiny_ok(full.path(), &yaml, 2);
-    // Interrupt a second run hard once it has written a checkpoint, then resume it.
+    run_tiny_ok(full.path(), yaml, 2);
     let cut = tempfile::tempdir().unwrap();
     let p = cut.path().join("tiny.yaml");
-    std::fs::write(&p, &yaml).unwrap();
+    std::fs::write(&p, yaml).unwrap();
     let mut child = Command::new(bin())
         .args(["--quiet", "--out"])
         .arg(cut.path().join("out"))
@@ -278,7 +283,7 @@ fn resumed_run_equals_uninterrupted_run() {
         .arg(&p)
         .spawn()
         .unwrap();
-    let cp = cut.path().join("out/tiny/checkpoint.h5");
+    let cp = cut.path().join(format!("out/{name}/checkpoint.h5"));
     let t0 = std::time::Instant::now();
     while !cp.exists() && t0.elapsed().as_secs() < 120 {
         std::thread::sleep(std::time::Duration::from_millis(20));
@@ -305,9 +310,52 @@ fn resumed_run_equals_uninterrupted_run() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert_eq!(
-        fingerprint(&full.path().join("out/tiny")),
-        fingerprint(&cut.path().join("out/tiny"))
+        fingerprint(&full.path().join(format!("out/{name}"))),
+        fingerprint(&cut.path().join(format!("out/{name}")))
     );
+}
+
+/// A fluid scene resumed after injection started, from a checkpoint between two fluid steps
+/// (fluid every 3rd step, checkpoints every 14,000): pore network, flow frames, borehole
+/// pressure and cracks continue bit for bit.
+#[test]
+fn resumed_hydrofrac_run_equals_uninterrupted_run() {
+    let yaml = TINY_HYDROFRAC
+        .replace(
+            "record: {series_every: 100, frame_every: 10000, checkpoint_every: 10000}",
+            "numerics: {fluid_every: 3}\nrecord: {series_every: 100, frame_every: 2000, checkpoint_every: 14000}",
+        );
+    assert!(yaml.contains("checkpoint_every: 14000"));
+    assert_resume_equals_uninterrupted(&yaml, "tiny_hf");
+}
+
+/// The sand scene resumed during injection: spring-held walls, the rigid casing, re-forming sand
+/// springs and a network that has regrouped and been triangulated again.
+#[test]
+fn resumed_sand_run_equals_uninterrupted_run() {
+    let yaml = TINY_SAND.replace(
+        "record: {series_every: 200, frame_every: 10000, checkpoint_every: 10000}",
+        "numerics: {fluid_every: 3}\nrecord: {series_every: 200, frame_every: 4000, checkpoint_every: 14000}",
+    );
+    assert!(yaml.contains("checkpoint_every: 14000"));
+    assert_resume_equals_uninterrupted(&yaml, "tiny_sand");
+}
+
+/// The biaxial test resumed in its axial phase: the top platen left servo control, the gauges
+/// were placed at the start of axial loading.
+#[test]
+fn resumed_biaxial_run_equals_uninterrupted_run() {
+    let yaml = "\
+name: tiny_bi
+seed: 1
+scene: biaxial
+specimen: {width: 30 mm, height: 60 mm, rmin: 1.0 mm, rmax: 2.0 mm}
+material: {bond: sand, density: 2660 kg/m3, young_modulus: 500 MPa, poisson_ratio: 0.2, friction: 2.5, bond_max_stress: 0.3 MPa, bond_max_strain: 0.01}
+loading: {confining_x: 3 MPa, confining_y: 3 MPa, wall_friction: 0, velocity: 0.4 m/s, max_strain: 0.05, stop_below_peak: 0.9, max_steps: 400000}
+numerics: {max_overlap: 0.45}
+record: {series_every: 100, frame_every: 5000, checkpoint_every: 20000}
+";
+    assert_resume_equals_uninterrupted(yaml, "tiny_bi");
 }
 
 #[test]

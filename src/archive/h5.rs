@@ -313,6 +313,7 @@ impl RunFile {
         frames: bool,
         velocities: bool,
         interactions: bool,
+        flow: bool,
     ) -> R<RunFile> {
         let tmp = super::tmp_path(path);
         let _ = std::fs::remove_file(&tmp);
@@ -369,6 +370,18 @@ impl RunFile {
             }
         } else if interactions && frames {
             new.enable_interactions()?;
+        }
+        if flow && frames {
+            new.create_flow()?;
+            if !frame_steps.is_empty() {
+                let e = ArchiveError::h5(path);
+                let old = File::open(path).map_err(&e)?;
+                new.copy_flow(&old, frame_steps.len())
+                    .map_err(|x| ArchiveError::Format {
+                        path: path.into(),
+                        message: format!("flow frames before the checkpoint cannot be read ({x}); run again without --resume"),
+                    })?;
+            }
         }
         std::fs::rename(&tmp, path).map_err(ArchiveError::io(path))?;
         new.path = path.into();
@@ -594,16 +607,6 @@ impl RunFile {
     pub fn append_flow(&mut self, step: u64, fr: &crate::flow::FlowFrame) -> R<()> {
         let e = ArchiveError::h5(&self.path);
         let g = self.file.group("flow").map_err(&e)?;
-        fn push<T: H5Type + Copy>(g: &hdf5::Group, name: &str, data: &[T]) -> hdf5::Result<u64> {
-            let ds = g.dataset(name)?;
-            let n = ds.shape()[0];
-            let m = n + data.len();
-            ds.resize((m,))?;
-            if !data.is_empty() {
-                ds.write_slice(data, n..m)?;
-            }
-            Ok(m as u64)
-        }
         let run = || -> hdf5::Result<()> {
             let d = g.group("domain")?;
             let nd = push(&d, "pressure", &fr.pressure)?;
@@ -625,6 +628,50 @@ impl RunFile {
         };
         run().map_err(&e)?;
         self.file.flush().map_err(&e)
+    }
+
+    /// Copy the first `k` flow frames of `old` (a resumed run keeps those before its checkpoint).
+    fn copy_flow(&mut self, old: &File, k: usize) -> hdf5::Result<()> {
+        let src = old.group("flow")?;
+        let dst = self.file.group("flow")?;
+        let offsets = |name: &str| -> hdf5::Result<Vec<u64>> {
+            let v: Vec<u64> = src.dataset(name)?.read_raw()?;
+            if v.len() < k + 1 {
+                return Err(hdf5::Error::from(
+                    format!(
+                        "/flow/{name} holds {} frames, {k} expected",
+                        v.len().saturating_sub(1)
+                    )
+                    .as_str(),
+                ));
+            }
+            Ok(v[1..=k].to_vec())
+        };
+        let nd = offsets("frame_domain_offset")?;
+        let nv = offsets("frame_vertex_offset")?;
+        let nc = offsets("frame_channel_offset")?;
+        let steps: Vec<u64> = src.dataset("step")?.read_slice_1d(0..k)?.to_vec();
+        fn copy<T: H5Type + Copy>(s: &Group, d: &Group, name: &str, n: u64) -> hdf5::Result<()> {
+            let v: Vec<T> = s.dataset(name)?.read_slice_1d(0..n as usize)?.to_vec();
+            push(d, name, &v).map(|_| ())
+        }
+        let last = |v: &[u64]| v.last().copied().unwrap_or(0);
+        let (sd, dd) = (src.group("domain")?, dst.group("domain")?);
+        for name in ["pressure", "saturation", "volume"] {
+            copy::<f64>(&sd, &dd, name, last(&nd))?;
+        }
+        copy::<u32>(&sd, &dd, "vertex_count", last(&nd))?;
+        copy::<u32>(&sd, &dd, "vertices", last(&nv))?;
+        let (sc, dc) = (src.group("channel")?, dst.group("channel")?);
+        copy::<u32>(&sc, &dc, "i", last(&nc))?;
+        copy::<u32>(&sc, &dc, "j", last(&nc))?;
+        copy::<f64>(&sc, &dc, "aperture", last(&nc))?;
+        copy::<f64>(&sc, &dc, "flow_rate", last(&nc))?;
+        push(&dst, "frame_domain_offset", &nd)?;
+        push(&dst, "frame_vertex_offset", &nv)?;
+        push(&dst, "frame_channel_offset", &nc)?;
+        push(&dst, "step", &steps)?;
+        Ok(())
     }
 
     /// Append one frame and flush it to disk.
@@ -775,6 +822,22 @@ pub struct Checkpoint {
     pub frames: u64,
     /// Steps of the frames recorded so far.
     pub frame_steps: Vec<u64>,
+    /// Servo, injection, axial phase, casing and wall forces.
+    pub protocol: crate::protocol::ProtocolState,
+    /// The pore network, in fluid scenes.
+    pub flow: Option<crate::flow::FlowState>,
+}
+
+/// Append to an extendable 1-D dataset; returns its new length.
+fn push<T: H5Type + Copy>(g: &Group, name: &str, data: &[T]) -> hdf5::Result<u64> {
+    let ds = g.dataset(name)?;
+    let n = ds.shape()[0];
+    let m = n + data.len();
+    ds.resize((m,))?;
+    if !data.is_empty() {
+        ds.write_slice(data, n..m)?;
+    }
+    Ok(m as u64)
 }
 
 fn put<T: H5Type>(g: &Group, name: &str, data: &[T]) -> hdf5::Result<()> {
@@ -844,6 +907,28 @@ impl Checkpoint {
         put(g, "series", &self.series)?;
         put_rows(g, "events", &self.events)?;
         put(g, "frame_steps", &self.frame_steps)?;
+        let pr = g.create_group("protocol")?;
+        let ps = &self.protocol;
+        put(&pr, "scalars", &ps.scalars)?;
+        put_rows(&pr, "walls", &ps.walls)?;
+        put_rows(&pr, "servo", &ps.servo)?;
+        put_rows(&pr, "gauges", &ps.gauges)?;
+        put_rows(&pr, "plateau", &ps.plateau)?;
+        put(&pr, "casing", &ps.casing)?;
+        if let Some(fs) = &self.flow {
+            let fl = g.create_group("flow")?;
+            put_rows(&fl, "tri_ref", &fs.tri_ref)?;
+            put_rows(&fl, "edge_values", &fs.edge_values)?;
+            put(&fl, "edge_flags", &fs.edge_flags)?;
+            put(&fl, "edge_kind", &fs.edge_kind)?;
+            put(&fl, "moved", &fs.moved)?;
+            put(&fl, "tri_domain", &fs.tri_domain)?;
+            put_rows(&fl, "domain_values", &fs.domain_values)?;
+            put(&fl, "flux_p", &fs.flux_p)?;
+            put(&fl, "flux_set", &fs.flux_set)?;
+            put(&fl, "scalars", &fs.scalars)?;
+            put(&fl, "counts", &fs.counts)?;
+        }
         Ok(())
     }
 
@@ -880,6 +965,39 @@ impl Checkpoint {
             cp.wall_cand.push(get(g, &format!("wall{w}_cand"))?);
             cp.wall_h.push(get_rows(g, &format!("wall{w}_h"))?);
             cp.wall_slip.push(get(g, &format!("wall{w}_slip"))?);
+        }
+        // Checkpoints of 1.1.0 have neither (restore refuses what they cannot continue).
+        if let Ok(pr) = g.group("protocol") {
+            cp.protocol = crate::protocol::ProtocolState {
+                scalars: get(&pr, "scalars")?,
+                walls: get_rows(&pr, "walls")?,
+                servo: get_rows(&pr, "servo")?,
+                gauges: get_rows(&pr, "gauges")?,
+                plateau: get_rows(&pr, "plateau")?,
+                casing: get(&pr, "casing")?,
+            };
+        }
+        if let Ok(fl) = g.group("flow") {
+            let fixed = |v: Vec<f64>| -> hdf5::Result<[f64; 6]> {
+                v.try_into()
+                    .map_err(|_| hdf5::Error::from("checkpoint/flow/scalars: 6 values expected"))
+            };
+            let counts: Vec<u64> = get(&fl, "counts")?;
+            cp.flow = Some(crate::flow::FlowState {
+                tri_ref: get_rows(&fl, "tri_ref")?,
+                edge_values: get_rows(&fl, "edge_values")?,
+                edge_flags: get(&fl, "edge_flags")?,
+                edge_kind: get(&fl, "edge_kind")?,
+                moved: get(&fl, "moved")?,
+                tri_domain: get(&fl, "tri_domain")?,
+                domain_values: get_rows(&fl, "domain_values")?,
+                flux_p: get(&fl, "flux_p")?,
+                flux_set: get(&fl, "flux_set")?,
+                scalars: fixed(get(&fl, "scalars")?)?,
+                counts: counts
+                    .try_into()
+                    .map_err(|_| hdf5::Error::from("checkpoint/flow/counts: 8 values expected"))?,
+            });
         }
         Ok(cp)
     }

@@ -10,8 +10,11 @@
 //! so fluid volume is conserved exactly by construction and rebuilding the network only moves
 //! fluid between domains. Sits beside physics: reads particles, bonds and contacts, adds forces.
 
+mod checkpoint;
 pub mod network;
 pub mod solve;
+
+pub use checkpoint::FlowState;
 
 use crate::config::{FluidSolver, Injection};
 use crate::state::{Bonds, Contacts, Particles};

@@ -3,7 +3,10 @@
 //! it prescribes boundary motion and reads the state, never computes forces.
 
 pub mod casing;
+mod checkpoint;
 pub mod measure;
+
+pub use checkpoint::ProtocolState;
 
 use crate::config::{Pipeline, SceneKind, WallSupport};
 use crate::flow::Flow;

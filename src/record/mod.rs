@@ -291,17 +291,6 @@ pub fn run(
     };
     let mut file;
     let mut frame_steps: Vec<u64> = Vec::new();
-    if opts.resume && scene.flow.is_some() {
-        return Err(RunError::Resume(
-            "resuming a fluid scene is not supported yet: its archives are readable up to the last flushed frame; run again without --resume".into(),
-        ));
-    }
-    if opts.resume && scene.kind == SceneKind::Biaxial {
-        // The checkpoint does not hold the servo hand-over and the gauges' start yet.
-        return Err(RunError::Resume(
-            "resuming the biaxial scene is not supported yet: its archives are readable up to the last flushed frame; run again without --resume".into(),
-        ));
-    }
     if opts.resume {
         let cp = crate::archive::h5::read_checkpoint(&paths.checkpoint, "dempipe.run")?;
         restore(scene, &cp, &mut log, cols.len())?;
@@ -315,6 +304,7 @@ pub fn run(
             rec.frames,
             rec.velocities,
             rec.interactions,
+            scene.flow.is_some(),
         )?;
     } else {
         let _ = std::fs::remove_file(&paths.checkpoint);
@@ -889,6 +879,8 @@ fn capture(s: &Scene, log: &Log, ncols: usize, frame_steps: &[u64]) -> Checkpoin
             s.protocol.peak_step as f64,
             s.time,
             s.protocol.cracks_at_peak as f64,
+            s.energy.fluid_work,
+            log.max_kinetic_share,
         ],
         counts: vec![s.cracks_tensile, s.cracks_shear, s.slips],
         series,
@@ -896,6 +888,8 @@ fn capture(s: &Scene, log: &Log, ncols: usize, frame_steps: &[u64]) -> Checkpoin
         events: log.events.iter().map(event_row).collect(),
         frames: frame_steps.len() as u64,
         frame_steps: frame_steps.to_vec(),
+        protocol: s.protocol.capture(&s.walls),
+        flow: s.flow.as_ref().map(|f| f.capture()),
     }
 }
 
@@ -973,5 +967,28 @@ fn restore(s: &mut Scene, cp: &Checkpoint, log: &mut Log, ncols: usize) -> Resul
         log.rows.push(row[1..].to_vec());
     }
     log.events = cp.events.iter().map(event_from).collect();
+    // Checkpoints before 1.2.0 hold no protocol or fluid state: enough for the platen tests only.
+    let old = cp.protocol.scalars.is_empty();
+    if old && (s.flow.is_some() || !s.protocol.servo.is_empty() || s.protocol.casing.is_some()) {
+        return Err(RunError::Resume(
+            "the checkpoint holds no protocol or fluid state (written before archive schema 1.2.0); run again without --resume".into(),
+        ));
+    }
+    if !old {
+        s.protocol
+            .restore(&cp.protocol, &mut s.walls)
+            .map_err(|e| RunError::Resume(format!("checkpoint: {e}")))?;
+        s.energy.fluid_work = cp.scalars[7];
+        log.max_kinetic_share = cp.scalars[8];
+    }
+    if let Some(f) = &mut s.flow {
+        let Some(st) = &cp.flow else {
+            return Err(RunError::Resume(
+                "the checkpoint holds no fluid state for this fluid scene".into(),
+            ));
+        };
+        f.restore(st, &s.particles, s.bonds.as_ref(), &s.contacts)
+            .map_err(|e| RunError::Resume(format!("checkpoint: {e}")))?;
+    }
     Ok(())
 }

@@ -1,0 +1,185 @@
+//! The pore network's restart state: what a resumed run needs to continue bit for bit.
+//!
+//! The network carries history that cannot be derived from the particles alone: the positions it
+//! was last triangulated at, each edge's reference gap, the sliver merges of that triangulation,
+//! the domain grouping and each domain's fluid, capacity and pressure. Everything else (edge to
+//! contact/bond maps, edge classes, wet and live lists, triangle areas) is rebuilt from these
+//! and the restored mechanics; the lazy paths give the same bits as a fresh evaluation (tested
+//! in `tests/flow.rs`).
+
+use super::{network, Flow};
+use crate::state::{Bonds, Contacts, Particles};
+
+/// Per-edge flag bits of [`FlowState::edge_flags`].
+const FORCED: u8 = 1;
+const OPEN: u8 = 2;
+const CHANNEL: u8 = 4;
+
+/// The network's state between two steps.
+#[derive(Debug, Clone, Default)]
+pub struct FlowState {
+    /// Positions of the last triangulation [m].
+    pub tri_ref: Vec<[f64; 2]>,
+    /// Per edge: reference gap, aperture [m], conductance [m^2/(Pa s)], flow rate [m^2/s].
+    pub edge_values: Vec<[f64; 4]>,
+    /// Per edge: forced-open, open and channel bits, and the casing kind.
+    pub edge_flags: Vec<u8>,
+    pub edge_kind: Vec<u8>,
+    /// Edges whose flow rate the last fluid step wrote (they carry drag until the next one).
+    pub moved: Vec<u32>,
+    /// Domain of each triangle.
+    pub tri_domain: Vec<u32>,
+    /// Per domain: volume [m^2], capacity [m^2], fluid [m^2], pressure [Pa], held pressure [Pa]
+    /// (NaN when free).
+    pub domain_values: Vec<[f64; 5]>,
+    /// Flow pressures of the last step [Pa] and the domains its solve set.
+    pub flux_p: Vec<f64>,
+    pub flux_set: Vec<u32>,
+    /// Injected, drained [m^2], boundary in, out [m^2/s], injection rate [m^2/s], borehole volume
+    /// [m^2].
+    pub scalars: [f64; 6],
+    /// Source triangle, injecting (0/1), neighbour builds seen, domain rebuilds,
+    /// retriangulations, solver iterations, sub-steps, flow pressures stale (0/1).
+    pub counts: [u64; 8],
+}
+
+impl Flow {
+    /// The state a resumed run restores with [`Flow::restore`].
+    pub fn capture(&self) -> FlowState {
+        let ne = self.topo.edge.len();
+        let value = |v: &[f64], e: usize| v.get(e).copied().unwrap_or(0.0);
+        let flag = |v: &[bool], e: usize, bit: u8| if v.get(e) == Some(&true) { bit } else { 0 };
+        FlowState {
+            tri_ref: self.tri_ref.clone(),
+            edge_values: (0..ne)
+                .map(|e| {
+                    [
+                        self.gap_ref.get(e).copied().unwrap_or(f64::NAN),
+                        value(&self.aperture, e),
+                        value(&self.conductance, e),
+                        value(&self.flow_rate, e),
+                    ]
+                })
+                .collect(),
+            edge_flags: (0..ne)
+                .map(|e| {
+                    flag(&self.forced_open, e, FORCED)
+                        | flag(&self.open, e, OPEN)
+                        | flag(&self.channel, e, CHANNEL)
+                })
+                .collect(),
+            edge_kind: self.edge_kind.clone(),
+            moved: self.moved.clone(),
+            tri_domain: self.tri_domain.clone(),
+            domain_values: (0..self.domains())
+                .map(|d| {
+                    [
+                        self.volume[d],
+                        self.capacity[d],
+                        self.fluid[d],
+                        self.pressure[d],
+                        self.held[d],
+                    ]
+                })
+                .collect(),
+            flux_p: self.flux_p.clone(),
+            flux_set: self.flux_set.clone(),
+            scalars: [
+                self.injected,
+                self.drained,
+                self.boundary_in,
+                self.boundary_out,
+                self.injection_rate,
+                self.borehole_volume,
+            ],
+            counts: [
+                self.source_tri as u64,
+                self.injecting as u64,
+                self.neighbor_builds_seen,
+                self.domain_rebuilds,
+                self.retriangulations,
+                self.solver_iterations,
+                self.substeps as u64,
+                self.flux_stale as u64,
+            ],
+        }
+    }
+
+    /// Continue from a captured state; the particles, bonds and contacts must already be
+    /// restored. Errors if the state does not fit the network it describes.
+    pub fn restore(
+        &mut self,
+        st: &FlowState,
+        p: &Particles,
+        bonds: Option<&Bonds>,
+        contacts: &Contacts,
+    ) -> Result<(), String> {
+        if st.tri_ref.len() != p.len() {
+            return Err(format!(
+                "fluid checkpoint holds {} particles, the scene {}",
+                st.tri_ref.len(),
+                p.len()
+            ));
+        }
+        // The triangulation is a function of the positions it was made at.
+        let (topo, locate) = network::triangulate(&st.tri_ref, self.params.bounds);
+        let (ne, nt, nd) = (topo.edge.len(), topo.tri.len(), st.domain_values.len());
+        if st.edge_values.len() != ne
+            || st.edge_flags.len() != ne
+            || st.edge_kind.len() != ne
+            || st.tri_domain.len() != nt
+            || st.tri_domain.iter().any(|&d| d as usize >= nd)
+        {
+            return Err(format!(
+                "fluid checkpoint holds {} edges and {} triangles; its triangulation has {ne} and {nt}",
+                st.edge_values.len(),
+                st.tri_domain.len()
+            ));
+        }
+        self.topo = topo;
+        self.locate = locate;
+        self.tri_ref.clone_from(&st.tri_ref);
+        self.gap_ref = st.edge_values.iter().map(|v| v[0]).collect();
+        self.aperture = st.edge_values.iter().map(|v| v[1]).collect();
+        self.conductance = st.edge_values.iter().map(|v| v[2]).collect();
+        self.flow_rate = st.edge_values.iter().map(|v| v[3]).collect();
+        let bit = |b: u8| st.edge_flags.iter().map(|f| f & b != 0).collect::<Vec<_>>();
+        self.forced_open = bit(FORCED);
+        self.open = bit(OPEN);
+        self.channel = bit(CHANNEL);
+        self.edge_kind.clone_from(&st.edge_kind);
+        self.moved.clone_from(&st.moved);
+        // Edge maps and classes from the restored contacts; the next step classes afresh.
+        self.attach(p, bonds, contacts);
+        self.update_areas(p);
+        self.set_domains(st.tri_domain.clone(), nd, p);
+        self.source_tri = st.counts[0] as u32;
+        self.volume = st.domain_values.iter().map(|v| v[0]).collect();
+        self.capacity = st.domain_values.iter().map(|v| v[1]).collect();
+        self.fluid = st.domain_values.iter().map(|v| v[2]).collect();
+        self.pressure = st.domain_values.iter().map(|v| v[3]).collect();
+        self.held = st.domain_values.iter().map(|v| v[4]).collect();
+        self.flux_p.clone_from(&st.flux_p);
+        self.flux_set.clone_from(&st.flux_set);
+        self.flux_stale = st.counts[7] != 0;
+        self.live = vec![false; nd];
+        self.live_list.clear();
+        self.active = vec![false; nd];
+        self.row_of = vec![u32::MAX; nd];
+        [
+            self.injected,
+            self.drained,
+            self.boundary_in,
+            self.boundary_out,
+            self.injection_rate,
+            self.borehole_volume,
+        ] = st.scalars;
+        self.injecting = st.counts[1] != 0;
+        self.neighbor_builds_seen = st.counts[2];
+        self.domain_rebuilds = st.counts[3];
+        self.retriangulations = st.counts[4];
+        self.solver_iterations = st.counts[5];
+        self.substeps = st.counts[6] as u32;
+        Ok(())
+    }
+}

@@ -1,0 +1,165 @@
+//! The protocol's restart state: servo hand-over, injection start, the biaxial test's axial
+//! phase, the rigid casing's motion and the walls' last forces (the servo reads them before the
+//! next force computation).
+
+use super::{Gauges, Protocol};
+use crate::state::Walls;
+
+/// Optional steps are stored as -1 when absent.
+#[derive(Debug, Clone, Default)]
+pub struct ProtocolState {
+    /// Injection step, initiation step and borehole pressure [Pa], confinement step, axial start
+    /// step, top platen y [m] and height [m] then, specimen width and height [m].
+    pub scalars: Vec<f64>,
+    /// Per wall: force and elastic force [N/m], velocity [m/s].
+    pub walls: Vec<[f64; 6]>,
+    /// Servo-held walls: wall index and the spring's hold point [m] (NaN before the hand-over).
+    pub servo: Vec<[f64; 3]>,
+    /// Strain gauges: particle (storage index) and start position [m].
+    pub gauges: Vec<[f64; 3]>,
+    /// Plateau window samples: step, time [s], borehole pressure [Pa].
+    pub plateau: Vec<[f64; 3]>,
+    /// Rigid casing: centre [m], angle [rad], velocity [m/s], angular velocity [rad/s].
+    pub casing: Vec<f64>,
+}
+
+const SCALARS: usize = 9;
+
+fn opt(s: Option<u64>) -> f64 {
+    s.map_or(-1.0, |v| v as f64)
+}
+
+fn step_of(v: f64) -> Option<u64> {
+    (v >= 0.0).then_some(v as u64)
+}
+
+impl Protocol {
+    pub fn capture(&self, walls: &Walls) -> ProtocolState {
+        let (ax_step, ax_y, ax_h) = match self.axial_start {
+            Some((s, y, h)) => (s as f64, y, h),
+            None => (-1.0, 0.0, 0.0),
+        };
+        ProtocolState {
+            scalars: vec![
+                opt(self.injection_step),
+                opt(self.initiation.map(|i| i.0)),
+                self.initiation.map_or(0.0, |i| i.1),
+                opt(self.confined_step),
+                ax_step,
+                ax_y,
+                ax_h,
+                self.width,
+                self.height,
+            ],
+            walls: walls
+                .list
+                .iter()
+                .map(|w| {
+                    [
+                        w.force[0],
+                        w.force[1],
+                        w.elastic_force[0],
+                        w.elastic_force[1],
+                        w.velocity[0],
+                        w.velocity[1],
+                    ]
+                })
+                .collect(),
+            servo: self
+                .servo
+                .iter()
+                .map(|s| {
+                    let h = s.hold.unwrap_or([f64::NAN; 2]);
+                    [s.wall as f64, h[0], h[1]]
+                })
+                .collect(),
+            gauges: self.gauges.as_ref().map_or(Vec::new(), |g| {
+                (0..4)
+                    .map(|k| [g.particle[k] as f64, g.start[k][0], g.start[k][1]])
+                    .collect()
+            }),
+            plateau: self
+                .plateau_samples
+                .iter()
+                .map(|&(s, t, p)| [s as f64, t, p])
+                .collect(),
+            casing: self.casing.as_ref().map_or(Vec::new(), |c| {
+                vec![
+                    c.centre[0],
+                    c.centre[1],
+                    c.angle,
+                    c.velocity[0],
+                    c.velocity[1],
+                    c.omega,
+                ]
+            }),
+        }
+    }
+
+    /// Continue from a captured state (the scene as built, before its first step).
+    pub fn restore(&mut self, st: &ProtocolState, walls: &mut Walls) -> Result<(), String> {
+        if st.scalars.len() != SCALARS
+            || st.walls.len() != walls.list.len()
+            || (st.gauges.len() != 4 && !st.gauges.is_empty())
+            || st.casing.len() != if self.casing.is_some() { 6 } else { 0 }
+        {
+            return Err(format!(
+                "protocol state of {} values, {} walls, {} gauges, {} casing values does not fit the scene's {SCALARS}, {}, 4, {}",
+                st.scalars.len(),
+                st.walls.len(),
+                st.gauges.len(),
+                st.casing.len(),
+                walls.list.len(),
+                if self.casing.is_some() { 6 } else { 0 }
+            ));
+        }
+        let s = &st.scalars;
+        self.injection_step = step_of(s[0]);
+        self.initiation = step_of(s[1]).map(|k| (k, s[2]));
+        self.confined_step = step_of(s[3]);
+        self.axial_start = step_of(s[4]).map(|k| (k, s[5], s[6]));
+        self.width = s[7];
+        self.height = s[8];
+        for (w, v) in walls.list.iter_mut().zip(&st.walls) {
+            w.force = [v[0], v[1]];
+            w.elastic_force = [v[2], v[3]];
+            w.velocity = [v[4], v[5]];
+        }
+        // Walls leave servo control (the biaxial platen) but never join it.
+        let kept: Vec<usize> = st.servo.iter().map(|v| v[0] as usize).collect();
+        self.servo.retain(|s| kept.contains(&s.wall));
+        for (s, v) in self.servo.iter_mut().zip(&st.servo) {
+            if s.wall != v[0] as usize {
+                return Err(format!(
+                    "servo wall {} where the checkpoint has {}",
+                    s.wall, v[0]
+                ));
+            }
+            s.hold = (!v[1].is_nan()).then_some([v[1], v[2]]);
+        }
+        if st.gauges.len() == 4 {
+            let mut g = Gauges {
+                particle: [0; 4],
+                start: [[0.0; 2]; 4],
+            };
+            for (k, v) in st.gauges.iter().enumerate() {
+                g.particle[k] = v[0] as usize;
+                g.start[k] = [v[1], v[2]];
+            }
+            self.gauges = Some(g);
+        }
+        self.plateau_samples = st
+            .plateau
+            .iter()
+            .map(|v| (v[0] as u64, v[1], v[2]))
+            .collect();
+        if let Some(c) = &mut self.casing {
+            let v = &st.casing;
+            c.centre = [v[0], v[1]];
+            c.angle = v[2];
+            c.velocity = [v[3], v[4]];
+            c.omega = v[5];
+        }
+        Ok(())
+    }
+}
