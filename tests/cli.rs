@@ -265,14 +265,32 @@ fn resumed_run_equals_uninterrupted_run() {
         .replace("velocity: 0.5 m/s", "velocity: 0.05 m/s")
         // Interaction forces recorded too: a resume must carry them over frame for frame.
         .replace("  mcap: true\n", "  interactions: true\n");
-    assert_resume_equals_uninterrupted(&yaml, "tiny");
+    // A checkpoint continues only its own run: other loading is refused; a higher cap is not,
+    // and the run resumed under it equals one made with that cap from the start.
+    let other = yaml.replace("velocity: 0.05 m/s", "velocity: 0.06 m/s");
+    let longer = yaml.replace("max_steps: 60000", "max_steps: 70000");
+    assert!(other != yaml && longer != yaml);
+    assert_resume_equals_uninterrupted_with(&yaml, &longer, "tiny", Some(&other));
 }
 
 /// Run `yaml` once to the end; run it again, kill it hard once it has written a checkpoint and
 /// resume it: both archives must agree in every bit (provenance timestamps aside).
 fn assert_resume_equals_uninterrupted(yaml: &str, name: &str) {
+    assert_resume_equals_uninterrupted_with(yaml, yaml, name, None)
+}
+
+/// As above, the interrupted run started as `first` and resumed as `resumed` (the uninterrupted
+/// run is made from `resumed`); with `refused`, a resume under those settings is tried first and
+/// must fail, keeping the checkpoint.
+fn assert_resume_equals_uninterrupted_with(
+    first: &str,
+    resumed: &str,
+    name: &str,
+    refused: Option<&str>,
+) {
+    let yaml = first;
     let full = tempfile::tempdir().unwrap();
-    run_tiny_ok(full.path(), yaml, 2);
+    run_tiny_ok(full.path(), resumed, 2);
     let cut = tempfile::tempdir().unwrap();
     let p = cut.path().join("tiny.yaml");
     std::fs::write(&p, yaml).unwrap();
@@ -296,14 +314,29 @@ fn assert_resume_equals_uninterrupted(yaml: &str, name: &str) {
         "the run finished before it could be interrupted"
     );
     assert!(cp.exists());
-    let out = Command::new(bin())
-        .args(["--quiet", "--out"])
-        .arg(cut.path().join("out"))
-        .arg("run")
-        .arg(&p)
-        .arg("--resume")
-        .output()
-        .unwrap();
+    let resume = |text: &str| {
+        std::fs::write(&p, text).unwrap();
+        Command::new(bin())
+            .args(["--quiet", "--out"])
+            .arg(cut.path().join("out"))
+            .arg("run")
+            .arg(&p)
+            .arg("--resume")
+            .output()
+            .unwrap()
+    };
+    if let Some(other) = refused {
+        let out = resume(other);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success()
+                && err.contains("other settings")
+                && err.contains("checkpoint.h5"),
+            "{err}"
+        );
+        assert!(cp.exists(), "a refused resume must keep the checkpoint");
+    }
+    let out = resume(resumed);
     assert!(
         out.status.success(),
         "{}",

@@ -826,6 +826,9 @@ pub struct Checkpoint {
     pub protocol: crate::protocol::ProtocolState,
     /// The pore network, in fluid scenes.
     pub flow: Option<crate::flow::FlowState>,
+    /// SHA-256 of the settings (but the step cap) and packing the checkpoint continues (empty
+    /// before 1.2.0).
+    pub resume_key: String,
 }
 
 /// Append to an extendable 1-D dataset; returns its new length.
@@ -875,6 +878,7 @@ impl Checkpoint {
         num_attr(g, "neighbor_builds", self.neighbor_builds)?;
         num_attr(g, "series_cols", self.series_cols as u64)?;
         num_attr(g, "frames", self.frames)?;
+        str_attr(g, "resume_key", &self.resume_key)?;
         put_rows(
             g,
             "pos",
@@ -959,6 +963,7 @@ impl Checkpoint {
             series: get(g, "series")?,
             events: get_rows(g, "events")?,
             frame_steps: get(g, "frame_steps")?,
+            resume_key: read_str_attr(g, "resume_key").unwrap_or_default(),
             ..Default::default()
         };
         for w in 0..nwalls {

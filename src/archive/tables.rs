@@ -53,7 +53,7 @@ pub fn write_events(
     prov: &Provenance,
 ) -> Result<(), ArchiveError> {
     let mut ev: Vec<&Event> = events.iter().collect();
-    ev.sort_by(|a, b| (a.step, a.kind, a.i, a.j).cmp(&(b.step, b.kind, b.i, b.j)));
+    ev.sort_by_key(|a| (a.step, a.kind, a.i, a.j));
     let schema = Arc::new(Schema::new(vec![
         field("step", DataType::UInt64, false, "1"),
         field("time", DataType::Float64, false, "s"),

@@ -544,17 +544,27 @@ impl Pipeline {
     }
     /// Canonical text of everything that decides the run.
     pub fn run_config_text(&self) -> String {
+        self.config_text_with(&self.loading)
+    }
+    fn config_text_with(&self, loading: &LoadingParams) -> String {
         format!(
             "{}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}",
             self.pack_config_text(),
             self.material,
             self.platen,
             self.scene,
-            self.loading,
+            loading,
             self.numerics,
             self.record,
             self.fluid
         )
+    }
+    /// What a checkpoint must agree with to be resumed: the run's settings but the step cap
+    /// (a run may be continued past its old cap).
+    pub fn resume_config_text(&self) -> String {
+        let mut loading = self.loading.clone();
+        loading.max_steps = 0;
+        self.config_text_with(&loading)
     }
     /// Canonical text of the analysis settings (for the provenance of analysis outputs).
     pub fn analyse_config_text(&self) -> String {
@@ -1254,7 +1264,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         interactions: rc.interactions.as_ref().map(|b| b.value).unwrap_or(false),
     };
     let analyse = raw.analyse.as_ref().map(|a| analyse::resolve(&mut r, a));
-    if record.checkpoint_every % record.series_every != 0 {
+    if !record.checkpoint_every.is_multiple_of(record.series_every) {
         let loc = rc.checkpoint_every.as_ref().map(|s| s.referenced);
         r.err(
             "record.checkpoint_every",

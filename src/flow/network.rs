@@ -260,7 +260,7 @@ mod tests {
         let t = locate([0.5, 0.1]);
         assert_eq!(topo.containing(&pos, [0.5, 0.1]), Some(t));
         // Everything open: one domain; nothing open: four.
-        assert_eq!(group_domains(&topo, &vec![true; 8]).1, 1);
-        assert_eq!(group_domains(&topo, &vec![false; 8]).1, 4);
+        assert_eq!(group_domains(&topo, &[true; 8]).1, 1);
+        assert_eq!(group_domains(&topo, &[false; 8]).1, 4);
     }
 }

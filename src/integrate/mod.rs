@@ -58,6 +58,7 @@ pub enum Blowup {
 /// and dashpots (translational kn + ks, rotational kr + ks (L/2)^2, likewise for the dashpots), and
 /// take the root `dt = (sqrt(D^2 + 4 W) - D) / W`. The thesis's dashpots are heavy (damping ratio
 /// sqrt(2) per pair), so the damping term usually decides.
+#[allow(clippy::too_many_arguments)]
 pub fn critical_dt(
     p: &Particles,
     bonds: Option<&Bonds>,

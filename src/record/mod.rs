@@ -291,8 +291,17 @@ pub fn run(
     };
     let mut file;
     let mut frame_steps: Vec<u64> = Vec::new();
+    // A checkpoint continues only the run it came from: same settings but the step cap, same
+    // packing settings (the packing is a function of them).
+    let key = crate::archive::sha256_hex(pl.resume_config_text().as_bytes());
     if opts.resume {
         let cp = crate::archive::h5::read_checkpoint(&paths.checkpoint, "dempipe.run")?;
+        if !cp.resume_key.is_empty() && cp.resume_key != key {
+            return Err(RunError::Resume(format!(
+                "{} was written by a run with other settings (only loading.max_steps may change before a resume); run again without --resume",
+                paths.checkpoint.display()
+            )));
+        }
         restore(scene, &cp, &mut log, cols.len())?;
         frame_steps.clone_from(&cp.frame_steps);
         file = RunFile::rebuild(
@@ -378,10 +387,10 @@ pub fn run(
                 }
             }
             let step = scene.step;
-            if step % pl.numerics.guard_every == 0 {
+            if step.is_multiple_of(pl.numerics.guard_every) {
                 integrate::guard(scene, bounds)?;
             }
-            if step % rec.series_every == 0 {
+            if step.is_multiple_of(rec.series_every) {
                 let reading = record_row(scene, &mut log, &mut mcap, &names)?;
                 if let Some(why) =
                     scene
@@ -398,7 +407,7 @@ pub fn run(
                     scene.slips
                 ));
             }
-            if rec.frames && step % rec.frame_every == 0 {
+            if rec.frames && step.is_multiple_of(rec.frame_every) {
                 file.append_frame(step, scene.time, &scene.particles)?;
                 if rec.interactions {
                     file.append_interactions(&interactions(scene))?;
@@ -416,11 +425,12 @@ pub fn run(
                     )?;
                 }
             }
-            if step % rec.checkpoint_every == 0 && stop_reason.is_empty() {
+            if step.is_multiple_of(rec.checkpoint_every) && stop_reason.is_empty() {
                 // The frames the checkpoint counts must be on disk before it is: a kill after
                 // this point must not leave them only in HDF5's chunk cache.
                 file.flush()?;
-                let cp = capture(scene, &log, cols.len(), &frame_steps);
+                let mut cp = capture(scene, &log, cols.len(), &frame_steps);
+                cp.resume_key.clone_from(&key);
                 crate::archive::h5::write_checkpoint_file(&paths.checkpoint, &cp, prov)?;
                 write_tables(paths, &cols, &log, scene.dt, prov)?;
             }
@@ -458,7 +468,8 @@ pub fn run(
     }
     match outcome {
         Ok(()) => {
-            let cp = capture(scene, &log, cols.len(), &frame_steps);
+            let mut cp = capture(scene, &log, cols.len(), &frame_steps);
+            cp.resume_key.clone_from(&key);
             file.write_checkpoint(&cp)?;
             file.flush()?;
             let _ = std::fs::remove_file(&paths.checkpoint);
@@ -890,6 +901,7 @@ fn capture(s: &Scene, log: &Log, ncols: usize, frame_steps: &[u64]) -> Checkpoin
         frame_steps: frame_steps.to_vec(),
         protocol: s.protocol.capture(&s.walls),
         flow: s.flow.as_ref().map(|f| f.capture()),
+        resume_key: String::new(),
     }
 }
 
