@@ -429,8 +429,7 @@ pub fn run(
                 // The frames the checkpoint counts must be on disk before it is: a kill after
                 // this point must not leave them only in HDF5's chunk cache.
                 file.flush()?;
-                let mut cp = capture(scene, &log, cols.len(), &frame_steps);
-                cp.resume_key.clone_from(&key);
+                let cp = capture(scene, &log, cols.len(), &frame_steps, &key);
                 crate::archive::h5::write_checkpoint_file(&paths.checkpoint, &cp, prov)?;
                 write_tables(paths, &cols, &log, scene.dt, prov)?;
             }
@@ -468,8 +467,7 @@ pub fn run(
     }
     match outcome {
         Ok(()) => {
-            let mut cp = capture(scene, &log, cols.len(), &frame_steps);
-            cp.resume_key.clone_from(&key);
+            let cp = capture(scene, &log, cols.len(), &frame_steps, &key);
             file.write_checkpoint(&cp)?;
             file.flush()?;
             let _ = std::fs::remove_file(&paths.checkpoint);
@@ -828,7 +826,8 @@ fn event_from(r: &[f64; 10]) -> Event {
 }
 
 /// The state at the start of the next step.
-fn capture(s: &Scene, log: &Log, ncols: usize, frame_steps: &[u64]) -> Checkpoint {
+/// The run's state for a resume; `key` names the settings it continues.
+fn capture(s: &Scene, log: &Log, ncols: usize, frame_steps: &[u64], key: &str) -> Checkpoint {
     let p = &s.particles;
     let (bond_f, bond_broken) = match &s.bonds {
         Some(b) => (
@@ -901,7 +900,7 @@ fn capture(s: &Scene, log: &Log, ncols: usize, frame_steps: &[u64]) -> Checkpoin
         frame_steps: frame_steps.to_vec(),
         protocol: s.protocol.capture(&s.walls),
         flow: s.flow.as_ref().map(|f| f.capture()),
-        resume_key: String::new(),
+        resume_key: key.to_string(),
     }
 }
 
@@ -990,8 +989,15 @@ fn restore(s: &mut Scene, cp: &Checkpoint, log: &mut Log, ncols: usize) -> Resul
         s.protocol
             .restore(&cp.protocol, &mut s.walls)
             .map_err(|e| RunError::Resume(format!("checkpoint: {e}")))?;
-        s.energy.fluid_work = cp.scalars[7];
-        log.max_kinetic_share = cp.scalars[8];
+        let [fluid_work, kinetic] = [7, 8].map(|k| cp.scalars.get(k).copied());
+        let (Some(fluid_work), Some(kinetic)) = (fluid_work, kinetic) else {
+            return Err(RunError::Resume(format!(
+                "checkpoint holds {} scalars, 9 expected",
+                cp.scalars.len()
+            )));
+        };
+        s.energy.fluid_work = fluid_work;
+        log.max_kinetic_share = kinetic;
     }
     if let Some(f) = &mut s.flow {
         let Some(st) = &cp.flow else {
