@@ -11,15 +11,57 @@
 //!   the fluid removed: the cost of the fluid; `B1/N`: B1 with the network advancing every N-th
 //!   step (`numerics.fluid_every: N`).
 //!
-//! Prints one line: case, threads, particles, steps, wall seconds, particle-steps/s.
+//! Prints one line: case, threads, particles, steps, wall seconds, particle-steps/s, and the heap
+//! the scene holds while it steps (bytes live at the start of the timed loop and the most live
+//! during it, per particle: what the simulation needs, without the binary's pages, thread stacks
+//! and the set-up's transient buffers that the peak RSS also counts).
 //! `benches/run_benches.sh` runs them all under `/usr/bin/time` for the peak RSS.
 
 use dempipe::config;
 use dempipe::pack::Packing;
 use dempipe::scene::Scene;
 use dempipe::state::{ContactHistory, Wall};
+use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 use std::time::Instant;
+
+/// The system allocator, counting the bytes live and the most live since the last reset.
+struct Counting;
+
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            let now = LIVE.fetch_add(layout.size(), Relaxed) + layout.size();
+            PEAK.fetch_max(now, Relaxed);
+        }
+        p
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) };
+        LIVE.fetch_sub(layout.size(), Relaxed);
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            if new_size >= layout.size() {
+                let now =
+                    LIVE.fetch_add(new_size - layout.size(), Relaxed) + new_size - layout.size();
+                PEAK.fetch_max(now, Relaxed);
+            } else {
+                LIVE.fetch_sub(layout.size() - new_size, Relaxed);
+            }
+        }
+        p
+    }
+}
+
+#[global_allocator]
+static ALLOC: Counting = Counting;
 
 fn read_columns(path: &Path) -> Vec<Vec<f64>> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -218,6 +260,8 @@ fn main() {
             dempipe::integrate::step(&mut s).expect("stable");
         }
         let builds0 = s.neighbors.builds;
+        let held = LIVE.load(Relaxed);
+        PEAK.store(held, Relaxed);
         let t = Instant::now();
         for _ in 0..steps {
             s.prepare_step();
@@ -225,15 +269,18 @@ fn main() {
         }
         let wall = t.elapsed().as_secs_f64();
         let n = s.particles.len();
+        let peak = PEAK.load(Relaxed);
         let active = s.contacts.hist.iter().filter(|h| h.fn_ > 0.0).count();
         println!(
-            "case={case} threads={threads} particles={n} steps={steps} wall_s={wall:.2} particle_steps_per_s={:.3e} per_core={:.3e} neighbour_builds={} contacts_per_particle={:.2} pairs_per_particle={:.2} bonds_intact={}",
+            "case={case} threads={threads} particles={n} steps={steps} wall_s={wall:.2} particle_steps_per_s={:.3e} per_core={:.3e} neighbour_builds={} contacts_per_particle={:.2} pairs_per_particle={:.2} bonds_intact={} heap_held_b_per_particle={:.0} heap_peak_b_per_particle={:.0}",
             n as f64 * steps as f64 / wall,
             n as f64 * steps as f64 / wall / threads as f64,
             s.neighbors.builds - builds0,
             active as f64 / n as f64,
             s.contacts.len() as f64 / n as f64,
-            s.bonds.as_ref().map_or(0, |b| b.intact_count())
+            s.bonds.as_ref().map_or(0, |b| b.intact_count()),
+            held as f64 / n as f64,
+            peak as f64 / n as f64,
         );
     });
 }

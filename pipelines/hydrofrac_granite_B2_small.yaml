@@ -2,9 +2,11 @@
 # high viscosity fluid (100 mPa.s), confining 10 MPa along x and 5 MPa along y by frictionless servo walls
 # (fig 5.7), injection at a constant pressurization rate into the central borehole (r = 10 mm).
 # Table 5.1 parameters (its column labels are swapped: this is model B). Small variant: 100 x 100 mm (a quarter of the particles), same borehole.
-# Time compression 400 (DESIGN section 6): 600 MPa/s of a closed borehole and the viscosity
-# over 400 keep injection against infiltration as at 600 MPa/s, over about 2e5 steps (the thesis
-# injected over about 8e7 steps: 400 times more at a similar step).
+# Time compression 200 (DESIGN section 6): 600 MPa/s of a closed borehole and the viscosity
+# over 200 keep injection against infiltration as at 600 MPa/s, over about 4e5 steps (the thesis
+# injected over about 8e7 steps). With the high viscosity the fracture inflates the specimen
+# faster than at 0.1 mPa.s; at 400 the servo walls lag (the y confinement doubled before
+# breakdown) and the run is not quasi-static; 200 and 100 agree within 3% (README).
 name: hydrofrac_granite_B2_small
 seed: 1
 scene: hydrofrac_rock
@@ -31,7 +33,7 @@ loading:
   confining_y: 5 MPa
   wall_friction: 0.0
   stop_below_peak: 0.7
-  max_steps: 600000
+  max_steps: 1200000
 fluid:
   viscosity: 100 mPa.s
   bulk_modulus: 2 GPa
@@ -40,7 +42,7 @@ fluid:
   initial_saturation: 0.1
   injection: pressure_rate
   pressurization_rate: 600 MPa/s
-  time_compression: 400
+  time_compression: 200
   boundary: sealed
 numerics:
   fluid_solver: implicit

@@ -103,7 +103,15 @@ impl NeighborList {
     /// Rebuild the candidate pairs and wall candidates, keeping the history of surviving pairs.
     pub fn rebuild(&mut self, p: &Particles, contacts: &mut Contacts, walls: &mut Walls) {
         let pairs = candidate_pairs(p, self.skin);
-        let old = std::mem::take(contacts);
+        // Only the histories that carry state move to the new list: the old list is dropped before
+        // the new one is built, so the two are never held whole at once (the rebuild's peak memory).
+        let old: Vec<((u32, u32), ContactHistory)> = {
+            let c = std::mem::take(contacts);
+            (c.i.iter().zip(&c.j).zip(&c.hist))
+                .filter(|(_, h)| h.carries_state())
+                .map(|((&i, &j), &h)| ((i, j), h))
+                .collect()
+        };
         let mut new = Contacts {
             i: Vec::with_capacity(pairs.len()),
             j: Vec::with_capacity(pairs.len()),
@@ -112,11 +120,11 @@ impl NeighborList {
         };
         let mut k = 0;
         for (i, j) in pairs {
-            while k < old.len() && (old.i[k], old.j[k]) < (i, j) {
+            while k < old.len() && old[k].0 < (i, j) {
                 k += 1;
             }
-            let h = if k < old.len() && (old.i[k], old.j[k]) == (i, j) {
-                old.hist[k]
+            let h = if k < old.len() && old[k].0 == (i, j) {
+                old[k].1
             } else {
                 ContactHistory::NEW
             };
@@ -260,6 +268,60 @@ mod tests {
             }
         }
         v
+    }
+
+    /// A rebuild keeps every surviving pair's history bit for bit (also one that differs from a
+    /// fresh history only in a sign of zero or the sand-spring flag), gives new pairs a fresh
+    /// one and drops the pairs that left.
+    #[test]
+    fn rebuild_carries_every_surviving_history() {
+        let pos: Vec<[f64; 2]> = (0..40)
+            .map(|k| [(k % 8) as f64 * 1.9e-3, (k / 8) as f64 * 1.9e-3])
+            .collect();
+        let mut p = Particles::new(&pos, &vec![1e-3; 40], &vec![0; 40], 2600.0);
+        let mut nl = NeighborList::new(2e-4, p.len(), &[], &[]);
+        let (mut c, mut walls) = (Contacts::default(), Walls::default());
+        nl.rebuild(&p, &mut c, &mut walls);
+        let marked = |k: usize| ContactHistory {
+            fs: if k % 3 == 0 { -0.0 } else { k as f64 },
+            cohesive: k % 3 == 1,
+            slip_start: if k % 3 == 2 { k as i64 } else { -1 },
+            ..ContactHistory::NEW
+        };
+        for k in 0..c.len() {
+            c.hist[k] = marked(k);
+        }
+        let before: Vec<((u32, u32), ContactHistory)> = (0..c.len())
+            .map(|k| ((c.i[k], c.j[k]), c.hist[k]))
+            .collect();
+        // Spread the last row apart and bring the first two columns together.
+        for q in 32..40 {
+            p.pos[q][1] += 2e-3;
+        }
+        for q in (0..40).step_by(8) {
+            p.pos[q][0] += 1.7e-3;
+        }
+        nl.rebuild(&p, &mut c, &mut walls);
+        assert_eq!(c.i.len(), candidate_pairs(&p, 2e-4).len());
+        let (mut kept, mut fresh) = (0, 0);
+        for k in 0..c.len() {
+            let old = before.iter().find(|(ij, _)| *ij == (c.i[k], c.j[k]));
+            let bits = |h: &ContactHistory| (h.fs.to_bits(), h.cohesive, h.slip_start);
+            match old {
+                Some((_, h)) => {
+                    assert_eq!(bits(&c.hist[k]), bits(h));
+                    kept += 1;
+                }
+                None => {
+                    assert_eq!(bits(&c.hist[k]), bits(&ContactHistory::NEW));
+                    fresh += 1;
+                }
+            }
+        }
+        assert!(
+            kept > 0 && fresh > 0 && kept < before.len(),
+            "{kept} {fresh}"
+        );
     }
 
     proptest! {

@@ -153,6 +153,10 @@ pub struct Forces {
     pub contact_buf: Vec<[f64; 4]>,
     pub bond_inc: Incidence,
     pub contact_inc: Incidence,
+    /// Order of the contact pairs within each piece: pairs touching at the last neighbour
+    /// rebuild first, then the other unbonded pairs, then bonded ones, so that the kernel's
+    /// branch on touching is taken in long runs (contacts outlive a rebuild).
+    contact_order: Vec<u16>,
     /// Events of the current step, in deterministic order.
     pub events: Vec<Event>,
     /// First fatal problem seen by a kernel (extreme overlap), with the step.
@@ -212,6 +216,27 @@ impl Forces {
     pub fn set_contacts(&mut self, n: usize, contacts: &Contacts) {
         self.contact_inc = Incidence::build(n, &contacts.i, &contacts.j);
         self.contact_buf.resize(contacts.len(), [0.0; 4]);
+        self.contact_order.clear();
+        for start in (0..contacts.len()).step_by(CHUNK) {
+            let end = (start + CHUNK).min(contacts.len());
+            let class = |k: usize| {
+                let h = &contacts.hist[k];
+                if contacts.bond[k] != u32::MAX {
+                    2
+                } else if h.fn_ > 0.0 || h.cohesive || h.slip_start >= 0 {
+                    0
+                } else {
+                    1
+                }
+            };
+            for want in 0..3 {
+                self.contact_order.extend(
+                    (start..end)
+                        .filter(|&k| class(k) == want)
+                        .map(|k| (k - start) as u16),
+                );
+            }
+        }
     }
 
     /// Compute all interaction forces at the current positions (half-step velocities), store them
@@ -364,6 +389,7 @@ impl Forces {
         self.chunk_events.resize_with(nchunks, Vec::new);
         self.chunk_faults.resize(nchunks, None);
         let (ci, cj, cbond) = (&contacts.i, &contacts.j, &contacts.bond);
+        let order = &self.contact_order;
         let bufs = Pieces::new(&mut self.contact_buf, CHUNK);
         let hists = Pieces::new(&mut contacts.hist, CHUNK);
         let events = Pieces::new(&mut self.chunk_events[..nchunks], 1);
@@ -380,7 +406,9 @@ impl Forces {
             };
             ev.clear();
             *fault = None;
-            for (o, (out, h)) in buf.iter_mut().zip(hist.iter_mut()).enumerate() {
+            for &o in &order[c * CHUNK..c * CHUNK + buf.len()] {
+                let o = o as usize;
+                let (out, h) = (&mut buf[o], &mut hist[o]);
                 let k = c * CHUNK + o;
                 let bk = cbond[k];
                 if bk != u32::MAX {
@@ -399,6 +427,9 @@ impl Forces {
                 }
                 *out = pair_contact(kin, i, j, h, cp, dt, step, ev, fault);
             }
+            if ev.len() > 1 {
+                sort_by_pair(ev);
+            }
         });
         for ev in &self.chunk_events[..nchunks] {
             self.events.extend_from_slice(ev);
@@ -411,6 +442,13 @@ impl Forces {
                 .cloned();
         }
     }
+}
+
+/// The (rare) events of one piece in pair order, whatever order its pairs were visited in.
+#[cold]
+#[inline(never)]
+fn sort_by_pair(ev: &mut [Event]) {
+    ev.sort_by_key(|e| (e.i, e.j));
 }
 
 #[inline]

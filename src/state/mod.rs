@@ -192,6 +192,23 @@ impl ContactHistory {
         slip_y: 0.0,
         cohesive: false,
     };
+
+    /// Whether this history differs in any bit from a fresh one (a pair that must keep it).
+    pub fn carries_state(&self) -> bool {
+        let bits = |h: &ContactHistory| {
+            [
+                h.fn_.to_bits(),
+                h.fs.to_bits(),
+                h.kn.to_bits(),
+                h.slip_energy.to_bits(),
+                h.slip_start as u64,
+                h.slip_x.to_bits(),
+                h.slip_y.to_bits(),
+                h.cohesive as u64,
+            ]
+        };
+        bits(self) != bits(&ContactHistory::NEW)
+    }
 }
 
 /// Candidate particle pairs within the neighbour cutoff, sorted by (i, j), i < j, with history.
