@@ -1,7 +1,7 @@
 """Figure of hydraulic-fracturing runs from their archives (thesis figs 5.12, 5.13, 5.15): for each
 run the fluid pressure of the domains around the borehole at the frame before breakdown (and the
 last frame) with the cracks (tensile dots, shear circles), and all runs' borehole pressure
-against time.
+against physical time (compressed time times the run's time compression).
 
     .venv/bin/python benches/plot_hydrofrac.py OUT.png RUN_DIR [RUN_DIR ...]
 """
@@ -60,8 +60,12 @@ for ax, d in zip(axes[1:], dirs):
     ax.legend(loc="lower right", fontsize=7)
     fig.colorbar(pc, ax=ax, fraction=0.046)
     on = s.filter(pl.col("injecting") == 1)
-    axes[0].plot(on["time"] * 1e3, on["borehole_pressure_pa"] / 1e6, label=d.name)
-axes[0].set_xlabel("time (ms, compressed)"); axes[0].set_ylabel("borehole pressure (MPa)")
+    # Physical time since injection began: runs compressed by different factors compare.
+    c_t = res.get("time_compression", 1.0)
+    axes[0].plot((on["time"] - on["time"][0]) * c_t, on["borehole_pressure_pa"] / 1e6,
+                 label=f"{d.name} (c = {c_t:g})")
+axes[0].set_xlabel("physical time since injection began (s)")
+axes[0].set_ylabel("borehole pressure (MPa)")
 axes[0].legend(fontsize=7); axes[0].set_title("borehole pressure during injection", fontsize=9)
 fig.tight_layout(); fig.savefig(out, dpi=110)
 print(out)
