@@ -2,11 +2,11 @@
 # high viscosity fluid (100 mPa.s), confining 10 MPa along x and 5 MPa along y by frictionless servo walls
 # (fig 5.7), injection at a constant pressurization rate into the central borehole (r = 10 mm).
 # Table 5.1 parameters (its column labels are swapped: this is model A).
-# Time compression 200 (DESIGN section 6): 600 MPa/s of a closed borehole and the viscosity
-# over 200 keep injection against infiltration as at 600 MPa/s, over about 4e5 steps (the thesis
+# Time compression 100 (DESIGN section 6): 600 MPa/s of a closed borehole and the viscosity
+# over 100 keep injection against infiltration as at 600 MPa/s, over about 9e5 steps (the thesis
 # injected over about 8e7 steps). With the high viscosity the fracture inflates the specimen
-# faster than at 0.1 mPa.s; at 400 the servo walls lag (the y confinement doubled before
-# breakdown) and the run is not quasi-static; 200 and 100 agree within 3% (README).
+# fast and the servo walls lag: at 400 the y confinement doubled before breakdown, at 200 it
+# still rose to 10 MPa after the first peak (run peak 58.5 MPa against 52.6 at 100; README).
 name: hydrofrac_granite_A2
 seed: 1
 scene: hydrofrac_rock
@@ -33,7 +33,7 @@ loading:
   confining_y: 5 MPa
   wall_friction: 0.0
   stop_below_peak: 0.7
-  max_steps: 1200000
+  max_steps: 2400000
 fluid:
   viscosity: 100 mPa.s
   bulk_modulus: 2 GPa
@@ -42,7 +42,7 @@ fluid:
   initial_saturation: 0.1
   injection: pressure_rate
   pressurization_rate: 600 MPa/s
-  time_compression: 200
+  time_compression: 100
   boundary: sealed
 numerics:
   fluid_solver: implicit
