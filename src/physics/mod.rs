@@ -229,13 +229,10 @@ impl Forces {
                     1
                 }
             };
-            for want in 0..3 {
-                self.contact_order.extend(
-                    (start..end)
-                        .filter(|&k| class(k) == want)
-                        .map(|k| (k - start) as u16),
-                );
-            }
+            let at = self.contact_order.len();
+            self.contact_order.extend(0..(end - start) as u16);
+            // Stable: within a class the pairs keep their storage order.
+            self.contact_order[at..].sort_by_key(|&o| class(start + o as usize));
         }
     }
 
