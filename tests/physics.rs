@@ -389,3 +389,40 @@ fn young_modulus_scales_linearly_with_particle_modulus() {
     assert!((b.poisson - a.poisson).abs() < 1e-12);
     assert!(a.young > 1e10 && a.young < 2e11, "E = {}", a.young);
 }
+
+/// Two pairs overlap beyond the limit in one step; the kernel visits the pair that touched at
+/// the last neighbour rebuild first, yet the error names the pair lowest in id order, so that
+/// the message does not depend on the neighbour list's history (as after a resume).
+#[test]
+fn of_two_extreme_overlaps_the_lowest_pair_is_named() {
+    let r = 0.5e-3;
+    let mut pack = lattice::hexagonal(2, 2, r);
+    // Pair (0, 1) 0.05 mm apart at the build, pair (2, 3) pressed together, far from the first.
+    pack.radius = vec![r; 4];
+    pack.position = vec![
+        [0.0, 0.0],
+        [2.0 * r + 5e-5, 0.0],
+        [0.0, 0.01],
+        [2.0 * r - 1e-6, 0.01],
+    ];
+    pack.group = vec![0; 4];
+    pack.bonds.clear();
+    let yaml = format!("{DRY}  skin: 1.5\nspecimen: {{rmin: 0.5 mm, rmax: 0.5 mm}}\n");
+    let mut s = scene(&yaml, &pack);
+    integrate::step(&mut s).unwrap();
+    // A rebuild now puts (2, 3), which carries a force, first in the kernel's visiting order.
+    s.neighbors
+        .rebuild(&s.particles, &mut s.contacts, &mut s.walls);
+    s.forces.set_contacts(s.particles.len(), &s.contacts);
+    // Each particle moves 0.1125 mm (below half the 0.75 mm skin: no rebuild): overlaps of 0.4 r.
+    let d = 0.5 * (0.4 * r + 5e-5);
+    s.particles.pos[0][0] += d;
+    s.particles.pos[1][0] -= d;
+    s.particles.pos[2][0] += 0.2 * r;
+    s.particles.pos[3][0] -= 0.2 * r;
+    let msg = match integrate::step(&mut s) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("overlaps of 0.4 r were not caught"),
+    };
+    assert!(msg.contains("between particles 0 and 1 exceeds"), "{msg}");
+}

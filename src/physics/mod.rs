@@ -162,7 +162,7 @@ pub struct Forces {
     /// First fatal problem seen by a kernel (extreme overlap), with the step.
     pub fault: Option<String>,
     chunk_events: Vec<Vec<Event>>,
-    chunk_faults: Vec<Option<String>>,
+    chunk_faults: Vec<Option<PairFault>>,
     /// Wall contact forces of the step (particle, [fx, fy, torque]), reused.
     wall_out: Vec<(usize, [f64; 3])>,
     /// Number of bonds that broke this step.
@@ -435,9 +435,29 @@ impl Forces {
             self.fault = self.chunk_faults[..nchunks]
                 .iter()
                 .flatten()
-                .next()
-                .cloned();
+                .min_by_key(|f| f.pair)
+                .map(|f| f.detail.clone());
         }
+    }
+}
+
+/// A contact's fatal problem, with the pair's particle ids: of several in one step the pair
+/// lowest in id order is reported, so the message does not depend on the order the kernel
+/// visited the pairs in (which follows the neighbour list's history, different after a resume).
+#[derive(Debug, Clone)]
+struct PairFault {
+    pair: (u32, u32),
+    detail: String,
+}
+
+#[cold]
+fn note_fault(fault: &mut Option<PairFault>, (a, b): (u32, u32), detail: impl FnOnce() -> String) {
+    let pair = (a.min(b), a.max(b));
+    if fault.as_ref().is_none_or(|f| pair < f.pair) {
+        *fault = Some(PairFault {
+            pair,
+            detail: detail(),
+        });
     }
 }
 
@@ -502,7 +522,7 @@ fn pair_contact(
     dt: f64,
     step: u64,
     ev: &mut Vec<Event>,
-    fault: &mut Option<String>,
+    fault: &mut Option<PairFault>,
 ) -> [f64; 4] {
     let (xi, xj) = (kin.pos[i], kin.pos[j]);
     let (ri, rj) = (kin.radius[i], kin.radius[j]);
@@ -536,7 +556,7 @@ fn pair_contact(
     let t = [-n[1], n[0]];
     let (law, s_ratio) = cp.pair_law(ri, rj);
     if overlap > cp.max_overlap * ri.min(rj) {
-        fault.get_or_insert_with(|| {
+        note_fault(fault, (kin.id[i].0, kin.id[j].0), || {
             format!(
                 "overlap {overlap:.3e} m between particles {} and {} exceeds {} of the smaller radius",
                 kin.id[i].0, kin.id[j].0, cp.max_overlap
@@ -546,7 +566,7 @@ fn pair_contact(
     let fe = match law.force(overlap, h.fn_) {
         Some(f) => f,
         None => {
-            fault.get_or_insert_with(|| {
+            note_fault(fault, (kin.id[i].0, kin.id[j].0), || {
                 format!(
                     "overlap {overlap:.3e} m between particles {} and {} is beyond the Hertz law's range",
                     kin.id[i].0, kin.id[j].0
