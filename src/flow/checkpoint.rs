@@ -43,6 +43,50 @@ pub struct FlowState {
     pub counts: [u64; 8],
 }
 
+/// One list of the fields behind each packed checkpoint array, read by `capture` and written by
+/// `restore`, so that the two cannot fall out of step.
+macro_rules! columns {
+    ($name:ident, $name_mut:ident, [$t:ty; $n:literal], [$($f:ident),+]) => {
+        fn $name(&self) -> [&$t; $n] {
+            [$(&self.$f),+]
+        }
+        fn $name_mut(&mut self) -> [&mut $t; $n] {
+            [$(&mut self.$f),+]
+        }
+    };
+}
+
+impl Flow {
+    // Per edge: reference gap [m], aperture [m], conductance [m^2/(Pa s)], flow rate [m^2/s].
+    columns!(
+        edge_columns,
+        edge_columns_mut,
+        [Vec<f64>; 4],
+        [gap_ref, aperture, conductance, flow_rate]
+    );
+    // Per domain: volume, capacity, fluid [m^2], pressure, held pressure [Pa].
+    columns!(
+        domain_columns,
+        domain_columns_mut,
+        [Vec<f64>; 5],
+        [volume, capacity, fluid, pressure, held]
+    );
+    // Injected, drained [m^2], boundary in, out, injection rate [m^2/s], borehole volume [m^2].
+    columns!(
+        scalars,
+        scalars_mut,
+        [f64; 6],
+        [
+            injected,
+            drained,
+            boundary_in,
+            boundary_out,
+            injection_rate,
+            borehole_volume
+        ]
+    );
+}
+
 impl Flow {
     /// The state a resumed run restores with [`Flow::restore`].
     pub fn capture(&self) -> FlowState {
@@ -53,12 +97,12 @@ impl Flow {
             tri_ref: self.tri_ref.clone(),
             edge_values: (0..ne)
                 .map(|e| {
-                    [
-                        self.gap_ref.get(e).copied().unwrap_or(f64::NAN),
-                        value(&self.aperture, e),
-                        value(&self.conductance, e),
-                        value(&self.flow_rate, e),
-                    ]
+                    let [gap, rest @ ..] = self.edge_columns();
+                    let mut v = [gap.get(e).copied().unwrap_or(f64::NAN); 4];
+                    for (x, c) in v[1..].iter_mut().zip(rest) {
+                        *x = value(c, e);
+                    }
+                    v
                 })
                 .collect(),
             edge_flags: (0..ne)
@@ -72,26 +116,11 @@ impl Flow {
             moved: self.moved.clone(),
             tri_domain: self.tri_domain.clone(),
             domain_values: (0..self.domains())
-                .map(|d| {
-                    [
-                        self.volume[d],
-                        self.capacity[d],
-                        self.fluid[d],
-                        self.pressure[d],
-                        self.held[d],
-                    ]
-                })
+                .map(|d| self.domain_columns().map(|c| c[d]))
                 .collect(),
             flux_p: self.flux_p.clone(),
             flux_set: self.flux_set.clone(),
-            scalars: [
-                self.injected,
-                self.drained,
-                self.boundary_in,
-                self.boundary_out,
-                self.injection_rate,
-                self.borehole_volume,
-            ],
+            scalars: self.scalars().map(|x| *x),
             counts: [
                 self.source_tri as u64,
                 self.injecting as u64,
@@ -139,10 +168,9 @@ impl Flow {
         self.topo = topo;
         self.locate = locate;
         self.tri_ref.clone_from(&st.tri_ref);
-        self.gap_ref = st.edge_values.iter().map(|v| v[0]).collect();
-        self.aperture = st.edge_values.iter().map(|v| v[1]).collect();
-        self.conductance = st.edge_values.iter().map(|v| v[2]).collect();
-        self.flow_rate = st.edge_values.iter().map(|v| v[3]).collect();
+        for (k, c) in self.edge_columns_mut().into_iter().enumerate() {
+            *c = st.edge_values.iter().map(|v| v[k]).collect();
+        }
         let bit = |b: u8| st.edge_flags.iter().map(|f| f & b != 0).collect::<Vec<_>>();
         self.forced_open = bit(FORCED);
         self.open = bit(OPEN);
@@ -154,11 +182,9 @@ impl Flow {
         self.update_areas(p);
         self.set_domains(st.tri_domain.clone(), nd, p);
         self.source_tri = st.counts[0] as u32;
-        self.volume = st.domain_values.iter().map(|v| v[0]).collect();
-        self.capacity = st.domain_values.iter().map(|v| v[1]).collect();
-        self.fluid = st.domain_values.iter().map(|v| v[2]).collect();
-        self.pressure = st.domain_values.iter().map(|v| v[3]).collect();
-        self.held = st.domain_values.iter().map(|v| v[4]).collect();
+        for (k, c) in self.domain_columns_mut().into_iter().enumerate() {
+            *c = st.domain_values.iter().map(|v| v[k]).collect();
+        }
         self.flux_p.clone_from(&st.flux_p);
         self.flux_set.clone_from(&st.flux_set);
         self.flux_stale = st.counts[7] != 0;
@@ -166,14 +192,9 @@ impl Flow {
         self.live_list.clear();
         self.active = vec![false; nd];
         self.row_of = vec![u32::MAX; nd];
-        [
-            self.injected,
-            self.drained,
-            self.boundary_in,
-            self.boundary_out,
-            self.injection_rate,
-            self.borehole_volume,
-        ] = st.scalars;
+        for (x, v) in self.scalars_mut().into_iter().zip(st.scalars) {
+            *x = v;
+        }
         self.injecting = st.counts[1] != 0;
         self.neighbor_builds_seen = st.counts[2];
         self.domain_rebuilds = st.counts[3];

@@ -20,6 +20,9 @@ use std::path::Path;
 const RESULTS: &[(&str, &str)] = &[
     ("breakdown_pressure_pa", "Pa"),
     ("initiation_pressure_pa", "Pa"),
+    ("fracture_orientation_deg", "deg"),
+    ("cracks_tensile", "1"),
+    ("cracks_shear", "1"),
     ("steps", "1"),
     ("particles", "1"),
     ("wall_seconds", "s"),
