@@ -381,3 +381,44 @@ fn the_summary_takes_pattern_and_features_from_the_analysis() {
     assert!(md.contains("| 1 | branched | - |"), "{md}");
     assert!(dir.join("mobility_map.svg").exists());
 }
+
+/// Every shipped sweep file expands (emitting its workflow runs nothing) into cell pipelines that
+/// validate.
+#[test]
+fn shipped_sweeps_expand_into_valid_pipelines() {
+    let mut sweeps = 0;
+    for entry in std::fs::read_dir(repo().join("pipelines/sweeps")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "yaml") {
+            continue;
+        }
+        sweeps += 1;
+        let tmp = tempfile::tempdir().unwrap();
+        let wf = tmp.path().join("wf");
+        let o = sweep(
+            tmp.path(),
+            &path,
+            &["--emit", "snakemake", wf.to_str().unwrap()],
+        );
+        assert!(o.status.success(), "{}: {}", path.display(), text(&o));
+        let cells: Vec<PathBuf> = std::fs::read_dir(tmp.path())
+            .unwrap()
+            .flat_map(|d| {
+                std::fs::read_dir(d.unwrap().path().join("cells"))
+                    .into_iter()
+                    .flatten()
+            })
+            .map(|c| c.unwrap().path())
+            .collect();
+        assert!(!cells.is_empty(), "{}: no cells", path.display());
+        for cell in cells {
+            let v = Command::new(bin())
+                .arg("validate")
+                .arg(&cell)
+                .output()
+                .unwrap();
+            assert!(v.status.success(), "{}: {}", cell.display(), text(&v));
+        }
+    }
+    assert!(sweeps >= 4);
+}
