@@ -2,9 +2,11 @@
 # low viscosity fluid (0.1 mPa.s), confining 10 MPa along x and 5 MPa along y by frictionless servo walls
 # (fig 5.7), injection at a constant pressurization rate into the central borehole (r = 10 mm).
 # Table 5.1 parameters (its column labels are swapped: this is model B).
-# Time compression 400 (DESIGN section 6): 600 MPa/s of a closed borehole and the viscosity
-# over 400 keep injection against infiltration as at 600 MPa/s, over about 2e5 steps (the thesis
-# injected over about 8e7 steps: 400 times more at a similar step).
+# Time compression 200 (DESIGN section 6): 600 MPa/s of a closed borehole and the viscosity
+# over 200 keep injection against infiltration as at 600 MPa/s, over about 1.5e5 steps to
+# breakdown (the thesis injected over about 8e7 steps). At 400 the servo walls lagged behind the
+# fluid-filled fracture on one of three packings (seed 3: y confinement 7.4 MPa at a 31.7 MPa
+# peak, 21.9 MPa at 200; README).
 name: hydrofrac_granite_B1
 seed: 1
 scene: hydrofrac_rock
@@ -40,7 +42,7 @@ fluid:
   initial_saturation: 0.1
   injection: pressure_rate
   pressurization_rate: 600 MPa/s
-  time_compression: 400
+  time_compression: 200
   boundary: sealed
 numerics:
   fluid_solver: implicit
