@@ -93,11 +93,11 @@ impl Flow {
         let ne = self.topo.edge.len();
         let value = |v: &[f64], e: usize| v.get(e).copied().unwrap_or(0.0);
         let flag = |v: &[bool], e: usize, bit: u8| if v.get(e) == Some(&true) { bit } else { 0 };
+        let [gap, rest @ ..] = self.edge_columns();
         FlowState {
             tri_ref: self.tri_ref.clone(),
             edge_values: (0..ne)
                 .map(|e| {
-                    let [gap, rest @ ..] = self.edge_columns();
                     let mut v = [gap.get(e).copied().unwrap_or(f64::NAN); 4];
                     for (x, c) in v[1..].iter_mut().zip(rest) {
                         *x = value(c, e);

@@ -159,7 +159,8 @@ pub struct Forces {
     contact_order: Vec<u16>,
     /// Events of the current step, in deterministic order.
     pub events: Vec<Event>,
-    /// First fatal problem seen by a kernel (extreme overlap), with the step.
+    /// Fatal problem of the step (extreme overlap): of the contact pairs the one lowest in id
+    /// order, else a wall's.
     pub fault: Option<String>,
     chunk_events: Vec<Vec<Event>>,
     chunk_faults: Vec<Option<PairFault>>,
