@@ -73,30 +73,24 @@ impl Team {
     }
 
     /// Call `f(t)` on every member t in 0..threads (the caller is member 0) and return when all
-    /// are done.
+    /// are done, also when a member's piece panics (the panic is then passed on to the caller).
     pub fn run(&self, f: &(dyn Fn(usize) + Sync)) {
         let _one = self.lock.lock().unwrap_or_else(|e| e.into_inner());
         let s = &*self.shared;
-        // Erase the lifetime: the workers use the job only until `pending` reaches zero, and we
-        // wait for that before returning.
+        // Erase the lifetime. Invariant: the workers call the job only while `pending` > 0, and
+        // `Finish` below waits for `pending` to reach zero before this frame (which owns what `f`
+        // borrows) can be left, by a return or by unwinding.
         let job: Job = unsafe { std::mem::transmute::<&(dyn Fn(usize) + Sync), Job>(f) };
+        // Safety: every worker is idle (the previous call waited for them), so none reads `job`.
         unsafe { *s.job.get() = Some(job) };
         s.pending.store(s.threads - 1, Ordering::Relaxed);
         s.generation.fetch_add(1, Ordering::Release);
         for w in &self.workers {
             w.thread().unpark();
         }
+        let finish = Finish(s);
         f(0);
-        let mut spins = 0u32;
-        while s.pending.load(Ordering::Acquire) != 0 {
-            spins += 1;
-            if spins < 64 {
-                std::hint::spin_loop();
-            } else {
-                std::thread::yield_now();
-            }
-        }
-        unsafe { *s.job.get() = None };
+        drop(finish);
         if s.panicked.swap(false, Ordering::AcqRel) {
             panic!("a worker thread of the step panicked");
         }
@@ -113,6 +107,31 @@ impl Drop for Team {
         for w in self.workers.drain(..) {
             w.thread().unpark();
             let _ = w.join();
+        }
+    }
+}
+
+/// Waits for the workers of the current job when dropped: on the normal path and while the
+/// leader's own piece unwinds, so that no worker runs a job whose borrows have gone.
+struct Finish<'a>(&'a Shared);
+
+impl Drop for Finish<'_> {
+    fn drop(&mut self) {
+        let s = self.0;
+        let mut spins = 0u32;
+        while s.pending.load(Ordering::Acquire) != 0 {
+            spins += 1;
+            if spins < 64 {
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
+            }
+        }
+        // Safety: all workers are done with the job (pending is zero).
+        unsafe { *s.job.get() = None };
+        if std::thread::panicking() {
+            // The leader's panic is the one passed on; a worker's flag must not poison the next job.
+            s.panicked.store(false, Ordering::Release);
         }
     }
 }
@@ -186,14 +205,34 @@ pub fn for_pieces(pieces: usize, f: &(dyn Fn(usize) + Sync)) {
     }
 }
 
-/// A slice whose disjoint pieces may be written from different team members.
+/// One flag per piece: a piece is handed out at most once in the life of its owner, which is
+/// what makes the mutable views below disjoint.
+struct TakeOnce(Box<[AtomicBool]>);
+
+impl TakeOnce {
+    fn new(count: usize) -> TakeOnce {
+        TakeOnce((0..count).map(|_| AtomicBool::new(false)).collect())
+    }
+
+    /// Marks piece `p` taken; panics if it was taken before or does not exist.
+    fn take(&self, p: usize) {
+        let first = !self.0[p].swap(true, Ordering::AcqRel);
+        assert!(first, "piece {p} taken twice");
+    }
+}
+
+/// A slice cut into pieces of `size` (the last may be shorter) that team members may write
+/// concurrently: each piece can be taken once, so no two views alias.
 pub struct Pieces<'a, T> {
     ptr: *mut T,
     len: usize,
     size: usize,
+    taken: TakeOnce,
     _borrow: PhantomData<&'a mut [T]>,
 }
 
+// Safety: the views handed out are disjoint (`TakeOnce`), so sharing `Pieces` between threads
+// only moves `T`s' exclusive access to one thread each.
 unsafe impl<T: Send> Sync for Pieces<'_, T> {}
 unsafe impl<T: Send> Send for Pieces<'_, T> {}
 
@@ -205,6 +244,7 @@ impl<'a, T> Pieces<'a, T> {
             ptr: data.as_mut_ptr(),
             len: data.len(),
             size,
+            taken: TakeOnce::new(data.len().div_ceil(size)),
             _borrow: PhantomData,
         }
     }
@@ -213,58 +253,111 @@ impl<'a, T> Pieces<'a, T> {
         self.len.div_ceil(self.size)
     }
 
-    /// Piece `p` for writing.
-    ///
-    /// # Safety
-    /// Each piece may be taken by one caller at a time (as `for_pieces` does: every piece index
-    /// once per call).
+    /// Piece `p` for writing. Panics if piece `p` was taken before from this `Pieces` (make a new
+    /// one for each parallel loop) or is out of range.
     #[allow(clippy::mut_from_ref)]
-    pub unsafe fn piece(&self, p: usize) -> &mut [T] {
+    pub fn piece(&self, p: usize) -> &mut [T] {
+        self.taken.take(p);
         let lo = p * self.size;
         let hi = (lo + self.size).min(self.len);
-        assert!(lo <= hi && hi <= self.len);
+        // Safety: lo..hi lies in the borrowed slice, and piece p is handed out only once.
         unsafe { std::slice::from_raw_parts_mut(self.ptr.add(lo), hi - lo) }
+    }
+
+    /// The one element of piece `p` of a slice cut into pieces of one.
+    #[allow(clippy::mut_from_ref)]
+    pub fn slot(&self, p: usize) -> &mut T {
+        &mut self.piece(p)[0]
     }
 }
 
-/// A slice whose distinct elements may be written from different team members.
+/// A slice whose elements at the distinct positions `index` may be written concurrently: the
+/// index list is cut into pieces of `size`, and each piece, taken once, writes only its own
+/// positions.
 pub struct Scatter<'a, T> {
     ptr: *mut T,
-    len: usize,
+    index: &'a [u32],
+    size: usize,
+    taken: TakeOnce,
     _borrow: PhantomData<&'a mut [T]>,
 }
 
+// Safety: the positions of different pieces are distinct (checked in `new`) and each piece is
+// handed out once.
 unsafe impl<T: Send> Sync for Scatter<'_, T> {}
 unsafe impl<T: Send> Send for Scatter<'_, T> {}
 
 impl<'a, T> Scatter<'a, T> {
-    pub fn new(data: &'a mut [T]) -> Scatter<'a, T> {
+    /// Panics unless every entry of `index` is in range and no entry repeats.
+    pub fn new(data: &'a mut [T], index: &'a [u32], size: usize) -> Scatter<'a, T> {
+        assert!(size > 0);
+        let len = data.len();
+        assert!(
+            index.iter().all(|&k| (k as usize) < len),
+            "scatter index out of range"
+        );
+        // Sorted lists (the usual case) are checked without a scratch mask.
+        if !index.windows(2).all(|w| w[0] < w[1]) {
+            let mut seen = vec![false; len];
+            for &k in index {
+                assert!(!std::mem::replace(&mut seen[k as usize], true), "scatter index {k} repeats");
+            }
+        }
         Scatter {
             ptr: data.as_mut_ptr(),
-            len: data.len(),
+            index,
+            size,
+            taken: TakeOnce::new(index.len().div_ceil(size)),
             _borrow: PhantomData,
         }
     }
 
-    /// Write element `k`.
-    ///
-    /// # Safety
-    /// No two callers may write the same element during one `for_pieces` call.
-    pub unsafe fn write(&self, k: usize, v: T) {
-        assert!(k < self.len);
-        unsafe { *self.ptr.add(k) = v }
+    pub fn count(&self) -> usize {
+        self.index.len().div_ceil(self.size)
     }
 
-    /// Read element `k`.
-    ///
-    /// # Safety
-    /// No other caller may write element `k` during one `for_pieces` call.
-    pub unsafe fn read(&self, k: usize) -> T
+    /// Piece `c`: the positions `index[c * size..]` (at most `size` of them). Panics if taken
+    /// before or out of range.
+    pub fn piece(&self, c: usize) -> ScatterPiece<'_, T> {
+        self.taken.take(c);
+        let lo = c * self.size;
+        let hi = (lo + self.size).min(self.index.len());
+        ScatterPiece {
+            ptr: self.ptr,
+            index: &self.index[lo..hi],
+            _borrow: PhantomData,
+        }
+    }
+}
+
+/// The positions of one piece of a `Scatter`, for reading and writing.
+pub struct ScatterPiece<'s, T> {
+    ptr: *mut T,
+    index: &'s [u32],
+    _borrow: PhantomData<&'s mut T>,
+}
+
+impl<'s, T> ScatterPiece<'s, T> {
+    /// The positions this piece owns.
+    pub fn positions(&self) -> &'s [u32] {
+        self.index
+    }
+
+    /// The element at the piece's `k`-th position.
+    pub fn get(&self, k: usize) -> T
     where
         T: Copy,
     {
-        assert!(k < self.len);
-        unsafe { *self.ptr.add(k) }
+        let e = self.index[k] as usize;
+        // Safety: position e belongs to this piece alone (distinct index, piece taken once).
+        unsafe { *self.ptr.add(e) }
+    }
+
+    /// Writes the element at the piece's `k`-th position.
+    pub fn set(&mut self, k: usize, v: T) {
+        let e = self.index[k] as usize;
+        // Safety: as in `get`.
+        unsafe { *self.ptr.add(e) = v }
     }
 }
 
@@ -287,7 +380,7 @@ mod tests {
                 for round in 1..=50u32 {
                     let pieces = Pieces::new(&mut data, 7);
                     for_pieces(pieces.count(), &|p| {
-                        for x in unsafe { pieces.piece(p) } {
+                        for x in pieces.piece(p) {
                             *x += round;
                         }
                     });
@@ -313,8 +406,73 @@ mod tests {
         let mut data = vec![0u8; 4];
         pool(2).install(|| {
             let pieces = Pieces::new(&mut data, 1);
-            for_pieces(4, &|p| unsafe { pieces.piece(p)[0] = p as u8 + 1 });
+            for_pieces(4, &|p| *pieces.slot(p) = p as u8 + 1);
         });
         assert_eq!(data, [1, 2, 3, 4]);
+    }
+
+    /// The leader's own piece panics while a worker is still busy: `run` must not return (or
+    /// unwind past the frame the job borrows) before the worker is done.
+    #[test]
+    fn a_panic_on_the_calling_thread_waits_for_the_workers() {
+        use std::sync::atomic::AtomicU32;
+        let worker_done = AtomicBool::new(false);
+        let hit = pool(2).install(|| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                let borrowed = AtomicU32::new(0);
+                for_pieces(2, &|p| {
+                    if p == 0 {
+                        panic!("piece 0 on the calling thread");
+                    }
+                    std::thread::sleep(Duration::from_millis(200));
+                    borrowed.fetch_add(1, Ordering::SeqCst);
+                    worker_done.store(true, Ordering::SeqCst);
+                });
+            }))
+        });
+        assert!(hit.is_err());
+        assert!(
+            worker_done.load(Ordering::SeqCst),
+            "the caller unwound while a worker still ran its piece"
+        );
+        // The team is usable, and not poisoned by the earlier panic.
+        let mut data = vec![0u8; 4];
+        pool(2).install(|| {
+            let pieces = Pieces::new(&mut data, 1);
+            for_pieces(4, &|p| *pieces.slot(p) = p as u8 + 1);
+        });
+        assert_eq!(data, [1, 2, 3, 4]);
+    }
+
+    #[test]
+    #[should_panic(expected = "taken twice")]
+    fn a_piece_cannot_be_taken_twice() {
+        let mut data = vec![0u8; 4];
+        let pieces = Pieces::new(&mut data, 2);
+        let _a = pieces.piece(1);
+        let _b = pieces.piece(1);
+    }
+
+    #[test]
+    #[should_panic(expected = "repeats")]
+    fn a_scatter_index_may_not_repeat() {
+        let mut data = vec![0u8; 4];
+        let _ = Scatter::new(&mut data, &[3, 1, 3], 2);
+    }
+
+    #[test]
+    fn a_scatter_writes_each_position_of_its_pieces() {
+        let mut data = vec![0u32; 10];
+        let index = [9u32, 2, 5, 0, 7];
+        pool(2).install(|| {
+            let sc = Scatter::new(&mut data, &index, 2);
+            for_pieces(sc.count(), &|c| {
+                let mut piece = sc.piece(c);
+                for (k, &e) in piece.positions().iter().enumerate() {
+                    piece.set(k, e + 100);
+                }
+            });
+        });
+        assert_eq!(data, [100, 0, 102, 0, 0, 105, 0, 107, 0, 109]);
     }
 }

@@ -401,8 +401,7 @@ impl Flow {
         let areas = Pieces::new(&mut self.tri_area, size);
         let fl = Pieces::new(&mut flips, 1);
         team::for_pieces(fl.count(), &|c| {
-            // Safety: each piece index comes once per call.
-            let (areas, f) = unsafe { (areas.piece(c), &mut fl.piece(c)[0]) };
+            let (areas, f) = (areas.piece(c), fl.slot(c));
             let mut any = false;
             for (o, a) in areas.iter_mut().enumerate() {
                 *a = signed_area(&p.pos, tri[c * size + o]);
@@ -477,6 +476,8 @@ impl Flow {
                 }
             }
             if self.free_edges.len() > before {
+                // Sorted, the list serves as a scatter index without a scratch mask.
+                self.free_edges.sort_unstable();
                 self.bonded_edges.retain(intact);
             }
         }
@@ -486,26 +487,23 @@ impl Flow {
         let edges = &self.topo.edge;
         let forced = &self.forced_open;
         let gap_max = self.params.gap_max;
-        let ch = Scatter::new(&mut self.channel);
-        let op = Scatter::new(&mut self.open);
+        let ch = Scatter::new(&mut self.channel, free, size);
+        let op = Scatter::new(&mut self.open, free, size);
         let fl = Pieces::new(&mut flips, 1);
         team::for_pieces(pieces, &|c| {
             let mut any = false;
-            for &e in &free[c * size..((c + 1) * size).min(free.len())] {
+            let (mut ch, mut op) = (ch.piece(c), op.piece(c));
+            for (k, &e) in ch.positions().iter().enumerate() {
                 let e = e as usize;
                 let [i, j] = edges[e];
                 let (i, j) = (i as usize, j as usize);
                 let channel = gap_below(p, i, j, gap_max);
                 let open = !channel || forced[e];
-                // Safety: the free edges are distinct, each in one piece.
-                unsafe {
-                    any |= open != op.read(e);
-                    ch.write(e, channel);
-                    op.write(e, open);
-                }
+                any |= open != op.get(k);
+                ch.set(k, channel);
+                op.set(k, open);
             }
-            // Safety: each piece index comes once per call.
-            unsafe { fl.piece(c)[0] = any };
+            *fl.slot(c) = any;
         });
         flips.contains(&true)
     }
@@ -527,16 +525,13 @@ impl Flow {
         let cl = Pieces::new(&mut class, size);
         let fl = Pieces::new(&mut flips, 1);
         team::for_pieces(pieces, &|c| {
-            // Safety: each piece index comes once per call.
-            let (gr, ch, op, cl, f) = unsafe {
-                (
-                    gr.piece(c),
-                    ch.piece(c),
-                    op.piece(c),
-                    cl.piece(c),
-                    &mut fl.piece(c)[0],
-                )
-            };
+            let (gr, ch, op, cl, f) = (
+                gr.piece(c),
+                ch.piece(c),
+                op.piece(c),
+                cl.piece(c),
+                fl.slot(c),
+            );
             let mut any = false;
             for o in 0..gr.len() {
                 let e = c * size + o;
@@ -617,8 +612,7 @@ impl Flow {
         let (live, edge_dom, edge_side) = (&self.live, &self.edge_dom, &self.topo.edge_side);
         let wl = Pieces::new(&mut self.piece_wet, 1);
         team::for_pieces(pieces, &|c| {
-            // Safety: each piece index comes once per call.
-            let wet = unsafe { &mut wl.piece(c)[0] };
+            let wet = wl.slot(c);
             wet.clear();
             for e in c * size..((c + 1) * size).min(ne) {
                 let [da, db] = edge_dom[e];
@@ -645,10 +639,11 @@ impl Flow {
         let (edge_bond, edge_contact, kind) =
             (&self.edge_bond, &self.edge_contact, &self.edge_kind);
         let (gref, channel) = (&self.gap_ref, &self.channel);
-        let apt = Scatter::new(&mut self.aperture);
-        let co = Scatter::new(&mut self.conductance);
-        team::for_pieces(wet.len().div_ceil(size), &|c| {
-            for &e in &wet[c * size..((c + 1) * size).min(wet.len())] {
+        let apt = Scatter::new(&mut self.aperture, wet, size);
+        let co = Scatter::new(&mut self.conductance, wet, size);
+        team::for_pieces(apt.count(), &|c| {
+            let (mut apt, mut co) = (apt.piece(c), co.piece(c));
+            for (k, &e) in apt.positions().iter().enumerate() {
                 let e = e as usize;
                 let [i, j] = edges[e];
                 let (i, j) = (i as usize, j as usize);
@@ -664,11 +659,8 @@ impl Flow {
                     kind: kind[e],
                 };
                 let (w, cond) = link.hydraulics(prm, i, j, p, bonds, contacts);
-                // Safety: the wet edges are distinct, each in one piece.
-                unsafe {
-                    apt.write(e, w);
-                    co.write(e, cond);
-                }
+                apt.set(k, w);
+                co.set(k, cond);
             }
         });
     }
@@ -904,8 +896,7 @@ impl Flow {
         let mut bad = vec![false; pr.count()];
         let bd = Pieces::new(&mut bad, 1);
         team::for_pieces(pr.count(), &|c| {
-            // Safety: each piece index comes once per call.
-            let (pr, bad) = unsafe { (pr.piece(c), &mut bd.piece(c)[0]) };
+            let (pr, bad) = (pr.piece(c), bd.slot(c));
             for (o, p) in pr.iter_mut().enumerate() {
                 let d = c * size + o;
                 *p = if held[d].is_nan() {
@@ -938,15 +929,8 @@ impl Flow {
         let live = Pieces::new(&mut self.live, size);
         let ll = Pieces::new(&mut self.piece_live, 1);
         team::for_pieces(vol.count(), &|c| {
-            // Safety: each piece index comes once per call.
-            let (vol, cap, live, list) = unsafe {
-                (
-                    vol.piece(c),
-                    cap.piece(c),
-                    live.piece(c),
-                    &mut ll.piece(c)[0],
-                )
-            };
+            let (vol, cap, live, list) =
+                (vol.piece(c), cap.piece(c), live.piece(c), ll.slot(c));
             list.clear();
             for o in 0..vol.len() {
                 let d = c * size + o;

@@ -260,9 +260,7 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
         let rot = Pieces::new(&mut p.rot, CHUNK);
         let omega = Pieces::new(&mut p.omega, CHUNK);
         team::for_pieces(pos.count(), &|c| {
-            // Safety: each piece index comes once per call.
-            let (xs, vs, ths, ws) =
-                unsafe { (pos.piece(c), vel.piece(c), rot.piece(c), omega.piece(c)) };
+            let (xs, vs, ths, ws) = (pos.piece(c), vel.piece(c), rot.piece(c), omega.piece(c));
             for o in 0..xs.len() {
                 let q = c * CHUNK + o;
                 let (x, v, w) = (&mut xs[o], &mut vs[o], &mut ws[o]);

@@ -94,8 +94,7 @@ impl NeighborList {
                 let (x, r) = (p.pos[q], self.ref_pos[q]);
                 (x[0] - r[0]).powi(2) + (x[1] - r[1]).powi(2) > lim2
             });
-            // Safety: each piece index comes once per call.
-            unsafe { slots.piece(c)[0] = moved };
+            *slots.slot(c) = moved;
         });
         far.contains(&true)
     }

@@ -270,8 +270,7 @@ impl Forces {
         let forces = Pieces::new(&mut particles.force, CHUNK);
         let torques = Pieces::new(&mut particles.torque, CHUNK);
         team::for_pieces(forces.count(), &|c| {
-            // Safety: each piece index comes once per call.
-            let (f, t) = unsafe { (forces.piece(c), torques.piece(c)) };
+            let (f, t) = (forces.piece(c), torques.piece(c));
             for o in 0..f.len() {
                 let p = c * CHUNK + o;
                 debug_assert!(p < n);
@@ -315,9 +314,7 @@ impl Forces {
         let states = Pieces::new(&mut state, CHUNK);
         let events = Pieces::new(&mut self.chunk_events[..nchunks], 1);
         team::for_pieces(nchunks, &|c| {
-            // Safety: each piece index comes once per call.
-            let (buf, st, ev) =
-                unsafe { (bufs.piece(c), states.piece(c), &mut events.piece(c)[0]) };
+            let (buf, st, ev) = (bufs.piece(c), states.piece(c), events.slot(c));
             ev.clear();
             for (o, (out, s)) in buf.iter_mut().zip(st.iter_mut()).enumerate() {
                 let k = c * CHUNK + o;
@@ -393,15 +390,12 @@ impl Forces {
         let events = Pieces::new(&mut self.chunk_events[..nchunks], 1);
         let faults = Pieces::new(&mut self.chunk_faults[..nchunks], 1);
         team::for_pieces(nchunks, &|c| {
-            // Safety: each piece index comes once per call.
-            let (buf, hist, ev, fault) = unsafe {
-                (
-                    bufs.piece(c),
-                    hists.piece(c),
-                    &mut events.piece(c)[0],
-                    &mut faults.piece(c)[0],
-                )
-            };
+            let (buf, hist, ev, fault) = (
+                bufs.piece(c),
+                hists.piece(c),
+                events.slot(c),
+                faults.slot(c),
+            );
             ev.clear();
             *fault = None;
             for &o in &order[c * CHUNK..c * CHUNK + buf.len()] {
