@@ -87,6 +87,7 @@ fn peers_scene(data: &Path, bonded: bool) -> Scene {
         porosity: 0.0,
         mean_coordination: 0.0,
         min_coordination: 0,
+        fabric: Default::default(),
     };
     if bonded {
         let mut b: Vec<[u32; 2]> = read_columns(&data.join("bonds10k.txt"))
@@ -207,6 +208,7 @@ fn pipeline_scene(path: &str) -> Scene {
         rmax: s.rmax,
         seed: pl.seed,
         touch_tolerance: s.touch_tolerance,
+        ..dempipe::pack::PackParams::of(&pl)
     };
     let pack = dempipe::pack::pack(&params).expect("pack");
     Scene::build(&pl, &pack).expect("scene")

@@ -41,7 +41,7 @@ loading:
 fluid:
   viscosity: 100 mPa.s
   bulk_modulus: 0.02 GPa
-  initial_aperture: 4.96 um
+  initial_aperture: 4.75 um
   gap_max: 0.1 mm
   assumed_porosity: 0.35
   initial_saturation: 1.0

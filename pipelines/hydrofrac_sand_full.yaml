@@ -3,7 +3,7 @@
 # q = 10 MPa per 1e7 steps (table 6.5: linear fracture, LF).
 #
 # The thesis's model size: radii 0.5-1 mm (18,544 particles here, 17,846 in the thesis, porosity
-# 17.6% vs 16%); w0 = 3.61 um gives 5 mD on this packing (9.80 um: 100 mD; gap_max 0.05 mm). Physical time is compressed by 10
+# 17.6% vs 16%); w0 = 3.42 um gives 5 mD on this packing (9.29 um: 100 mD; gap_max 0.05 mm). Physical time is compressed by 10
 # (DESIGN section 6): injection rate x 10, viscosity / 10. The pores start saturated (table 6.2
 # has 10%; see the README, "Sand": at 10% the unsaturated pores at the slit's mouth soak up the
 # fluid at zero pressure and no cell fractures at our time scale).
@@ -40,7 +40,7 @@ loading:
 fluid:
   viscosity: 100 mPa.s
   bulk_modulus: 0.02 GPa
-  initial_aperture: 3.61 um
+  initial_aperture: 3.42 um
   gap_max: 0.05 mm
   assumed_porosity: 0.35
   initial_saturation: 1.0

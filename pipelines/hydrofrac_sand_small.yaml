@@ -1,7 +1,7 @@
 # Hydraulic fracturing of unconsolidated sand, small and coarse: the base of the mobility sweep
 # (pipelines/sweeps/sand_mobility.yaml). 120 x 120 mm, radii 1.5-3 mm (about 740 particles), the
 # cased borehole of fig 6.12 (20 mm bore, 2 mm casing, 0.5 mm slit facing +x), sand of table 6.2.
-# w0 = 5.06 um gives 5 mD on this packing (13.73 um: 100 mD; permeability scene, gap_max 0.15 mm).
+# w0 = 5.10 um gives 5 mD on this packing (13.83 um: 100 mD; pipelines/permeability_sand_small.yaml).
 # Every cell loads the mechanics at the same compressed rate: time compression = 100 / thesis_rate.
 # A run ends when the borehole pressure reaches an equilibrium (loading.plateau_steps, default
 # 50,000 steps: the NF plateau or the plateau after breakdown), at the latest after 1.2 million steps.
@@ -28,7 +28,7 @@ loading:
 fluid:
   viscosity: 100 mPa.s
   bulk_modulus: 0.02 GPa
-  initial_aperture: 5.06 um
+  initial_aperture: 5.10 um
   gap_max: 0.15 mm
   assumed_porosity: 0.35
   initial_saturation: 1.0

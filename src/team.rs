@@ -300,7 +300,10 @@ impl<'a, T> Scatter<'a, T> {
         if !index.windows(2).all(|w| w[0] < w[1]) {
             let mut seen = vec![false; len];
             for &k in index {
-                assert!(!std::mem::replace(&mut seen[k as usize], true), "scatter index {k} repeats");
+                assert!(
+                    !std::mem::replace(&mut seen[k as usize], true),
+                    "scatter index {k} repeats"
+                );
             }
         }
         Scatter {

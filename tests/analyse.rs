@@ -362,7 +362,11 @@ record:
 #[test]
 fn a_plate_with_a_hole_shows_the_kirsch_hoop_stress_concentration() {
     // Kirsch: under remote axial stress S along y, the hoop stress at the hole's sides
-    // (on the x axis) is 3 S; at its top and bottom it is -S.
+    // (on the x axis) is 3 S; at its top and bottom it is -S. This tests the stress analysis,
+    // so it runs on the fill whose hole responds as the continuum does: with the deposition
+    // fill the sides carry 1.96 S against Kirsch's 2.00 through the same IDW (2.98 S at the
+    // edge); the random fill concentrates more (2.26-2.52 S, 3.8 S at the edge, seeds 1-3), an
+    // open question of the packing near the lining ring (docs/physics.md, "Packing").
     let (w, a_hole) = (80e-3, 8e-3);
     let run = run_pipeline(
         "hole",
@@ -370,6 +374,7 @@ fn a_plate_with_a_hole_shows_the_kirsch_hoop_stress_concentration() {
 seed: 2
 specimen:
   shape: borehole
+  fill: deposition
   width: 80 mm
   height: 80 mm
   borehole_radius: 8 mm
@@ -728,7 +733,8 @@ with h5py.File(d + '/analysis.h5') as f:
     let first = std::fs::read(an.join("pattern.parquet")).unwrap();
     analyse_with(&[]);
     assert!(first == std::fs::read(an.join("pattern.parquet")).unwrap());
-    // A longer least length (8 casing radii = 96 mm) than the 57 mm fracture: no longer LF.
+    // A longer least length (8 casing radii = 96 mm) than the 57 mm fracture: no longer LF by
+    // R3, but still a linear fracture after its breakdown (R3s), never NF.
     let settings = dir.join("settings.yaml");
     std::fs::write(&settings, "analyse:\n  pattern:\n    long_fracture: 8\n").unwrap();
     analyse_with(&["--settings", settings.to_str().unwrap()]);
@@ -737,5 +743,5 @@ with h5py.File(d + '/analysis.h5') as f:
         "import sys, polars as pl\nr = pl.read_parquet(sys.argv[1]).row(0, named=True)\nprint(r['pattern'], r['rule'])",
         an.join("pattern.parquet").to_str().unwrap(),
     ]);
-    assert!(!text.starts_with("LF"), "{text}");
+    assert_eq!(text.trim(), "LF R3s");
 }

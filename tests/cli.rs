@@ -145,7 +145,7 @@ fn pack_run_inspect_and_archives_match_the_schema() {
     assert!(insp.status.success());
     for needle in [
         "/frames/position",
-        "schema_version = 1.2.0",
+        "schema_version = 1.3.0",
         "/results/",
         "ucs_pa",
         "elastic_method",

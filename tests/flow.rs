@@ -350,6 +350,7 @@ fn uniform_pressure_in_a_ring_gives_zero_net_force_and_the_hoop_load() {
     let mut sorted = bonds.clone();
     sorted.sort();
     let pack = Packing {
+        fabric: dempipe::pack::fabric::Fabric::of(&pos, sorted.iter().copied()),
         radius: vec![r; n],
         position: pos,
         group: vec![0; n],

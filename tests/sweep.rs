@@ -96,8 +96,23 @@ fn sweep_runs_every_cell_and_the_summary_has_one_row_each() {
             "{r}"
         );
     }
-    // Different seeds pack differently: the cells really ran their own pipelines.
-    assert_ne!(rows[0]["particles"], rows[4]["particles"]);
+    // Different seeds pack differently: the cells really ran their own pipelines (seeds 1, 2
+    // and 5; counts may agree by chance, the porosities do not).
+    let porosity = |c: &str| -> String {
+        let o = Command::new(python())
+            .arg("-c")
+            .arg("import sys, h5py; print(repr(h5py.File(sys.argv[1])['specimen'].attrs['porosity']))")
+            .arg(dir.join("runs").join(c).join("pack.h5"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+        String::from_utf8_lossy(&o.stdout).trim().to_string()
+    };
+    let seeds: std::collections::BTreeSet<String> = [CELLS[0], CELLS[2], CELLS[4]]
+        .iter()
+        .map(|c| porosity(c))
+        .collect();
+    assert_eq!(seeds.len(), 3, "{seeds:?}");
     // Every column the schema requires, with its units; the others are the allowed extras.
     let schema: Value = serde_json::from_str(
         &std::fs::read_to_string(repo().join("schemas/archive.schema.json")).unwrap(),
@@ -252,12 +267,11 @@ fn snakemake() -> Option<PathBuf> {
 
 #[test]
 fn the_snakemake_workflow_gives_the_same_summary_as_the_local_sweep() {
-    let Some(snakemake) = snakemake() else {
-        eprintln!(
-            "SKIPPED: no snakemake executable (install requirements-test.txt, as `make test` does)"
-        );
-        return;
-    };
+    // The test set-up installs snakemake: its absence is a broken set-up, not a reason to pass.
+    let snakemake = snakemake().expect(
+        "no snakemake executable beside the test Python or on PATH (make test installs \
+         requirements-test.txt)",
+    );
     let tmp = tempfile::tempdir().unwrap();
     let local = tmp.path().join("local");
     let cluster = tmp.path().join("cluster");

@@ -1,6 +1,6 @@
 # Fluid injection into sand: the failure pattern against fluid mobility k/mu and the injection rate
 # (thesis chapter 6, tables 6.6 and 6.7). Permeability is set through the aperture w0 of a touching
-# pair, calibrated on the base packing (5 mD: 5.06 um, 100 mD: 13.73 um), viscosity directly, the rate as the thesis gives it:
+# pair, calibrated on the base packing (5 mD: 5.10 um, 100 mD: 13.83 um), viscosity directly, the rate as the thesis gives it:
 # MPa of borehole pressure per 1e7 steps.
 #
 #   dempipe sweep pipelines/sweeps/sand_mobility.yaml --jobs 4
@@ -13,7 +13,7 @@ axes:
   - name: permeability_md
     key: fluid.initial_aperture
     values: [5, 100]
-    set: ["5.06 um", "13.73 um"]
+    set: ["5.10 um", "13.83 um"]
     units: mD
   - name: viscosity_mpas
     key: fluid.viscosity

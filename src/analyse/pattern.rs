@@ -506,6 +506,7 @@ pub fn rules(f: &Features, s: &PatternParams) -> Vec<Rule> {
     let long = n.length >= s.long_fracture * rc;
     let straight = n.aspect >= s.linear_aspect;
     let shape = f.curve.map(|c| c.shape);
+    let breakdown = shape == Some(CurveShape::PeakDrop);
     let angle = f.angle_to_sigma_max();
     let rb = f.borehole_radius;
     // Still climbing at the end, no drop: the run stopped before the pattern settled.
@@ -576,12 +577,32 @@ pub fn rules(f: &Features, s: &PatternParams) -> Vec<Rule> {
                 && angle >= s.shear_angle_min
                 && angle <= s.shear_angle_max,
         ),
+        // A breakdown with a fracture from the slit is a fracture, however short: it takes the
+        // thesis class its shape is nearest to (R3's and R4's tests without their length).
+        rule(
+            "R3s",
+            "LF",
+            format!(
+                "R3s LF: a breakdown (peak-drop curve) with a fracture connected to the slit ({} cracks or more) shorter than {} casing radii, straight (aspect >= {}, no branch, tips <= 2)",
+                s.min_cracks, s.long_fracture, s.linear_aspect
+            ),
+            breakdown && !few && straight && n.branches == 0 && n.tips <= 2,
+        ),
+        rule(
+            "R4s",
+            "BF",
+            format!(
+                "R4s BF: a breakdown (peak-drop curve) with a fracture connected to the slit ({} cracks or more) shorter than {} casing radii, branched or curved",
+                s.min_cracks, s.long_fracture
+            ),
+            breakdown && !few,
+        ),
         rule(
             "R7",
             "NF",
-            "R7 NF: none of the above and the pressure no longer rising (cracks near the slit, but no long fracture, cavity, kink or shear fracture)"
+            "R7 NF: none of the above and the pressure no longer rising (no breakdown, or no fracture connected to the slit: cracks near the slit, but no fracture, cavity, kink or shear fracture)"
                 .into(),
-            !rising,
+            !rising && (!breakdown || few),
         ),
         rule(
             "R8",
@@ -889,12 +910,39 @@ mod tests {
         let f = features(&cracks, 0.0, c, &s);
         assert!(f.net.connected.len() <= 2, "{:?}", f.net);
         assert_eq!(classify(&f, &s).name, "R1");
-        // And a longer required length makes the 80 mm line too short for LF.
+        // And a longer required length makes the 80 mm line too short for R3: after its
+        // breakdown it is a short linear fracture (R3s).
         let s = PatternParams {
             long_fracture: 8.0,
             ..PatternParams::default()
         };
-        assert_ne!(classify(&features(&cracks, 0.0, c, &s), &s).pattern, "LF");
+        assert_eq!(classify(&features(&cracks, 0.0, c, &s), &s).name, "R3s");
+    }
+
+    /// A breakdown with a short fracture from the slit is never NF: a straight one is LF by
+    /// R3s, a branched one BF by R4s; without the breakdown the same short line is NF (R7).
+    #[test]
+    fn a_breakdown_with_a_short_fracture_from_the_slit_is_not_nf() {
+        let s = PatternParams::default();
+        // 30 mm along x: shorter than 4 casing radii (the features' casing is 12 mm).
+        let straight = line(MOUTH, 0.0, 0.03, 2.0 * RMAX);
+        let f = features(&straight, 0.0, Some(shape_of(peak_drop())), &s);
+        assert!(
+            f.net.length < s.long_fracture * f.casing_radius,
+            "{:?}",
+            f.net
+        );
+        let r = classify(&f, &s);
+        assert_eq!((r.pattern, r.name), ("LF", "R3s"), "{r:?}");
+        // Two arms of 30 mm at +-40 deg from the mouth: branched.
+        let mut forked = line(MOUTH, 40.0, 0.03, 2.0 * RMAX);
+        forked.extend(line(MOUTH, -40.0, 0.03, 2.0 * RMAX));
+        let f = features(&forked, 0.0, Some(shape_of(peak_drop())), &s);
+        let r = classify(&f, &s);
+        assert_eq!((r.pattern, r.name), ("BF", "R4s"), "{r:?} {:?}", f.net);
+        // No breakdown: the pressure rose smoothly to a plateau.
+        let f = features(&straight, 0.0, Some(shape_of(smooth())), &s);
+        assert_eq!(classify(&f, &s).name, "R7");
     }
 
     #[test]

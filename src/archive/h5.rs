@@ -76,6 +76,8 @@ pub struct SpecimenInfo {
     pub height: f64,
     pub rmin: f64,
     pub rmax: f64,
+    /// Fill order of the advancing front (`specimen.fill`).
+    pub fill: String,
 }
 
 /// Write `pack.h5` atomically.
@@ -109,6 +111,22 @@ pub fn write_pack(path: &Path, pack: &Packing, spec: &SpecimenInfo, prov: &Prove
         num_attr(&s, "rmax", spec.rmax).map_err(&e)?;
         num_attr(&s, "n", pack.radius.len() as u64).map_err(&e)?;
         num_attr(&s, "mean_coordination", pack.mean_coordination).map_err(&e)?;
+        num_attr(&s, "min_coordination", pack.min_coordination as u64).map_err(&e)?;
+        str_attr(&s, "fill", &spec.fill).map_err(&e)?;
+        let fb = f.create_group("fabric").map_err(&e)?;
+        let fab = &pack.fabric;
+        num_attr(&fb, "phi_xx", fab.phi[0]).map_err(&e)?;
+        num_attr(&fb, "phi_yy", fab.phi[1]).map_err(&e)?;
+        num_attr(&fb, "phi_xy", fab.phi[2]).map_err(&e)?;
+        num_attr(&fb, "pairs", fab.pairs as u64).map_err(&e)?;
+        vec1(
+            &fb,
+            "rose",
+            &fab.rose,
+            "1",
+            "Bonds per 15-degree direction bin over [0, 180) deg from +x, over the mean per bin",
+        )
+        .map_err(&e)?;
         f.flush().map_err(&e)?;
         Ok(())
     })
@@ -156,14 +174,23 @@ pub fn read_pack(path: &Path) -> R<(Packing, String)> {
         count[i as usize] += 1;
         count[j as usize] += 1;
     }
+    let bonds: Vec<[u32; 2]> = bi.iter().zip(&bj).map(|(&i, &j)| [i, j]).collect();
+    let casing = crate::state::group::CASING;
     let pack = Packing {
+        fabric: crate::pack::fabric::Fabric::of(&position, bonds.iter().copied()),
+        min_coordination: count
+            .iter()
+            .zip(&group)
+            .filter(|(_, &g)| g != casing)
+            .map(|(&c, _)| c)
+            .min()
+            .unwrap_or(0),
         radius,
         position,
         group,
-        bonds: bi.iter().zip(&bj).map(|(&i, &j)| [i, j]).collect(),
+        bonds,
         porosity,
         mean_coordination,
-        min_coordination: count.iter().copied().min().unwrap_or(0),
     };
     Ok((pack, config))
 }

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Archive schema version written by this build.
-pub const SCHEMA_VERSION: &str = "1.2.0";
+pub const SCHEMA_VERSION: &str = "1.3.0";
 pub const SCHEMA_MAJOR: u64 = 1;
 pub const DEMPIPE_VERSION: &str = env!("CARGO_PKG_VERSION");
 

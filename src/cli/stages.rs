@@ -6,7 +6,7 @@
 use crate::analyse;
 use crate::archive::h5::{self, SpecimenInfo};
 use crate::archive::{self, Provenance};
-use crate::config::{self, AnalyseParams, Pipeline, ShapeKind};
+use crate::config::{self, AnalyseParams, FillOrder, Pipeline, ShapeKind};
 use crate::pack::{self, PackParams};
 use crate::record::{self, RunOptions, RunPaths};
 use crate::scene::Scene;
@@ -108,6 +108,12 @@ fn ensure_pack(pl: &Pipeline, force: bool, quiet: bool) -> Result<PathBuf> {
         height: h,
         rmin: s.rmin,
         rmax: s.rmax,
+        fill: match s.fill {
+            FillOrder::Random => "random",
+            FillOrder::Deposition => "deposition",
+            FillOrder::Radial => "radial",
+        }
+        .into(),
     };
     h5::write_pack(&path, &packing, &info, &prov)?;
     if !quiet {
@@ -120,6 +126,16 @@ fn ensure_pack(pl: &Pipeline, force: bool, quiet: bool) -> Result<PathBuf> {
             packing.min_coordination,
             t.elapsed().as_secs_f64(),
             path.display()
+        );
+        let f = &packing.fabric;
+        let rose: Vec<String> = f.rose.iter().map(|r| format!("{r:.2}")).collect();
+        eprintln!(
+            "pack: fabric of the bonds ({} fill): phi_xx {:.3}, phi_yy {:.3}, phi_xy {:+.3}; rose per 15 deg from +x: {}",
+            info.fill,
+            f.phi[0],
+            f.phi[1],
+            f.phi[2],
+            rose.join(" ")
         );
     }
     Ok(path)

@@ -100,6 +100,8 @@ pub struct RawSpecimen {
     pub rmin: Q,
     pub rmax: Q,
     pub touch_tolerance: Q,
+    pub fill: S,
+    pub orientation: S,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -200,6 +202,25 @@ pub struct RawRecord {
     pub velocities: B,
     pub mcap: B,
     pub interactions: B,
+}
+
+/// Order in which the packing's advancing front fills its open pockets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FillOrder {
+    /// A random open pocket: the front advances everywhere at once; statistically isotropic.
+    Random,
+    /// The lowest open pocket: sequential deposition, with a vertical fabric (kept to compare).
+    Deposition,
+    /// The open pocket nearest the specimen (or borehole) centre: a closed front growing outward.
+    Radial,
+}
+
+/// How a packing is laid relative to its specimen (`specimen.orientation`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PackOrientation {
+    AsPacked,
+    Turned,
+    Mirrored,
 }
 
 /// Which specimen outline the packing fills.
@@ -373,6 +394,34 @@ pub struct SpecimenParams {
     pub rmax: f64,
     /// Gap counted as touching, relative to rmin. Default: 1e-6.
     pub touch_tolerance: f64,
+    /// Which open pocket the advancing front fills next. Default: random (no preferred
+    /// direction; see docs/physics.md).
+    pub fill: FillOrder,
+    /// How the packing is laid relative to the specimen: as_packed, turned (packed for the
+    /// specimen turned by 90 deg and turned back) or mirrored (packed mirrored in y and mirrored
+    /// back), to check that a result does not depend on the packing. Default: as_packed.
+    pub orientation: PackOrientation,
+}
+
+/// Most particles a packing may have: beyond this a run needs more than a few GB and hours.
+pub const MAX_PARTICLES: f64 = 2e6;
+
+impl SpecimenParams {
+    /// About how many particles the fill lays [1]. The fill goes on until no particle of radius
+    /// rmin fits, so small particles fill the gaps between large ones and the count grows with
+    /// the radius ratio: measured on 50 x 100 mm with rmax = 1 mm, 0.62 to 0.72 times
+    /// (rmax / rmin) A / (pi rmax^2) for ratios 2 to 20 (docs/physics.md, "Packing").
+    pub fn estimated_particles(&self) -> f64 {
+        use std::f64::consts::PI;
+        let area = match self.shape {
+            ShapeKind::Disc => 0.25 * PI * self.diameter * self.diameter,
+            ShapeKind::Rectangle => self.width * self.height,
+            ShapeKind::Borehole | ShapeKind::Casing => {
+                self.width * self.height - PI * self.borehole_radius * self.borehole_radius
+            }
+        };
+        0.75 * (self.rmax / self.rmin) * area / (PI * self.rmax * self.rmax)
+    }
 }
 
 /// Micro-parameters of the particles and their bonds (thesis table 3.1).
@@ -731,16 +780,79 @@ pub fn load(path: &Path) -> Result<Pipeline, Vec<ConfigError>> {
 /// Parse and resolve pipeline text (`path` is used for messages and relative outputs).
 pub fn parse(text: &str, path: &Path) -> Result<Pipeline, Vec<ConfigError>> {
     let file = path.display().to_string();
-    let raw: RawPipeline = serde_saphyr::from_str(text).map_err(|e| {
-        vec![ConfigError {
-            file: file.clone(),
-            path: String::new(),
-            line: 0,
-            column: 0,
-            message: e.to_string(),
-        }]
-    })?;
+    let raw: RawPipeline =
+        serde_saphyr::from_str(text).map_err(|e| vec![syntax_error(&file, text, &e)])?;
     resolve(raw, text, path)
+}
+
+/// A parse error with the key path it happened at (found from its line) and, for a value of the
+/// wrong type, what is expected instead.
+fn syntax_error(file: &str, text: &str, e: &serde_saphyr::Error) -> ConfigError {
+    let (line, column) = e.location().map_or((0, 0), |l| (l.line(), l.column()));
+    let path = key_path_at(text, line as usize).unwrap_or_default();
+    let message = e.to_string();
+    let expected = [
+        (
+            "invalid u64",
+            "a whole number from 0 to 18446744073709551615",
+        ),
+        ("invalid u32", "a whole number from 0 to 4294967295"),
+        ("invalid bool", "true or false"),
+    ]
+    .iter()
+    .find(|(k, _)| message.contains(k))
+    .map(|(_, v)| *v);
+    let message = match (expected, value_at(text, line as usize)) {
+        (Some(want), Some(got)) => format!("'{got}' is not {want}"),
+        (Some(want), None) => format!("expected {want}"),
+        (None, _) => message,
+    };
+    ConfigError {
+        file: file.to_string(),
+        path,
+        line,
+        column,
+        message,
+    }
+}
+
+/// The dotted key path of the mapping entry on 1-based `line` of block-style YAML: the key on
+/// that line and the keys of the less indented lines above it.
+fn key_path_at(text: &str, line: usize) -> Option<String> {
+    let lines: Vec<&str> = text.lines().collect();
+    let key_of = |l: &str| -> Option<(usize, String)> {
+        let body = l.trim_start();
+        if body.is_empty() || body.starts_with('#') {
+            return None;
+        }
+        let indent = l.len() - body.len();
+        let body = body.strip_prefix("- ").unwrap_or(body);
+        let key = body.split_once(':')?.0.trim();
+        (!key.is_empty() && !key.contains(' ')).then(|| (indent, key.to_string()))
+    };
+    let (mut indent, key) = key_of(lines.get(line.checked_sub(1)?)?)?;
+    let mut path = vec![key];
+    for l in lines[..line - 1].iter().rev() {
+        if indent == 0 {
+            break;
+        }
+        if let Some((i, k)) = key_of(l) {
+            if i < indent {
+                path.push(k);
+                indent = i;
+            }
+        }
+    }
+    path.reverse();
+    Some(path.join("."))
+}
+
+/// The scalar after the key on 1-based `line`, without a trailing comment.
+fn value_at(text: &str, line: usize) -> Option<String> {
+    let l = text.lines().nth(line.checked_sub(1)?)?;
+    let v = l.split_once(':')?.1;
+    let v = v.split(" #").next().unwrap_or(v).trim();
+    (!v.is_empty()).then(|| v.to_string())
 }
 
 fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<ConfigError>> {
@@ -902,7 +1014,56 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             1e-6,
             Range::new(1e-9, false, 0.1, false),
         ),
+        fill: r.choice(
+            &sp.fill,
+            "specimen.fill",
+            FillOrder::Random,
+            &[
+                ("random", FillOrder::Random),
+                ("deposition", FillOrder::Deposition),
+                ("radial", FillOrder::Radial),
+            ],
+        ),
+        orientation: r.choice(
+            &sp.orientation,
+            "specimen.orientation",
+            PackOrientation::AsPacked,
+            &[
+                ("as_packed", PackOrientation::AsPacked),
+                ("turned", PackOrientation::Turned),
+                ("mirrored", PackOrientation::Mirrored),
+            ],
+        ),
     };
+    if shape == ShapeKind::Casing && specimen.orientation == PackOrientation::Turned {
+        let loc = sp.orientation.as_ref().map(|s| s.referenced);
+        r.err(
+            "specimen.orientation",
+            loc,
+            "'turned' is not available for shape casing (its slit must face +x); use mirrored"
+                .into(),
+        );
+    }
+    let estimate = specimen.estimated_particles();
+    if estimate > MAX_PARTICLES {
+        let loc = sp.rmin.as_ref().map(|s| s.referenced);
+        let said = |q: &Q, v: f64| {
+            q.as_ref()
+                .map_or_else(|| format!("{} m", number(v)), |s| s.value.text.clone())
+        };
+        let (rmin, rmax) = (said(&sp.rmin, rmin), said(&sp.rmax, rmax));
+        r.err(
+            "specimen.rmin",
+            loc,
+            format!(
+                "rmin {rmin} with rmax {rmax} (radius ratio {:.0}) would fill this \
+                 specimen with about {estimate:.1e} particles, more than the {MAX_PARTICLES:.0e} \
+                 a packing may have (the fill goes on until no particle of radius rmin fits, so \
+                 the count grows with rmax / rmin); raise rmin or lower rmax",
+                specimen.rmax / specimen.rmin
+            ),
+        );
+    }
 
     let m = &raw.material;
     let bond = r.choice(

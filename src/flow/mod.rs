@@ -929,8 +929,7 @@ impl Flow {
         let live = Pieces::new(&mut self.live, size);
         let ll = Pieces::new(&mut self.piece_live, 1);
         team::for_pieces(vol.count(), &|c| {
-            let (vol, cap, live, list) =
-                (vol.piece(c), cap.piece(c), live.piece(c), ll.slot(c));
+            let (vol, cap, live, list) = (vol.piece(c), cap.piece(c), live.piece(c), ll.slot(c));
             list.clear();
             for o in 0..vol.len() {
                 let d = c * size + o;

@@ -7,6 +7,9 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+
 use super::assembly::{Assembly, Hit};
 use super::geom::{apollonius, dist, Tangent, Vec2};
 use super::Draw;
@@ -18,7 +21,10 @@ struct Pocket {
     /// Fill order class: 0 against the particle being repaired, 1 against other particles of the
     /// focus, 2 the rest.
     rank: u8,
-    /// Centre of the smallest particle that fits, used as the pocket's height on the front [m].
+    /// Fill order within a rank, lowest first: the height for `Order::Deposition`, a random
+    /// number for `Order::Random`, the distance from the growth origin for `Order::Radial`.
+    prio: f64,
+    /// Centre of the smallest particle that fits [m].
     key: Vec2,
     a: u32,
     b: Hit,
@@ -53,6 +59,7 @@ impl Ord for Pocket {
         other
             .rank
             .cmp(&self.rank)
+            .then(other.prio.total_cmp(&self.prio))
             .then(other.key[1].total_cmp(&self.key[1]))
             .then(other.key[0].total_cmp(&self.key[0]))
             .then(other.a.cmp(&self.a))
@@ -61,9 +68,25 @@ impl Ord for Pocket {
     }
 }
 
+/// Which open pocket the fill takes next.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Order {
+    /// The lowest (then leftmost): sequential deposition, which leaves a vertical fabric.
+    Deposition,
+    /// A random one: the front advances everywhere at once, with no preferred direction.
+    Random,
+    /// The one nearest the growth origin: a closed front growing outward.
+    Radial,
+}
+
 /// The open pockets of the front.
 pub(crate) struct Front {
     heap: BinaryHeap<Pocket>,
+    order: Order,
+    /// Growth origin of `Order::Radial` [m].
+    origin: Vec2,
+    /// Priorities of `Order::Random`.
+    rng: ChaCha8Rng,
     /// Particle whose pockets are filled first (contact repair), if any.
     target: Option<u32>,
     /// Particles whose pockets are filled next (contact repair), sorted.
@@ -73,13 +96,21 @@ pub(crate) struct Front {
 }
 
 impl Front {
-    pub(crate) fn new() -> Self {
+    pub(crate) fn new(order: Order, origin: Vec2, seed: u64) -> Self {
         Front {
             heap: BinaryHeap::new(),
+            order,
+            origin,
+            rng: ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_f20a7),
             target: None,
             focus: Vec::new(),
             deferrals: DEFERRALS_BEFORE_SHRINK,
         }
+    }
+
+    /// A front that fills the lowest pocket first.
+    pub(crate) fn deposition() -> Self {
+        Front::new(Order::Deposition, [0.0, 0.0], 0)
     }
 
     /// A front that fills the pockets against `target` first, then those against the particles
@@ -89,9 +120,23 @@ impl Front {
         focus.sort_unstable();
         Front {
             heap: BinaryHeap::new(),
+            order: Order::Deposition,
+            origin: [0.0, 0.0],
+            rng: ChaCha8Rng::seed_from_u64(0),
             target,
             focus,
             deferrals: 0,
+        }
+    }
+
+    fn prio(&mut self, p: Vec2) -> f64 {
+        match self.order {
+            Order::Deposition => p[1],
+            Order::Random => (self.rng.next_u64() >> 11) as f64,
+            Order::Radial => {
+                let d = [p[0] - self.origin[0], p[1] - self.origin[1]];
+                d[0] * d[0] + d[1] * d[1]
+            }
         }
     }
 
@@ -131,17 +176,19 @@ fn pocket_centre(asm: &Assembly, a: u32, other: &Tangent, side: i8, r: f64) -> O
 pub(crate) fn open_pockets(asm: &Assembly, front: &mut Front, n: u32, older_only: bool) {
     let pn = asm.pos[n as usize];
     let rn = asm.rad[n as usize];
+    let mut partners: Vec<u32> = Vec::new();
     let reach = rn + asm.r_big + 2.0 * asm.rmax;
-    let mut partners: Vec<Hit> = Vec::new();
     asm.near(pn, reach, |k| {
         if k == n || (older_only && k > n) {
             return;
         }
         if dist(pn, asm.pos[k as usize]) - rn - asm.rad[k as usize] <= 2.0 * asm.rmax {
-            partners.push(Hit::Particle(k));
+            partners.push(k);
         }
     });
-    for b in partners {
+    // Index order: the pockets (and the random fill's priorities) do not depend on the grid.
+    partners.sort_unstable();
+    for b in partners.into_iter().map(Hit::Particle) {
         let other = asm.tangent_of(b);
         let r0 = pocket_r0(asm, n, &other);
         if r0 > asm.rmax {
@@ -165,8 +212,10 @@ pub(crate) fn open_pockets(asm: &Assembly, front: &mut Front, n: u32, older_only
                 }
             }
             let rank = front.rank(n, b);
+            let prio = front.prio(p);
             front.heap.push(Pocket {
                 rank,
+                prio,
                 key: p,
                 a: n,
                 b,

@@ -35,6 +35,7 @@ pub fn hexagonal(nx: usize, ny: usize, r: f64) -> Packing {
         count[b[1] as usize] += 1;
     }
     Packing {
+        fabric: super::fabric::Fabric::of(&position, bonds.iter().copied()),
         radius: vec![r; n],
         position,
         group: vec![0; n],

@@ -33,6 +33,7 @@
 
 mod assembly;
 mod boundary;
+pub mod fabric;
 mod fill;
 mod geom;
 pub mod lattice;
@@ -44,6 +45,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 
 use assembly::Assembly;
+pub use fill::Order;
 #[cfg(test)]
 use geom::dist;
 use geom::{Tangent, Vec2};
@@ -89,6 +91,22 @@ pub struct PackParams {
     /// Gap below which two particles count as touching and get a bond, relative to rmin. Default 1e-6.
     /// Accepted: 1e-9 to 0.1.
     pub touch_tolerance: f64,
+    /// Which open pocket the fill takes next.
+    pub order: Order,
+    /// How the packing is laid relative to the specimen (for invariance checks).
+    pub orientation: Orientation,
+}
+
+/// How a packing is laid relative to the specimen: a result that changes with this beyond the
+/// seed-to-seed scatter is an artefact of the packing (DESIGN section 4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Orientation {
+    /// Packed as it stands.
+    AsPacked,
+    /// Packed for the specimen turned by 90 deg, then turned back: (x, y) -> (W - y, x).
+    Turned,
+    /// Packed for the specimen mirrored in y, then mirrored back: (x, y) -> (x, H - y).
+    Mirrored,
 }
 
 impl PackParams {
@@ -131,10 +149,20 @@ impl PackParams {
             rmax: s.rmax,
             seed: pl.seed,
             touch_tolerance: s.touch_tolerance,
+            order: match s.fill {
+                crate::config::FillOrder::Random => Order::Random,
+                crate::config::FillOrder::Deposition => Order::Deposition,
+                crate::config::FillOrder::Radial => Order::Radial,
+            },
+            orientation: match s.orientation {
+                crate::config::PackOrientation::AsPacked => Orientation::AsPacked,
+                crate::config::PackOrientation::Turned => Orientation::Turned,
+                crate::config::PackOrientation::Mirrored => Orientation::Mirrored,
+            },
         }
     }
 
-    /// Parameters with the default touch tolerance (1e-6 of rmin).
+    /// Parameters with the default touch tolerance (1e-6 of rmin) and the random fill.
     pub fn new(shape: Shape, rmin: f64, rmax: f64, seed: u64) -> Self {
         PackParams {
             shape,
@@ -142,6 +170,8 @@ impl PackParams {
             rmax,
             seed,
             touch_tolerance: 1e-6,
+            order: Order::Random,
+            orientation: Orientation::AsPacked,
         }
     }
 }
@@ -161,8 +191,12 @@ pub struct Packing {
     pub porosity: f64,
     /// Mean number of touching neighbours.
     pub mean_coordination: f64,
-    /// Smallest number of touching neighbours of any particle.
+    /// Smallest number of bonded neighbours of any particle outside the casing. Casing particles
+    /// are exempt: the casing is one rigid body, so its particles carry no bonds among themselves
+    /// and need none to be held (one at the slit's edge may touch a single fill particle).
     pub min_coordination: u32,
+    /// Fabric tensor and orientation rose of the bonds.
+    pub fabric: fabric::Fabric,
 }
 
 /// Why a specimen could not be packed.
@@ -208,6 +242,11 @@ pub enum PackError {
         borehole_radius: f64,
         lining_radius: f64,
     },
+    #[error(
+        "a turned packing is not available for the cased borehole (its slit must face +x); use \
+         specimen.orientation: mirrored"
+    )]
+    CannotTurnCasing,
     #[error(
         "cannot close the boundary row along the {side} with radii in [{rmin}, {rmax}] m; widen the \
          radius range or change the specimen size slightly"
@@ -303,6 +342,69 @@ fn rectangle_walls(width: f64, height: f64) -> Vec<Tangent> {
 
 /// Packs the specimen described by `params`.
 pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
+    let laid = |shape: Shape| {
+        pack_as_laid(&PackParams {
+            shape,
+            orientation: Orientation::AsPacked,
+            ..params.clone()
+        })
+    };
+    let (w, h) = match params.shape {
+        Shape::Rectangle { width, height }
+        | Shape::RectangleWithBorehole { width, height, .. }
+        | Shape::RectangleWithCasing { width, height, .. } => (width, height),
+        Shape::Disc { diameter } => (diameter, diameter),
+    };
+    let mut p = match params.orientation {
+        Orientation::AsPacked => return pack_as_laid(params),
+        Orientation::Turned => {
+            let shape = match params.shape.clone() {
+                Shape::Rectangle { width, height } => Shape::Rectangle {
+                    width: height,
+                    height: width,
+                },
+                d @ Shape::Disc { .. } => d,
+                Shape::RectangleWithBorehole {
+                    width,
+                    height,
+                    borehole_radius,
+                    lining_radius,
+                    centre,
+                } => Shape::RectangleWithBorehole {
+                    width: height,
+                    height: width,
+                    borehole_radius,
+                    lining_radius,
+                    centre: [centre[1], width - centre[0]],
+                },
+                Shape::RectangleWithCasing { .. } => return Err(PackError::CannotTurnCasing),
+            };
+            let mut p = laid(shape)?;
+            for q in &mut p.position {
+                *q = [w - q[1], q[0]];
+            }
+            p
+        }
+        Orientation::Mirrored => {
+            let mut shape = params.shape.clone();
+            if let Shape::RectangleWithBorehole { centre, .. }
+            | Shape::RectangleWithCasing { centre, .. } = &mut shape
+            {
+                centre[1] = h - centre[1];
+            }
+            let mut p = laid(shape)?;
+            for q in &mut p.position {
+                q[1] = h - q[1];
+            }
+            p
+        }
+    };
+    p.fabric = fabric::Fabric::of(&p.position, p.bonds.iter().copied());
+    Ok(p)
+}
+
+/// Packs the specimen of `params` as it stands (its orientation is not looked at).
+fn pack_as_laid(params: &PackParams) -> Result<Packing, PackError> {
     let (rmin, rmax) = (params.rmin, params.rmax);
     if !(rmin.is_finite() && rmax.is_finite() && rmin > 0.0 && rmax >= rmin) {
         return Err(PackError::InvalidRadii { rmin, rmax });
@@ -423,7 +525,18 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
         }
     };
 
-    let mut front = fill::Front::new();
+    let origin = match params.shape {
+        Shape::Rectangle { width, height } => [0.5 * width, 0.5 * height],
+        Shape::Disc { diameter } => [0.5 * diameter, 0.5 * diameter],
+        Shape::RectangleWithBorehole { centre, .. } | Shape::RectangleWithCasing { centre, .. } => {
+            centre
+        }
+    };
+    let solid = matches!(params.shape, Shape::Rectangle { .. } | Shape::Disc { .. });
+    if params.order == Order::Radial && solid {
+        seed_cluster(&mut asm, origin, &mut draw);
+    }
+    let mut front = fill::Front::new(params.order, origin, params.seed);
     for n in 0..asm.len() as u32 {
         fill::open_pockets(&asm, &mut front, n, true);
     }
@@ -431,6 +544,23 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
     repair::ensure_three_contacts(&mut asm, &mut draw);
 
     Ok(finish(asm, specimen_area))
+}
+
+/// Three mutually touching particles about `origin`, turned by a random angle: the nucleus a
+/// radial front grows from in a specimen without a hole.
+fn seed_cluster(asm: &mut Assembly, origin: Vec2, draw: &mut Draw) {
+    let (r1, r2, r3) = (draw.radius(), draw.radius(), draw.radius());
+    let theta = 2.0 * std::f64::consts::PI * draw.unit();
+    let a = asm.add(origin, r1, 0);
+    let p2 = [
+        origin[0] + (r1 + r2) * theta.cos(),
+        origin[1] + (r1 + r2) * theta.sin(),
+    ];
+    asm.add(p2, r2, 0);
+    let side = if draw.unit() < 0.5 { 1.0 } else { -1.0 };
+    if let Some(p3) = Tangent::particle(p2, r2).tangent_with(asm.pos[a as usize], r1, r3, side) {
+        asm.add(p3, r3, 0);
+    }
 }
 
 /// The hole (a ring of radius `need` about `centre`) must leave room for the boundary rows.
@@ -545,8 +675,16 @@ fn finish(asm: Assembly, specimen_area: f64) -> Packing {
     } else {
         2.0 * bonds.len() as f64 / n as f64
     };
+    let min_coordination = count
+        .iter()
+        .zip(&group)
+        .filter(|(_, &g)| g != casing)
+        .map(|(&c, _)| c)
+        .min()
+        .unwrap_or(0);
     Packing {
-        min_coordination: count.iter().copied().min().unwrap_or(0),
+        fabric: fabric::Fabric::of(&position, bonds.iter().copied()),
+        min_coordination,
         mean_coordination,
         porosity: 1.0 - solid / specimen_area,
         bonds,

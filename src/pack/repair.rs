@@ -500,7 +500,7 @@ pub(crate) fn ensure_three_contacts(asm: &mut Assembly, draw: &mut Draw) {
         }
         // Moves and re-packs can open holes: check the whole specimen for pockets that take a
         // particle of radius rmin.
-        let mut front = Front::new();
+        let mut front = Front::deposition();
         for k in 0..asm.len() as u32 {
             if asm.alive[k as usize] {
                 fill::open_pockets(asm, &mut front, k, true);

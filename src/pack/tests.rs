@@ -275,14 +275,126 @@ fn fingerprint(p: &Packing) -> u64 {
 }
 
 /// Guards portability: the packing for a fixed seed must be the same bits on every platform and
-/// build profile. If the algorithm is changed on purpose, update the expected values.
+/// build profile, for each fill order. If the algorithm is changed on purpose, update the
+/// expected values.
 #[test]
 fn fixed_seed_fingerprint() {
-    let p = pack(&params(rect(20.0, 20.0), 7)).unwrap();
+    let mut got = Vec::new();
+    for order in [Order::Deposition, Order::Random, Order::Radial] {
+        let mut prm = params(rect(20.0, 20.0), 7);
+        prm.order = order;
+        let p = pack(&prm).unwrap();
+        got.push((order, p.radius.len(), fingerprint(&p)));
+    }
     assert_eq!(
-        (p.radius.len(), fingerprint(&p)),
-        (183, 9_435_997_785_366_261_258),
+        got,
+        [
+            (Order::Deposition, 183, 9_435_997_785_366_261_258),
+            (Order::Random, 186, 813_756_536_858_963_360),
+            (Order::Radial, 194, 12_532_111_188_218_040_592),
+        ],
         "fingerprint changed"
+    );
+}
+
+/// Touching pairs (gap below `gap` [m]) by a sweep along x, sorted.
+fn touching_pairs(p: &Packing, gap: f64) -> Vec<[u32; 2]> {
+    let mut by_x: Vec<u32> = (0..p.radius.len() as u32).collect();
+    by_x.sort_by(|&a, &b| p.position[a as usize][0].total_cmp(&p.position[b as usize][0]));
+    let rbig = p.radius.iter().copied().fold(0.0, f64::max);
+    let mut out = Vec::new();
+    for (k, &i) in by_x.iter().enumerate() {
+        for &j in &by_x[k + 1..] {
+            let dx = p.position[j as usize][0] - p.position[i as usize][0];
+            if dx > 2.0 * rbig + gap {
+                break;
+            }
+            if pair_gap(p, i as usize, j as usize) < gap {
+                out.push([i.min(j), i.max(j)]);
+            }
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
+/// The specimens of the shipped pipelines: (what, shape, rmin, rmax) [m].
+fn shipped_specimens() -> Vec<(&'static str, Shape, f64, f64)> {
+    let mm = 1e-3;
+    vec![
+        ("UCS 100 x 200 mm", rect(100.0, 200.0), 0.5 * mm, 1.0 * mm),
+        (
+            "Brazilian disc d 100 mm",
+            Shape::Disc {
+                diameter: 100.0 * mm,
+            },
+            0.5 * mm,
+            1.0 * mm,
+        ),
+        (
+            "lined borehole 100 x 100 mm",
+            Shape::RectangleWithBorehole {
+                width: 100.0 * mm,
+                height: 100.0 * mm,
+                borehole_radius: 10.0 * mm,
+                lining_radius: 0.5 * mm,
+                centre: [50.0 * mm, 50.0 * mm],
+            },
+            0.5 * mm,
+            1.0 * mm,
+        ),
+        (
+            "cased borehole 200 x 200 mm",
+            Shape::RectangleWithCasing {
+                width: 200.0 * mm,
+                height: 200.0 * mm,
+                inner_radius: 10.0 * mm,
+                thickness: 2.0 * mm,
+                slit_width: 0.5 * mm,
+                centre: [100.0 * mm, 100.0 * mm],
+            },
+            1.0 * mm,
+            2.0 * mm,
+        ),
+    ]
+}
+
+/// Is the fabric isotropic to the tolerances: |phi_xx - phi_yy| and |phi_xy| at most
+/// 0.02, every 15-degree rose bin within 20 % of the mean?
+fn isotropic(f: &fabric::Fabric) -> bool {
+    f.deviator() <= 0.02 && f.phi[2].abs() <= 0.02 && f.rose_spread() <= 0.2
+}
+
+#[test]
+fn the_random_fill_has_no_preferred_direction() {
+    for (what, shape, rmin, rmax) in shipped_specimens() {
+        for seed in 1..=3 {
+            let p = pack(&PackParams::new(shape.clone(), rmin, rmax, seed)).unwrap();
+            let touching = fabric::Fabric::of(&p.position, touching_pairs(&p, 1e-6 * rmin));
+            for (pairs, f) in [("bonds", &p.fabric), ("touching pairs", &touching)] {
+                assert!(isotropic(f), "{what}, seed {seed}, {pairs}: {f:?}");
+            }
+            // Thesis table 2.4: 18.9 % at rmax / rmin = 2.
+            assert!(
+                (0.179..=0.199).contains(&p.porosity),
+                "{what}, seed {seed}: porosity {}",
+                p.porosity
+            );
+            assert!(p.min_coordination >= 3, "{what}, seed {seed}");
+        }
+    }
+}
+
+/// The check above can fail: sequential deposition leaves a vertical fabric (phi_yy > phi_xx,
+/// few bonds near the horizontal).
+#[test]
+fn the_deposition_fill_has_a_vertical_fabric() {
+    let mut prm = params(rect(100.0, 200.0), 1);
+    prm.order = Order::Deposition;
+    let f = pack(&prm).unwrap().fabric;
+    assert!(
+        !isotropic(&f) && f.phi[1] - f.phi[0] > 0.1 && f.rose[0] < 0.6,
+        "{f:?}"
     );
 }
 
@@ -503,4 +615,78 @@ fn sweep() {
         "{} failures: {failures:?}",
         failures.len()
     );
+}
+
+/// A turned or mirrored packing is a valid packing of the same specimen (inside its outline,
+/// boundary rows on its edges, lining on its borehole), and another one than the plain packing.
+#[test]
+fn a_turned_or_mirrored_packing_is_a_valid_packing_of_the_same_specimen() {
+    let casing = Shape::RectangleWithCasing {
+        width: 0.06,
+        height: 0.06,
+        inner_radius: 0.006,
+        thickness: 0.0016,
+        slit_width: 0.0004,
+        centre: [0.03, 0.025],
+    };
+    for (shape, orientations) in [
+        (
+            rect(30.0, 60.0),
+            vec![Orientation::Turned, Orientation::Mirrored],
+        ),
+        (
+            borehole_shape(),
+            vec![Orientation::Turned, Orientation::Mirrored],
+        ),
+    ] {
+        let plain = pack(&params(shape.clone(), 3)).unwrap();
+        for o in orientations {
+            let mut prm = params(shape.clone(), 3);
+            prm.orientation = o;
+            let p = pack(&prm).unwrap();
+            assert_valid(&shape, &p, 1e-6);
+            assert_ne!(p.position, plain.position, "{o:?}");
+        }
+    }
+    // The casing (groups beyond the lining's, which `assert_valid` does not know): inside the
+    // outline, slit still facing +x (the casing ring mirrored about its centre line is itself).
+    let mut prm = params(casing.clone(), 2);
+    prm.orientation = Orientation::Mirrored;
+    let p = pack(&prm).unwrap();
+    let plain = pack(&params(casing.clone(), 2)).unwrap();
+    assert_eq!(
+        p.group
+            .iter()
+            .filter(|&&g| g == crate::state::group::CASING)
+            .count(),
+        plain
+            .group
+            .iter()
+            .filter(|&&g| g == crate::state::group::CASING)
+            .count()
+    );
+    for q in [&plain, &p] {
+        // The ring itself is laid about the bore by `casing_ring`, a hair inside its radius.
+        for i in (0..q.radius.len()).filter(|&i| q.group[i] != crate::state::group::CASING) {
+            let g = outline_gap(&casing, q.position[i], q.radius[i]);
+            assert!(
+                g > -OVERLAP_TOL,
+                "particle {i} group {} gap {g:e}",
+                q.group[i]
+            );
+        }
+    }
+    let mut prm = params(
+        Shape::RectangleWithCasing {
+            width: 0.06,
+            height: 0.06,
+            inner_radius: 0.006,
+            thickness: 0.0016,
+            slit_width: 0.0004,
+            centre: [0.03, 0.03],
+        },
+        1,
+    );
+    prm.orientation = Orientation::Turned;
+    assert_eq!(pack(&prm), Err(PackError::CannotTurnCasing));
 }

@@ -20,6 +20,7 @@ pub fn two_discs(r: f64) -> Packing {
         porosity: 0.0,
         mean_coordination: 1.0,
         min_coordination: 1,
+        fabric: dempipe::pack::fabric::Fabric::of(&[[0.0, 0.0], [2.0 * r, 0.0]], [[0, 1]]),
     }
 }
 
