@@ -422,7 +422,18 @@ impl SpecimenParams {
         };
         0.75 * (self.rmax / self.rmin) * area / (PI * self.rmax * self.rmax)
     }
+
+    /// About how long the packing takes [s]: each particle costs about 15 us at rmax / rmin = 2
+    /// and more in proportion to (rmax / rmin)^2 (the front holds more pockets per particle);
+    /// measured on 50 x 100 mm for ratios 2 to 20 on a 2-core machine of 2026.
+    pub fn estimated_pack_seconds(&self) -> f64 {
+        let ratio = self.rmax / self.rmin;
+        self.estimated_particles() * 15e-6 * (0.5 * ratio).powi(2).max(1.0)
+    }
 }
+
+/// Longest packing accepted [s]: beyond it a radius range is refused before it starts.
+pub const MAX_PACK_SECONDS: f64 = 3600.0;
 
 /// Micro-parameters of the particles and their bonds (thesis table 3.1).
 #[derive(Debug, Clone, PartialEq)]
@@ -1045,6 +1056,22 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         );
     }
     let estimate = specimen.estimated_particles();
+    let seconds = specimen.estimated_pack_seconds();
+    if estimate <= MAX_PARTICLES && seconds > MAX_PACK_SECONDS {
+        let loc = sp.rmin.as_ref().map(|s| s.referenced);
+        r.err(
+            "specimen.rmin",
+            loc,
+            format!(
+                "radius ratio {:.0} would take the packing about {:.0} h for about {estimate:.1e} \
+                 particles (the work per particle grows with (rmax / rmin)^2); at most {:.0} h is \
+                 accepted: raise rmin, lower rmax or pack a smaller specimen",
+                specimen.rmax / specimen.rmin,
+                seconds / 3600.0,
+                MAX_PACK_SECONDS / 3600.0
+            ),
+        );
+    }
     if estimate > MAX_PARTICLES {
         let loc = sp.rmin.as_ref().map(|s| s.referenced);
         let said = |q: &Q, v: f64| {

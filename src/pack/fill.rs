@@ -341,9 +341,14 @@ fn shrink_to_fit(
     None
 }
 
-/// Fills the open pockets until none can take a particle of radius rmin. Returns the particles
-/// added.
-pub(crate) fn fill(asm: &mut Assembly, front: &mut Front, draw: &mut Draw) -> Vec<u32> {
+/// Fills the open pockets until none can take a particle of radius rmin, calling `report` with
+/// the particle count every 1024 particles. Returns the particles added.
+pub(crate) fn fill(
+    asm: &mut Assembly,
+    front: &mut Front,
+    draw: &mut Draw,
+    report: &dyn Fn(usize),
+) -> Vec<u32> {
     let mut added = Vec::new();
     let mut stash: Vec<Pocket> = Vec::new();
     'grow: while !front.heap.is_empty() {
@@ -355,6 +360,9 @@ pub(crate) fn fill(asm: &mut Assembly, front: &mut Front, draw: &mut Draw) -> Ve
                     let n = asm.add(p, rr, 0);
                     open_pockets(asm, front, n, false);
                     added.push(n);
+                    if asm.len() % 1024 == 0 {
+                        report(asm.len());
+                    }
                     front.heap.extend(stash.drain(..));
                     continue 'grow;
                 }

@@ -342,12 +342,21 @@ fn rectangle_walls(width: f64, height: f64) -> Vec<Tangent> {
 
 /// Packs the specimen described by `params`.
 pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
+    pack_reporting(params, &|_| {})
+}
+
+/// Packs the specimen described by `params`, calling `report` with the number of particles laid
+/// as the fill goes on (every 1024 particles).
+pub fn pack_reporting(params: &PackParams, report: &dyn Fn(usize)) -> Result<Packing, PackError> {
     let laid = |shape: Shape| {
-        pack_as_laid(&PackParams {
-            shape,
-            orientation: Orientation::AsPacked,
-            ..params.clone()
-        })
+        pack_as_laid(
+            &PackParams {
+                shape,
+                orientation: Orientation::AsPacked,
+                ..params.clone()
+            },
+            report,
+        )
     };
     let (w, h) = match params.shape {
         Shape::Rectangle { width, height }
@@ -356,7 +365,7 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
         Shape::Disc { diameter } => (diameter, diameter),
     };
     let mut p = match params.orientation {
-        Orientation::AsPacked => return pack_as_laid(params),
+        Orientation::AsPacked => return pack_as_laid(params, report),
         Orientation::Turned => {
             let shape = match params.shape.clone() {
                 Shape::Rectangle { width, height } => Shape::Rectangle {
@@ -404,7 +413,7 @@ pub fn pack(params: &PackParams) -> Result<Packing, PackError> {
 }
 
 /// Packs the specimen of `params` as it stands (its orientation is not looked at).
-fn pack_as_laid(params: &PackParams) -> Result<Packing, PackError> {
+fn pack_as_laid(params: &PackParams, report: &dyn Fn(usize)) -> Result<Packing, PackError> {
     let (rmin, rmax) = (params.rmin, params.rmax);
     if !(rmin.is_finite() && rmax.is_finite() && rmin > 0.0 && rmax >= rmin) {
         return Err(PackError::InvalidRadii { rmin, rmax });
@@ -540,7 +549,7 @@ fn pack_as_laid(params: &PackParams) -> Result<Packing, PackError> {
     for n in 0..asm.len() as u32 {
         fill::open_pockets(&asm, &mut front, n, true);
     }
-    fill::fill(&mut asm, &mut front, &mut draw);
+    fill::fill(&mut asm, &mut front, &mut draw, report);
     repair::ensure_three_contacts(&mut asm, &mut draw);
 
     Ok(finish(asm, specimen_area))

@@ -285,7 +285,7 @@ fn rebuild(
     for k in particles_near(asm, c, hole + 2.0 * asm.r_big + 2.0 * asm.rmax) {
         fill::open_pockets(asm, &mut front, k, false);
     }
-    let added = fill::fill(asm, &mut front, draw);
+    let added = fill::fill(asm, &mut front, draw, &|_| {});
     journal.extend(added.iter().map(|&k| Change::Added(k)));
     let region = hole + 2.0 * asm.r_big + asm.rmax;
     let mut suspects = particles_near(asm, c, region);
@@ -506,7 +506,7 @@ pub(crate) fn ensure_three_contacts(asm: &mut Assembly, draw: &mut Draw) {
                 fill::open_pockets(asm, &mut front, k, true);
             }
         }
-        let added = fill::fill(asm, &mut front, draw);
+        let added = fill::fill(asm, &mut front, draw, &|_| {});
         if added.is_empty() && (!changed || deficient(asm).is_empty()) {
             return;
         }
