@@ -175,16 +175,9 @@ pub fn read_pack(path: &Path) -> R<(Packing, String)> {
         count[j as usize] += 1;
     }
     let bonds: Vec<[u32; 2]> = bi.iter().zip(&bj).map(|(&i, &j)| [i, j]).collect();
-    let casing = crate::state::group::CASING;
     let pack = Packing {
         fabric: crate::pack::fabric::Fabric::of(&position, bonds.iter().copied()),
-        min_coordination: count
-            .iter()
-            .zip(&group)
-            .filter(|(_, &g)| g != casing)
-            .map(|(&c, _)| c)
-            .min()
-            .unwrap_or(0),
+        min_coordination: crate::pack::smallest_coordination(&count, &group),
         radius,
         position,
         group,

@@ -584,7 +584,12 @@ fn ring_radius_for_count(wall: f64, n: usize, guess: f64) -> f64 {
 /// Lining ring of equal particles outside a borehole wall of radius `wall` centred at `c`
 /// (thesis fig 5.8). The count is the one whose exact closing radius is nearest the requested
 /// `lining_radius`; returns the centres and that radius [m].
-pub(crate) fn lining_ring(c: Vec2, wall: f64, lining_radius: f64) -> Option<(Vec<Vec2>, f64)> {
+pub(crate) fn lining_ring(
+    c: Vec2,
+    wall: f64,
+    lining_radius: f64,
+    start: Vec2,
+) -> Option<(Vec<Vec2>, f64)> {
     // How many whole steps of the requested radius fit in a turn?
     let mut fit = 0usize;
     let (cos_t, sin_t) = ring_step(wall, lining_radius);
@@ -615,7 +620,9 @@ pub(crate) fn lining_ring(c: Vec2, wall: f64, lining_radius: f64) -> Option<(Vec
     let (n, r) = best?;
     let (cos_t, sin_t) = ring_step(wall, r);
     let rho = wall + r;
-    let mut u: Vec2 = [1.0, 0.0];
+    // The first particle's direction: a ring started on an axis puts a particle centre there and
+    // a joint 90 degrees on (66 particles), which favours one confining direction.
+    let mut u: Vec2 = scale(start, 1.0 / norm(start));
     let mut centres = Vec::with_capacity(n);
     for _ in 0..n {
         centres.push(add(c, scale(u, rho)));

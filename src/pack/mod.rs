@@ -279,6 +279,19 @@ impl Draw {
         (self.rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
+    /// A unit vector of uniformly random direction (by rejection from the square: portable,
+    /// `sqrt` only).
+    pub(crate) fn direction(&mut self) -> Vec2 {
+        loop {
+            let (x, y) = (2.0 * self.unit() - 1.0, 2.0 * self.unit() - 1.0);
+            let r2 = x * x + y * y;
+            if r2 > 1e-6 && r2 <= 1.0 {
+                let r = r2.sqrt();
+                return [x / r, y / r];
+            }
+        }
+    }
+
     /// A fresh radius, uniform in [rmin, rmax] [m].
     pub(crate) fn radius(&mut self) -> f64 {
         self.rmin + (self.rmax - self.rmin) * self.unit()
@@ -495,8 +508,10 @@ fn pack_as_laid(params: &PackParams, report: &dyn Fn(usize)) -> Result<Packing, 
                 borehole_radius,
                 lining_radius,
             };
-            let (lining, r_lining) = boundary::lining_ring(centre, borehole_radius, lining_radius)
-                .ok_or(coarse.clone())?;
+            let start = draw.direction();
+            let (lining, r_lining) =
+                boundary::lining_ring(centre, borehole_radius, lining_radius, start)
+                    .ok_or(coarse.clone())?;
             if (r_lining - lining_radius).abs() > MAX_LINING_ADJUSTMENT * lining_radius {
                 return Err(coarse);
             }
@@ -684,13 +699,7 @@ fn finish(asm: Assembly, specimen_area: f64) -> Packing {
     } else {
         2.0 * bonds.len() as f64 / n as f64
     };
-    let min_coordination = count
-        .iter()
-        .zip(&group)
-        .filter(|(_, &g)| g != casing)
-        .map(|(&c, _)| c)
-        .min()
-        .unwrap_or(0);
+    let min_coordination = smallest_coordination(&count, &group);
     Packing {
         fabric: fabric::Fabric::of(&position, bonds.iter().copied()),
         min_coordination,
@@ -701,6 +710,18 @@ fn finish(asm: Assembly, specimen_area: f64) -> Packing {
         position,
         group,
     }
+}
+
+/// Smallest of the bond counts `count` over the particles outside the casing (`group`): the
+/// casing is one rigid body whose particles need no bonds to be held.
+pub fn smallest_coordination(count: &[u32], group: &[u8]) -> u32 {
+    count
+        .iter()
+        .zip(group)
+        .filter(|(_, &g)| g != crate::state::group::CASING)
+        .map(|(&c, _)| c)
+        .min()
+        .unwrap_or(0)
 }
 
 /// Clearance between particles `i` and `j` of a packing [m] (negative = overlap).

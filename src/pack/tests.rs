@@ -690,3 +690,22 @@ fn a_turned_or_mirrored_packing_is_a_valid_packing_of_the_same_specimen() {
     prm.orientation = Orientation::Turned;
     assert_eq!(pack(&prm), Err(PackError::CannotTurnCasing));
 }
+
+/// The lining ring starts in a direction drawn from the seed: started on an axis it would put a
+/// particle centre on x and a joint on y, and a result would change with the confining stresses
+/// swapped (README, "Invariance").
+#[test]
+fn the_lining_ring_starts_in_a_seeded_random_direction() {
+    let start = |seed: u64| -> f64 {
+        let p = pack(&params(borehole_shape(), seed)).unwrap();
+        let i = p.group.iter().position(|&g| g == 2).unwrap();
+        let d = [p.position[i][0] - 0.02, p.position[i][1] - 0.02];
+        d[1].atan2(d[0])
+    };
+    let angles: Vec<f64> = (1..=4).map(start).collect();
+    assert_eq!(start(1), angles[0], "same seed, same ring");
+    for w in angles.windows(2) {
+        assert!((w[0] - w[1]).abs() > 1e-6, "{angles:?}");
+    }
+    assert!(angles.iter().any(|a| a.abs() > 0.01), "{angles:?}");
+}
