@@ -19,6 +19,6 @@ material:
 fluid:
   viscosity: 1 mPa.s
   bulk_modulus: 0.02 GPa
-  initial_aperture: 5.06 um
+  initial_aperture: 5.10 um
   gap_max: 0.15 mm
   assumed_porosity: 0.35
