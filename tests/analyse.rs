@@ -364,9 +364,9 @@ fn a_plate_with_a_hole_shows_the_kirsch_hoop_stress_concentration() {
     // Kirsch: under remote axial stress S along y, the hoop stress at the hole's sides
     // (on the x axis) is 3 S; at its top and bottom it is -S. This tests the stress analysis,
     // so it runs on the fill whose hole responds as the continuum does: with the deposition
-    // fill the sides carry 1.96 S against Kirsch's 2.00 through the same IDW (2.98 S at the
-    // edge); the random fill concentrates more (2.26-2.52 S, 3.8 S at the edge, seeds 1-3), an
-    // open question of the packing near the lining ring (docs/physics.md, "Packing").
+    // fill the sides carry 2.14 S against Kirsch's 1.98 through the same IDW (2.85 S at the
+    // edge); the random fill concentrates more (2.22-2.44 S, seeds 2-3), an open question of the
+    // packing near the lining ring (docs/physics.md, "Packing").
     let (w, a_hole) = (80e-3, 8e-3);
     let run = run_pipeline(
         "hole",
