@@ -80,8 +80,9 @@ impl Team {
         // Erase the lifetime. Invariant: the workers call the job only while `pending` > 0, and
         // `Finish` below waits for `pending` to reach zero before this frame (which owns what `f`
         // borrows) can be left, by a return or by unwinding.
+        // SAFETY: the invariant above keeps every use of `job` inside `f`'s lifetime.
         let job: Job = unsafe { std::mem::transmute::<&(dyn Fn(usize) + Sync), Job>(f) };
-        // Safety: every worker is idle (the previous call waited for them), so none reads `job`.
+        // SAFETY: every worker is idle (the previous call waited for them), so none reads `job`.
         unsafe { *s.job.get() = Some(job) };
         s.pending.store(s.threads - 1, Ordering::Relaxed);
         s.generation.fetch_add(1, Ordering::Release);
@@ -127,7 +128,7 @@ impl Drop for Finish<'_> {
                 std::thread::yield_now();
             }
         }
-        // Safety: all workers are done with the job (pending is zero).
+        // SAFETY: all workers are done with the job (pending is zero).
         unsafe { *s.job.get() = None };
         if std::thread::panicking() {
             // The leader's panic is the one passed on; a worker's flag must not poison the next job.
@@ -159,9 +160,18 @@ fn work(s: &Shared, t: usize) {
             }
         };
         seen = g;
-        if let Some(job) = unsafe { *s.job.get() } {
-            let ran =
-                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe { (*job)(t) }));
+        // The leader wrote `job` before bumping the generation (Release, read above with Acquire)
+        // and changes it only after this worker has decremented `pending`.
+        // SAFETY: no write to `job` can race this read (above).
+        let current = unsafe { *s.job.get() };
+        if let Some(job) = current {
+            let call = || {
+                // The leader waits for `pending` to reach zero (even while unwinding) before its
+                // frame, which `job` borrows, is left.
+                // SAFETY: so the job outlives this call (above).
+                unsafe { (*job)(t) }
+            };
+            let ran = std::panic::catch_unwind(std::panic::AssertUnwindSafe(call));
             if ran.is_err() {
                 s.panicked.store(true, Ordering::Release);
             }
@@ -231,7 +241,7 @@ pub struct Pieces<'a, T> {
     _borrow: PhantomData<&'a mut [T]>,
 }
 
-// Safety: the views handed out are disjoint (`TakeOnce`), so sharing `Pieces` between threads
+// SAFETY: the views handed out are disjoint (`TakeOnce`), so sharing `Pieces` between threads
 // only moves `T`s' exclusive access to one thread each.
 unsafe impl<T: Send> Sync for Pieces<'_, T> {}
 unsafe impl<T: Send> Send for Pieces<'_, T> {}
@@ -260,7 +270,7 @@ impl<'a, T> Pieces<'a, T> {
         self.taken.take(p);
         let lo = p * self.size;
         let hi = (lo + self.size).min(self.len);
-        // Safety: lo..hi lies in the borrowed slice, and piece p is handed out only once.
+        // SAFETY: lo..hi lies in the borrowed slice, and piece p is handed out only once.
         unsafe { std::slice::from_raw_parts_mut(self.ptr.add(lo), hi - lo) }
     }
 
@@ -282,7 +292,7 @@ pub struct Scatter<'a, T> {
     _borrow: PhantomData<&'a mut [T]>,
 }
 
-// Safety: the positions of different pieces are distinct (checked in `new`) and each piece is
+// SAFETY: the positions of different pieces are distinct (checked in `new`) and each piece is
 // handed out once.
 unsafe impl<T: Send> Sync for Scatter<'_, T> {}
 unsafe impl<T: Send> Send for Scatter<'_, T> {}
@@ -352,14 +362,14 @@ impl<'s, T> ScatterPiece<'s, T> {
         T: Copy,
     {
         let e = self.index[k] as usize;
-        // Safety: position e belongs to this piece alone (distinct index, piece taken once).
+        // SAFETY: position e belongs to this piece alone (distinct index, piece taken once).
         unsafe { *self.ptr.add(e) }
     }
 
     /// Writes the element at the piece's `k`-th position.
     pub fn set(&mut self, k: usize, v: T) {
         let e = self.index[k] as usize;
-        // Safety: as in `get`.
+        // SAFETY: as in `get`.
         unsafe { *self.ptr.add(e) = v }
     }
 }
