@@ -6,7 +6,7 @@
 # over 200 keep injection against infiltration as at 600 MPa/s, over about 4e5 steps (the thesis
 # injected over about 8e7 steps). With the high viscosity the fracture inflates the specimen
 # faster than at 0.1 mPa.s; at 400 the servo walls lag (the y confinement doubled before
-# breakdown) and the run is not quasi-static; 200 and 100 agree within 3% (README).
+# breakdown) and the run is not quasi-static; 200 and 100 agree within 3% (docs/results.md).
 name: hydrofrac_granite_A2_small
 seed: 1
 scene: hydrofrac_rock

@@ -5,7 +5,7 @@
 # Coarser than the thesis's model (radii 1-2 mm, about 4,650 particles, instead of 0.5-1 mm and
 # 17,846) so that it finishes in minutes; w0 is calibrated for this packing to 5 mD with the
 # permeability scene (pipelines/permeability_sand.yaml). Physical time is compressed by 20
-# (DESIGN section 6): injection rate x 20, viscosity / 20; with 10 the pattern is the same (README). The pores start saturated (table 6.2
+# (DESIGN section 6): injection rate x 20, viscosity / 20; with 10 the pattern is the same (docs/results.md). The pores start saturated (table 6.2
 # has 10%; see the README, "Sand": at 10% the unsaturated pores at the slit's mouth soak up the
 # fluid at zero pressure and no cell fractures at our time scale).
 name: hydrofrac_sand

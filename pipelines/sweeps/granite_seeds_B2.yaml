@@ -1,7 +1,7 @@
 # Thesis case B2 (table 5.2) on three packings: the seed changes only the particle arrangement
 # (radii and positions of the constructive packing), everything else is the pipeline's. Run to
 # 500,000 steps (past breakdown, as the README's table row). The summary lists breakdown,
-# initiation, crack counts and the fracture orientation of each packing (README, hydraulic
+# initiation, crack counts and the fracture orientation of each packing (docs/results.md, hydraulic
 # fracturing in granite; figure and table by benches/granite_seeds.py).
 #
 #   dempipe sweep pipelines/sweeps/granite_seeds_B2.yaml --jobs 2

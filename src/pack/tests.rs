@@ -693,7 +693,7 @@ fn a_turned_or_mirrored_packing_is_a_valid_packing_of_the_same_specimen() {
 
 /// The lining ring starts in a direction drawn from the seed: started on an axis it would put a
 /// particle centre on x and a joint on y, and a result would change with the confining stresses
-/// swapped (README, "Invariance").
+/// swapped (docs/results.md, "Invariance").
 #[test]
 fn the_lining_ring_starts_in_a_seeded_random_direction() {
     let start = |seed: u64| -> f64 {
