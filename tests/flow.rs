@@ -45,6 +45,8 @@ fn particles(pack: &Packing) -> (Particles, Option<Bonds>) {
         tensile_strength: 10e6,
         shear_strength: 100e6,
         damping: 1.0,
+        section: 1.0,
+        break_on_damped: false,
     };
     let b = (!pack.bonds.is_empty())
         .then(|| Bonds::build(&pack.bonds, &p.radius, &p.mass, &p.pos, &bp));

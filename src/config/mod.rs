@@ -117,6 +117,8 @@ pub struct RawMaterial {
     pub bond: S,
     pub bond_max_stress: Q,
     pub bond_max_strain: Q,
+    pub bond_section: S,
+    pub bond_break_force: S,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -458,6 +460,38 @@ pub struct MaterialParams {
     /// Defaults: 0.3 MPa and 0.01 (table 6.2).
     pub bond_max_stress: f64,
     pub bond_max_strain: f64,
+    /// Rock bond: the width over which fn and fs are averaged into sigma and tau. Default:
+    /// diameter (D, eqs 2.12-2.13 as written); `radius` reads the prose of 2.2.1 (D / 2).
+    pub bond_section: BondSection,
+    /// Rock bond: the forces the break criterion judges. Default: spring (the elastic forces of
+    /// eqs 2.1-2.2); `spring_and_dashpot` adds the dashpots of eqs 2.6-2.7.
+    pub bond_break_force: BondBreakForce,
+}
+
+/// Cross-section width of a rock bond in its stresses (`material.bond_section`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BondSection {
+    /// sigma = fn / D with D of eq 2.5.
+    Diameter,
+    /// sigma = fn / (D / 2): D read as a radius, doubling both stresses.
+    Radius,
+}
+
+impl BondSection {
+    /// The width as a fraction of D.
+    pub fn fraction(self) -> f64 {
+        match self {
+            BondSection::Diameter => 1.0,
+            BondSection::Radius => 0.5,
+        }
+    }
+}
+
+/// Forces judged by the rock bond's break criterion (`material.bond_break_force`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BondBreakForce {
+    Spring,
+    SpringAndDashpot,
 }
 
 /// Loading platens (thesis table 3.1: steel).
@@ -545,7 +579,7 @@ pub struct NumericsParams {
     pub fluid_tolerance: f64,
     /// The pore network advances once every this many mechanical steps, over all of them (the
     /// particles feel the latest pressures in between). Default: 1. The implicit solver is
-    /// stable for any such step; the error it costs is measured in the README.
+    /// stable for any such step; the error it costs is measured in docs/results.md ("Flow solvers").
     pub fluid_every: u64,
     /// Time step of a scene without mechanics (permeability) [s]. Default: explicit: 0.9 of the
     /// stability limit; implicit: 1000 times it.
@@ -1169,6 +1203,24 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             Dim::Dimensionless,
             0.01,
             Range::new(0.0, true, 0.5, false),
+        ),
+        bond_section: r.choice(
+            &m.bond_section,
+            "material.bond_section",
+            BondSection::Diameter,
+            &[
+                ("diameter", BondSection::Diameter),
+                ("radius", BondSection::Radius),
+            ],
+        ),
+        bond_break_force: r.choice(
+            &m.bond_break_force,
+            "material.bond_break_force",
+            BondBreakForce::Spring,
+            &[
+                ("spring", BondBreakForce::Spring),
+                ("spring_and_dashpot", BondBreakForce::SpringAndDashpot),
+            ],
         ),
     };
     let p = &raw.platen;

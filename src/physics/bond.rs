@@ -22,6 +22,12 @@ pub struct BondParams {
     pub shear_strength: f64,
     /// Multiplier of the thesis dashpots (1 = thesis).
     pub damping: f64,
+    /// Width over which the bond forces are averaged into stresses, as a fraction of the bond
+    /// diameter D (1 = eqs 2.12-2.13 as written; 0.5 = the "harmonic mean of the radius" of the
+    /// prose of 2.2.1). Only the break criterion and the recorded stresses use it.
+    pub section: f64,
+    /// Judge the break on the spring plus dashpot forces instead of the springs alone.
+    pub break_on_damped: bool,
 }
 
 /// Crack mode by |tau/sigma| (criteria 1-3 of section 2.2.2); stresses compression positive.
@@ -148,9 +154,14 @@ pub fn step_bond(
     st.fn_ = b.kn[k] * (b.rest[k] - dist);
     st.fs += b.ks[k] * vt * dt;
     st.moment += b.kr[k] * (wj - wi) * dt;
-    let d = b.diameter[k];
-    let sigma = st.fn_ / d;
-    let tau = st.fs / d;
+    let fnt = st.fn_ - b.cn[k] * vn;
+    let fst = st.fs + b.cs[k] * vt;
+    let w = b.diameter[k] * p.section;
+    let (sigma, tau) = if p.break_on_damped {
+        (fnt / w, fst / w)
+    } else {
+        (st.fn_ / w, st.fs / w)
+    };
     if breaks(sigma, tau, p) {
         st.broken_step = step as i64;
         let energy = st.fn_ * st.fn_ / (2.0 * b.kn[k]) + st.fs * st.fs / (2.0 * b.ks[k]);
@@ -164,8 +175,6 @@ pub fn step_bond(
             normal: n,
         };
     }
-    let fnt = st.fn_ - b.cn[k] * vn;
-    let fst = st.fs + b.cs[k] * vt;
     let m = st.moment + b.cr[k] * (wj - wi);
     let f = [-fnt * n[0] + fst * t[0], -fnt * n[1] + fst * t[1]];
     BondOutcome::Force([f[0], f[1], half * fst + m, half * fst - m])
@@ -191,11 +200,72 @@ mod tests {
             tensile_strength: 26e6,
             shear_strength: 235e6,
             damping: 0.0,
+            section: 1.0,
+            break_on_damped: false,
         };
         assert!(!breaks(-25.999e6, 0.0, &p));
         assert!(breaks(-26e6, 0.0, &p));
         assert!(!breaks(1e9, 0.0, &p)); // compression alone never breaks the normal spring
         assert!(breaks(0.0, -235e6, &p));
         assert!(!breaks(0.0, 234.9e6, &p));
+    }
+
+    /// One bond between two 1 mm discs, stretched by `gap` beyond its rest length while j moves
+    /// away at `vn` [m/s]; did it break?
+    fn pull(gap: f64, vn: f64, p: &BondParams) -> bool {
+        let r = 1e-3;
+        let pos = [[0.0, 0.0], [2.0 * r, 0.0]];
+        let b = Bonds::build(&[[0, 1]], &[r, r], &[1e-2, 1e-2], &pos, p);
+        let mut st = b.state[0];
+        let out = step_bond(
+            &b,
+            0,
+            &mut st,
+            pos[0],
+            [2.0 * r + gap, 0.0],
+            [0.0; 2],
+            [vn, 0.0],
+            0.0,
+            0.0,
+            r,
+            1e-9,
+            1,
+            p,
+        );
+        matches!(out, BondOutcome::Broke { .. })
+    }
+
+    #[test]
+    fn the_section_and_the_dashpot_options_move_the_break() {
+        let base = BondParams {
+            young: 87e9,
+            stiffness_ratio: 0.54,
+            tensile_strength: 26e6,
+            shear_strength: 235e6,
+            damping: 1.0,
+            section: 1.0,
+            break_on_damped: false,
+        };
+        // kn = Ep D / L with D = 2 mm and L = 2 mm: sigma = Ep gap / L.
+        let at_strength = 26e6 / 87e9 * 2e-3;
+        assert!(!pull(0.6 * at_strength, 0.0, &base));
+        assert!(pull(1.001 * at_strength, 0.0, &base));
+        let radius = BondParams {
+            section: 0.5,
+            ..base
+        };
+        assert!(
+            pull(0.6 * at_strength, 0.0, &radius),
+            "half the width doubles sigma"
+        );
+        assert!(!pull(0.49 * at_strength, 0.0, &radius));
+        // A pair parting fast: the dashpot adds tension only where it is judged.
+        let damped = BondParams {
+            break_on_damped: true,
+            ..base
+        };
+        assert!(!pull(0.9 * at_strength, 5.0, &base));
+        assert!(pull(0.9 * at_strength, 5.0, &damped));
+        assert!(!pull(0.9 * at_strength, 0.0, &damped));
     }
 }

@@ -2,7 +2,9 @@
 //! grips, friction), deriving stiffness and the stable time step. Sits between config/pack and
 //! integrate; the one place where raw settings become derived decisions.
 
-use crate::config::{BondKind, ContactLaw, FluidBoundary, FluidSolver, Pipeline, SceneKind};
+use crate::config::{
+    BondBreakForce, BondKind, ContactLaw, FluidBoundary, FluidSolver, Pipeline, SceneKind,
+};
 use crate::flow::{CasingSeal, Flow, FlowParams};
 use crate::integrate::{self, Energy};
 use crate::neighbor::NeighborList;
@@ -78,6 +80,8 @@ impl Scene {
             tensile_strength: m.tensile_strength,
             shear_strength: m.shear_strength,
             damping: pl.numerics.damping,
+            section: m.bond_section.fraction(),
+            break_on_damped: m.bond_break_force == BondBreakForce::SpringAndDashpot,
         };
         let sand = m.bond == BondKind::Sand;
         let bonds = if pack.bonds.is_empty() || sand {
