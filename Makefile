@@ -30,8 +30,18 @@ $(VENV)/.test-ok: $(VENV)/.build-ok requirements-test.txt
 	  echo "warning: could not install fonts-dejavu-core; analysis figures (and their test) need a font"; }
 	touch $@
 
+# Foxglove's published JSON schemas (npm package @foxglove/schemas), one file per message type, for
+# validating run.mcap in the tests.
+FOXGLOVE_SCHEMAS := $(VENV)/foxglove-schemas
+$(VENV)/.foxglove-ok: $(VENV)/.build-ok
+	rm -rf $(VENV)/foxglove && mkdir -p $(VENV)/foxglove
+	cd $(VENV)/foxglove && npm pack --silent @foxglove/schemas@2.1.0 >/dev/null && tar xzf foxglove-schemas-2.1.0.tgz
+	node -e 'const s = require(process.argv[1]); const fs = require("fs"); fs.mkdirSync(process.argv[2], {recursive: true}); for (const [k, v] of Object.entries(s)) fs.writeFileSync(process.argv[2] + "/" + k + ".json", JSON.stringify(v, null, 1));' \
+	  $(abspath $(VENV))/foxglove/package/dist/jsonschema/index.js $(abspath $(FOXGLOVE_SCHEMAS))
+	touch $@
+
 setup-build: $(VENV)/.build-ok
-setup-test: $(VENV)/.test-ok
+setup-test: $(VENV)/.test-ok $(VENV)/.foxglove-ok
 
 build: setup-build
 	$(CARGO) build --release
@@ -42,7 +52,7 @@ run: build
 
 test: setup-test
 	$(CARGO) build --release
-	DEMPIPE_PYTHON=$(abspath $(PY)) $(CARGO) test --release
+	DEMPIPE_PYTHON=$(abspath $(PY)) DEMPIPE_FOXGLOVE_SCHEMAS=$(abspath $(FOXGLOVE_SCHEMAS)) $(CARGO) test --release
 
 bench: build
 	bash benches/run_benches.sh

@@ -2,12 +2,14 @@
 //!
 //! Modules in the order data flows through them:
 //! cli -> config -> pack -> scene -> state / neighbor / physics -> protocol -> integrate -> record
-//! -> archive -> analyse (which reads archives only); sweep runs many pipelines as child processes.
+//! -> archive -> analyse and export (which read archives only); sweep runs many pipelines as child
+//! processes.
 
 pub mod analyse;
 pub mod archive;
 pub mod cli;
 pub mod config;
+pub mod export;
 pub mod flow;
 pub mod integrate;
 pub mod neighbor;

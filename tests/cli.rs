@@ -128,6 +128,7 @@ fn pack_run_inspect_and_archives_match_the_schema() {
         "events.parquet",
         "series.parquet",
         "run.mcap",
+        "run.xdmf",
     ] {
         assert!(run_dir.join(f).exists(), "{f} missing");
     }
@@ -145,7 +146,7 @@ fn pack_run_inspect_and_archives_match_the_schema() {
     assert!(insp.status.success());
     for needle in [
         "/frames/position",
-        "schema_version = 1.3.0",
+        "schema_version = 1.4.0",
         "/results/",
         "ucs_pa",
         "elastic_method",
@@ -153,6 +154,79 @@ fn pack_run_inspect_and_archives_match_the_schema() {
         assert!(text.contains(needle), "inspect lacks {needle}:\n{text}");
     }
     assert!(!text.contains("/flow"), "a dry scene writes no /flow");
+    // Dtypes in plain words, integers as integers.
+    assert!(text.contains("/particles/group ["), "{text}");
+    assert!(
+        text.contains("] u8 [1]") && text.contains("] f64 [m]"),
+        "{text}"
+    );
+    assert!(text.contains("@seed = 3\n"), "{text}");
+    assert!(text.contains("column step u64 [1]"), "{text}");
+    assert!(!text.contains("Ok(") && !text.contains("e0\n"), "{text}");
+    // The JSON form agrees with h5py on every dataset's shape and dtype, and with pyarrow on
+    // every column.
+    let insp = Command::new(bin())
+        .args(["inspect", "--json"])
+        .arg(&run_dir)
+        .output()
+        .unwrap();
+    assert!(insp.status.success());
+    let json_path = tmp.path().join("inspect.json");
+    std::fs::write(&json_path, &insp.stdout).unwrap();
+    python_ok(
+        r#"
+import json, sys, h5py, pyarrow.parquet as pq
+doc = json.load(open(sys.argv[1]))
+names = {f["path"].rsplit("/", 1)[-1]: f for f in doc["files"]}
+assert {"pack.h5", "run.h5", "events.parquet", "series.parquet", "run.mcap"} <= set(names), names
+run = names["run.h5"]
+assert run["attributes"]["seed"] == 3 and isinstance(run["attributes"]["seed"], int)
+items = {i["path"]: i for i in run["items"]}
+n = 0
+with h5py.File(run["path"]) as f:
+    def visit(name, obj):
+        global n
+        if isinstance(obj, h5py.Dataset) and not name.startswith("checkpoint"):
+            it = items["/" + name]
+            assert tuple(it["shape"]) == obj.shape, (name, it, obj.shape)
+            want = "string" if obj.dtype.kind == "O" else obj.dtype.kind + str(8 * obj.dtype.itemsize)
+            assert it["dtype"] == want, (name, it["dtype"], want)
+            n += 1
+    f.visititems(visit)
+assert n >= 8, n
+ev = names["events.parquet"]
+t = pq.read_table(ev["path"])
+assert ev["rows"] == t.num_rows
+assert [c["name"] for c in ev["columns"]] == t.column_names
+"#,
+        &json_path,
+    );
+    // `analyse` takes any archive file of a run directory as that directory...
+    let an = Command::new(bin())
+        .args(["--quiet", "analyse"])
+        .arg(run_dir.join("run.h5"))
+        .output()
+        .unwrap();
+    assert!(
+        an.status.success() && run_dir.join("analysis/report.md").exists(),
+        "{}",
+        String::from_utf8_lossy(&an.stderr)
+    );
+    // ...and refuses an archive file it does not know with what it expected.
+    let odd = tmp.path().join("copy.h5");
+    std::fs::copy(run_dir.join("run.h5"), &odd).unwrap();
+    let an = Command::new(bin())
+        .arg("analyse")
+        .arg(&odd)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&an.stderr);
+    assert_eq!(an.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("copy.h5: an HDF5 file, but not one of a run directory's files")
+            && err.contains("run.h5, pack.h5"),
+        "{err}"
+    );
     // A second run reuses the fresh packing.
     let p = tmp.path().join("tiny.yaml");
     let again = Command::new(bin())
@@ -446,6 +520,100 @@ fn an_archive_of_an_unknown_major_version_is_refused_clearly() {
     );
 }
 
+/// `tests/python/check_viewers.py MODE... RUN_DIR`: must succeed and print `expect`.
+fn viewer_ok(mode: &[&str], run_dir: &Path, expect: &str) -> String {
+    let out = run_ok(
+        Command::new(python())
+            .arg(repo().join("tests/python/check_viewers.py"))
+            .arg(mode[0])
+            .arg(run_dir)
+            .args(&mode[1..]),
+    );
+    assert!(out.contains(expect), "{out}");
+    out
+}
+
+/// A run opens in ParaView (VTK's XDMF reader on run.xdmf: every frame's particles, their
+/// velocities, and the bonds intact in that frame), in OVITO (`export --format lammps-dump`) and
+/// in Foxglove's 3D and Plot panels (run.mcap), with the values of run.h5; bad export requests
+/// are refused with what was expected.
+#[test]
+fn a_run_opens_in_paraview_and_ovito() {
+    let tmp = tempfile::tempdir().unwrap();
+    let yaml = TINY
+        .replace(
+            "velocity: 0.5 m/s\n  max_steps: 3000",
+            "velocity: 2 m/s\n  max_steps: 60000",
+        )
+        .replace("frame_every: 500", "frame_every: 4000\n  velocities: true");
+    assert!(yaml.contains("max_steps: 60000") && yaml.contains("velocities: true"));
+    run_tiny_ok(tmp.path(), &yaml, 2);
+    let run_dir = tmp.path().join("out/tiny");
+    let out = viewer_ok(&["xdmf"], &run_dir, "xdmf ok");
+    // Bonds broke during the run, so later frames draw fewer of them.
+    python_ok(
+        "import sys, h5py\nf = h5py.File(sys.argv[1])\nb = f['bonds/broken_step'][()]\nassert (b > 0).sum() >= 10, (b > 0).sum()",
+        &run_dir.join("run.h5"),
+    );
+    assert!(!out.contains("'bond_cells': 0"), "{out}");
+    let dump = tmp.path().join("two frames.lammpstrj");
+    let exp = run_ok(
+        Command::new(bin())
+            .args(["export", "--frames", "0,last", "--output"])
+            .arg(&dump)
+            .arg(run_dir.join("events.parquet")),
+    );
+    assert!(exp.contains("export: 2 frames of"), "{exp}");
+    let mut args = vec!["lammps"];
+    let dump_text = dump.to_string_lossy().to_string();
+    args.push(&dump_text);
+    viewer_ok(&args, &run_dir, "lammps ok: 2 frames");
+    // Foxglove: every scene message is valid under Foxglove's own published schema, the discs
+    // are where run.h5 has the particles, and each crack has its segment.
+    let schemas = std::env::var("DEMPIPE_FOXGLOVE_SCHEMAS")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|_| repo().join(".venv/foxglove-schemas"));
+    assert!(
+        schemas.join("SceneUpdate.json").exists(),
+        "Foxglove's JSON schemas are missing at {} (make setup-test installs them)",
+        schemas.display()
+    );
+    let schemas_text = schemas.to_string_lossy().to_string();
+    viewer_ok(&["foxglove", &schemas_text], &run_dir, "foxglove ok: ");
+    // `export --format xdmf` rewrites the same file the run wrote.
+    let before = std::fs::read(run_dir.join("run.xdmf")).unwrap();
+    run_ok(
+        Command::new(bin())
+            .args(["export", "--format", "xdmf"])
+            .arg(&run_dir),
+    );
+    assert_eq!(before, std::fs::read(run_dir.join("run.xdmf")).unwrap());
+    for (args, expect) in [
+        (
+            vec!["--frames", "9999"],
+            "frame 9999 does not exist (the run has ",
+        ),
+        (vec!["--frames", "x"], "'x' is not a frame index"),
+    ] {
+        let o = Command::new(bin())
+            .arg("export")
+            .args(&args)
+            .arg(&run_dir)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains(expect), "{expect} not in {err}");
+    }
+    let o = Command::new(bin())
+        .arg("export")
+        .arg(tmp.path().join("tiny.yaml"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("export takes a run directory"), "{err}");
+}
+
 /// Overwrite string attributes of an HDF5 file's root with h5py.
 fn set_h5_attrs(path: &Path, attrs: &[(&str, &str)]) {
     let mut script = String::from("import h5py, sys\nwith h5py.File(sys.argv[1], 'r+') as f:\n");
@@ -504,6 +672,8 @@ assert p[-1] > p[0] + 1e5, (p[0], p[-1])
 print('ok')
 "#;
     python_ok(script, &run_dir);
+    // ParaView's reader sees the pore network's domains with their pressures, frame by frame.
+    viewer_ok(&["xdmf"], &run_dir, "'domains': ");
     // The same scene on one thread is bit-identical.
     let one = tempfile::tempdir().unwrap();
     run_tiny_ok(one.path(), TINY_HYDROFRAC, 1);

@@ -287,7 +287,7 @@ fn classify(edit: &[(&str, &str)]) -> Outcome {
 
 /// The thesis's LF cell at the lowest rate (5 mD, 100 mPa.s, q = 1; table 6.5) on the small
 /// model, run to its equilibrium after breakdown: a fracture from the slit along sigma_max. The
-/// small model's fracture branches or curves (BF on seeds 1-3 with the random fill, README), so
+/// small model's fracture branches or curves (BF on seeds 1-3 with the random fill, docs/results.md), so
 /// the test asks for a fracture after a breakdown, LF or BF, within 20 degrees of sigma_max.
 /// Its twin at 20 times the mobility (100 mD, 10 mPa.s: table 6.4's CE cell) leaks off into the
 /// sand and breaks down at a lower pressure on the same packing.

@@ -144,6 +144,47 @@ fn sweep_runs_every_cell_and_the_summary_has_one_row_each() {
         md.contains("| velocity_m_s \\ speed_per_seed | 1 | 0.5 | 0.5 | 0.25 | 0.05 |"),
         "{md}"
     );
+    // The whole sweep is one dataset: the gathered tables hold each cell's rows exactly, led by
+    // the cell and its axis values, and the example answers its question from them.
+    let csv = tmp.path().join("bvalue.csv");
+    let o = Command::new(python())
+        .arg(repo().join("examples/sweep_bvalue.py"))
+        .arg(&dir)
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let check = r#"
+import sys, polars as pl, pyarrow.parquet as pq
+d = sys.argv[1]
+for t in ("events", "series"):
+    all = pl.read_parquet(f"{d}/{t}.parquet")
+    assert all.columns[:3] == ["cell", "seed", "velocity_m_s"], all.columns
+    meta = pq.read_metadata(f"{d}/{t}.parquet").metadata
+    assert meta[b"schema"] == f"dempipe.sweep.{t}".encode() and meta[b"cells"] == b"5", meta
+    assert pq.read_schema(f"{d}/{t}.parquet").field("velocity_m_s").metadata[b"units"] == b"m/s"
+    s = pl.read_parquet(f"{d}/summary.parquet")
+    n = 0
+    for row in s.iter_rows(named=True):
+        own = pl.read_parquet(f"{d}/runs/{row['cell']}/{t}.parquet")
+        part = all.filter(pl.col("cell") == row["cell"])
+        assert (part["seed"] == row["seed"]).all() and (part["velocity_m_s"] == row["velocity_m_s"]).all()
+        assert part.drop("cell", "seed", "velocity_m_s").equals(own), (t, row["cell"])
+        n += own.height
+    assert n == all.height and (t == "events" or n > 0), (t, n, all.height)
+b = pl.read_csv(sys.argv[2])
+assert b["events"].sum() == pl.read_parquet(f"{d}/events.parquet").height, b
+print("ok")
+"#;
+    let o = Command::new(python())
+        .arg("-c")
+        .arg(check)
+        .arg(&dir)
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
 }
 
 #[test]

@@ -3,15 +3,11 @@
 //! No wall-clock time is written, so analysing the same archive twice gives the same bytes.
 
 use super::AnalyseError;
-use crate::archive::{ArchiveError, SCHEMA_VERSION};
+use crate::archive::ArchiveError;
 use arrow_array::{
     ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray, UInt64Array,
 };
 use arrow_schema::{DataType, Field, Schema};
-use parquet::arrow::ArrowWriter;
-use parquet::basic::{Compression, ZstdLevel};
-use parquet::file::metadata::KeyValue;
-use parquet::file::properties::WriterProperties;
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 use std::sync::Arc;
@@ -109,33 +105,9 @@ impl Table {
         };
         let batch = RecordBatch::try_new(Arc::new(Schema::new(self.fields)), self.arrays)
             .map_err(|e| fmt(e.to_string()))?;
-        let mut kv = vec![
-            KeyValue::new("schema".into(), schema.to_string()),
-            KeyValue::new("schema_version".into(), SCHEMA_VERSION.to_string()),
-            KeyValue::new(
-                "dempipe_version".into(),
-                crate::archive::DEMPIPE_VERSION.to_string(),
-            ),
-        ];
-        for (k, v) in meta {
-            kv.push(KeyValue::new(k.clone(), v.clone()));
-        }
-        let props = WriterProperties::builder()
-            .set_compression(Compression::ZSTD(ZstdLevel::default()))
-            .set_key_value_metadata(Some(kv))
-            .build();
-        crate::archive::write_atomic(path, |tmp| {
-            let ferr = |m: String| ArchiveError::Format {
-                path: path.into(),
-                message: m,
-            };
-            let file = std::fs::File::create(tmp).map_err(ArchiveError::io(path))?;
-            let mut w = ArrowWriter::try_new(file, batch.schema(), Some(props))
-                .map_err(|e| ferr(e.to_string()))?;
-            w.write(&batch).map_err(|e| ferr(e.to_string()))?;
-            w.close().map_err(|e| ferr(e.to_string()))?;
-            Ok(())
-        })?;
+        let mut kv = crate::archive::tables::base_metadata(schema);
+        kv.extend(meta.iter().map(|(k, v)| (k.clone(), v.clone())));
+        crate::archive::tables::write_parquet(path, batch.schema(), &[batch], kv)?;
         Ok(())
     }
 }

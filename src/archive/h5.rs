@@ -56,8 +56,14 @@ fn vec1<T: H5Type>(g: &Group, name: &str, data: &[T], units: &str, desc: &str) -
     annotate(&ds, units, desc)
 }
 
-fn vec2(g: &Group, name: &str, data: &[[f64; 2]], units: &str, desc: &str) -> hdf5::Result<()> {
-    let flat: Vec<f64> = data.iter().flat_map(|x| [x[0], x[1]]).collect();
+fn vec2<T: H5Type + Copy>(
+    g: &Group,
+    name: &str,
+    data: &[[T; 2]],
+    units: &str,
+    desc: &str,
+) -> hdf5::Result<()> {
+    let flat: Vec<T> = data.iter().flat_map(|x| [x[0], x[1]]).collect();
     let arr = Array2::from_shape_vec((data.len(), 2), flat).expect("shape");
     let ds = g.new_dataset_builder().with_data(&arr).create(name)?;
     annotate(&ds, units, desc)
@@ -379,7 +385,7 @@ impl RunFile {
                 for k in 0..frame_steps.len() {
                     let it = if have {
                         read_interactions(path, k).map_err(|x| match x {
-                            ArchiveError::Hdf5 { source, .. } => damaged(k, source),
+                            ArchiveError::Hdf5 { error, .. } => damaged(k, error),
                             other => other,
                         })?
                     } else {
@@ -586,6 +592,16 @@ impl RunFile {
                 "m2",
                 "Apparent domain volume V per metre of thickness",
             )?;
+            let c = d
+                .new_dataset::<f64>()
+                .chunk((4096, 2))
+                .shape((0.., 2))
+                .create("centroid")?;
+            annotate(
+                &c,
+                "m",
+                "Domain centroid: mean centre of its bounding particles (x, y)",
+            )?;
             mk(
                 &d,
                 "vertex_count",
@@ -632,6 +648,7 @@ impl RunFile {
             let nd = push(&d, "pressure", &fr.pressure)?;
             push(&d, "saturation", &fr.saturation)?;
             push(&d, "volume", &fr.volume)?;
+            push2(&d, "centroid", &fr.centroid)?;
             push(&d, "vertex_count", &fr.vertex_count)?;
             let nv = push(&d, "vertices", &fr.vertices)?;
             let c = g.group("channel")?;
@@ -680,6 +697,14 @@ impl RunFile {
         for name in ["pressure", "saturation", "volume"] {
             copy::<f64>(&sd, &dd, name, last(&nd))?;
         }
+        let c: Vec<f64> = sd
+            .dataset("centroid")?
+            .read_slice_2d::<f64, _>(ndarray::s![0..last(&nd) as usize, ..])?
+            .iter()
+            .copied()
+            .collect();
+        let c: Vec<[f64; 2]> = c.chunks_exact(2).map(|x| [x[0], x[1]]).collect();
+        push2(&dd, "centroid", &c)?;
         copy::<u32>(&sd, &dd, "vertex_count", last(&nd))?;
         copy::<u32>(&sd, &dd, "vertices", last(&nv))?;
         let (sc, dc) = (src.group("channel")?, dst.group("channel")?);
@@ -772,6 +797,20 @@ impl RunFile {
             "Step at which the bond broke, -1 if intact",
         )
         .map_err(&e)?;
+        // The bonds intact at any step are a prefix of this list (viewers read frame k's bonds
+        // as its first rows; run.xdmf does).
+        let mut order: Vec<usize> = (0..broken.len()).collect();
+        order.sort_by_key(|&b| std::cmp::Reverse(if broken[b] < 0 { i64::MAX } else { broken[b] }));
+        let pairs: Vec<[u32; 2]> = order.iter().map(|&b| [bonds.i[b], bonds.j[b]]).collect();
+        vec2(
+            &g,
+            "by_break",
+            &pairs,
+            "1",
+            "Bond particles (i, j) ordered intact first, then by the step they broke, latest \
+             first: the bonds intact at a step are the first rows",
+        )
+        .map_err(&e)?;
         Ok(())
     }
 
@@ -859,6 +898,20 @@ fn push<T: H5Type + Copy>(g: &Group, name: &str, data: &[T]) -> hdf5::Result<u64
     ds.resize((m,))?;
     if !data.is_empty() {
         ds.write_slice(data, n..m)?;
+    }
+    Ok(m as u64)
+}
+
+/// Append rows to an extendable `[rows, 2]` dataset; returns the new row count.
+fn push2(g: &Group, name: &str, data: &[[f64; 2]]) -> hdf5::Result<u64> {
+    let ds = g.dataset(name)?;
+    let n = ds.shape()[0];
+    let m = n + data.len();
+    ds.resize((m, 2))?;
+    if !data.is_empty() {
+        let flat: Vec<f64> = data.iter().flat_map(|x| [x[0], x[1]]).collect();
+        let arr = Array2::from_shape_vec((data.len(), 2), flat).expect("shape");
+        ds.write_slice(&arr, (n..m, ..))?;
     }
     Ok(m as u64)
 }

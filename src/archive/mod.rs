@@ -5,27 +5,35 @@
 pub mod h5;
 pub mod mcap_stream;
 pub mod tables;
+pub mod xdmf;
 
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Archive schema version written by this build.
-pub const SCHEMA_VERSION: &str = "1.3.0";
+pub const SCHEMA_VERSION: &str = "1.4.0";
 pub const SCHEMA_MAJOR: u64 = 1;
 pub const DEMPIPE_VERSION: &str = env!("CARGO_PKG_VERSION");
 
 #[derive(Debug, thiserror::Error)]
 pub enum ArchiveError {
-    #[error("{path}: {source}")]
-    Hdf5 { path: PathBuf, source: hdf5::Error },
-    #[error("{path}: {source}")]
+    // The cause is part of the message, not a `source`, so a printed chain names it once.
+    #[error("{path}: {error}")]
+    Hdf5 { path: PathBuf, error: hdf5::Error },
+    #[error("{path}: {error}")]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
     #[error("{path}: {message}")]
     Format { path: PathBuf, message: String },
+    #[error(
+        "{path}: only {free} bytes are free on its file system and the next write needs about \
+         {need}; stopped before the disk is full (the archives flushed so far are intact): free \
+         some space and continue with `dempipe run --resume`"
+    )]
+    Full { path: PathBuf, free: u64, need: u64 },
     #[error("{path}: schema_version {found} has major version {major}; this dempipe reads major version {SCHEMA_MAJOR} only")]
     Version {
         path: PathBuf,
@@ -36,18 +44,41 @@ pub enum ArchiveError {
 
 impl ArchiveError {
     pub fn h5(path: &Path) -> impl Fn(hdf5::Error) -> ArchiveError + '_ {
-        move |source| ArchiveError::Hdf5 {
+        move |error| ArchiveError::Hdf5 {
             path: path.to_path_buf(),
-            source,
+            error,
         }
     }
     pub fn io(path: &Path) -> impl Fn(std::io::Error) -> ArchiveError + '_ {
-        move |source| ArchiveError::Io {
+        move |error| ArchiveError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         }
     }
 }
+
+/// Refuse a write of about `need` bytes into `dir` unless its file system has that much free.
+/// HDF5 does not fail cleanly when the disk fills under it (it can crash while closing the file),
+/// so a run stops with this error before that can happen. Where the free space cannot be read,
+/// the write goes ahead.
+pub fn ensure_room(dir: &Path, need: u64) -> Result<(), ArchiveError> {
+    let Ok(st) = rustix::fs::statvfs(dir) else {
+        return Ok(());
+    };
+    let free = st.f_bavail.saturating_mul(st.f_frsize);
+    if free < need {
+        return Err(ArchiveError::Full {
+            path: dir.to_path_buf(),
+            free,
+            need,
+        });
+    }
+    Ok(())
+}
+
+/// Headroom kept free beyond the estimate of the next write [bytes]: the end of a stopped run
+/// (results, tables, run.xdmf) must still fit.
+pub const HEADROOM: u64 = 1 << 20;
 
 /// Check a `schema_version` string against the major version this build reads.
 pub fn check_version(path: &Path, found: &str) -> Result<(), ArchiveError> {
@@ -131,8 +162,13 @@ where
 {
     let tmp = tmp_path(path);
     let _ = std::fs::remove_file(&tmp);
-    write(&tmp)?;
-    std::fs::rename(&tmp, path).map_err(ArchiveError::io(path))
+    // A failed write (a full disk, say) leaves no half-written file behind.
+    let done =
+        write(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(ArchiveError::io(path)));
+    if done.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    done
 }
 
 pub fn tmp_path(path: &Path) -> PathBuf {

@@ -18,15 +18,24 @@ fn field(name: &str, dt: DataType, nullable: bool, units: &str) -> Field {
         .with_metadata(HashMap::from([("units".to_string(), units.to_string())]))
 }
 
-fn write_batch(path: &Path, batch: RecordBatch, prov: &Provenance) -> Result<(), ArchiveError> {
-    let kv = vec![
-        KeyValue::new("schema".into(), prov.schema.to_string()),
-        KeyValue::new("schema_version".into(), SCHEMA_VERSION.to_string()),
-        KeyValue::new("dempipe_version".into(), super::DEMPIPE_VERSION.to_string()),
-        KeyValue::new("pipeline_sha256".into(), prov.pipeline_sha256.clone()),
-        KeyValue::new("seed".into(), prov.seed.to_string()),
-        KeyValue::new("created_utc".into(), prov.created_utc.clone()),
-    ];
+/// The key-value metadata every dempipe Parquet file starts with.
+pub fn base_metadata(schema: &str) -> Vec<(String, String)> {
+    vec![
+        ("schema".into(), schema.to_string()),
+        ("schema_version".into(), SCHEMA_VERSION.to_string()),
+        ("dempipe_version".into(), super::DEMPIPE_VERSION.to_string()),
+    ]
+}
+
+/// The one Parquet writer of the project: zstd, the file-level metadata given, written through
+/// a temporary file and a rename.
+pub fn write_parquet(
+    path: &Path,
+    schema: Arc<Schema>,
+    batches: &[RecordBatch],
+    meta: Vec<(String, String)>,
+) -> Result<(), ArchiveError> {
+    let kv = meta.into_iter().map(|(k, v)| KeyValue::new(k, v)).collect();
     let props = WriterProperties::builder()
         .set_compression(Compression::ZSTD(ZstdLevel::default()))
         .set_key_value_metadata(Some(kv))
@@ -37,12 +46,22 @@ fn write_batch(path: &Path, batch: RecordBatch, prov: &Provenance) -> Result<(),
             message: m,
         };
         let file = std::fs::File::create(tmp).map_err(ArchiveError::io(path))?;
-        let mut w = ArrowWriter::try_new(file, batch.schema(), Some(props))
-            .map_err(|e| fmt(e.to_string()))?;
-        w.write(&batch).map_err(|e| fmt(e.to_string()))?;
+        let mut w =
+            ArrowWriter::try_new(file, schema, Some(props)).map_err(|e| fmt(e.to_string()))?;
+        for b in batches {
+            w.write(b).map_err(|e| fmt(e.to_string()))?;
+        }
         w.close().map_err(|e| fmt(e.to_string()))?;
         Ok(())
     })
+}
+
+fn write_batch(path: &Path, batch: RecordBatch, prov: &Provenance) -> Result<(), ArchiveError> {
+    let mut meta = base_metadata(prov.schema);
+    meta.push(("pipeline_sha256".into(), prov.pipeline_sha256.clone()));
+    meta.push(("seed".into(), prov.seed.to_string()));
+    meta.push(("created_utc".into(), prov.created_utc.clone()));
+    write_parquet(path, batch.schema(), &[batch], meta)
 }
 
 /// `events.parquet`: one row per crack or slip, ordered by step (then kind, i, j).

@@ -55,7 +55,8 @@ pub enum Command {
     /// Analyse a run (a pipeline, run first when its archives are missing or stale, or a run
     /// directory): writes <run dir>/analysis/ (tables, figures, report.md).
     Analyse {
-        /// A pipeline YAML or a run directory holding run.h5, events.parquet, series.parquet.
+        /// A pipeline YAML, a run directory, or any archive file in one (run.h5,
+        /// events.parquet, ...), which stands for its directory.
         path: PathBuf,
         /// Take the settings from the `analyse` section of this YAML file instead (other keys
         /// are ignored, so any pipeline file serves).
@@ -76,10 +77,36 @@ pub enum Command {
         #[arg(long)]
         summarize: bool,
     },
+    /// Write a run's frames in a viewer's format: `lammps-dump` (OVITO, VMD, ASE; default
+    /// <run dir>/run.lammpstrj) or `xdmf` (rewrites <run dir>/run.xdmf for ParaView).
+    Export {
+        /// A run directory, or any archive file in one.
+        run: PathBuf,
+        #[arg(long, value_enum, default_value = "lammps-dump")]
+        format: ExportFormat,
+        /// Frames: all, last, K, A:B, A:B:S, comma-separated (lammps-dump only).
+        #[arg(long, default_value = "all")]
+        frames: String,
+        /// Output file (lammps-dump only).
+        #[arg(long)]
+        output: Option<PathBuf>,
+    },
     /// Print what an archive (a run directory or one .h5/.parquet file) holds.
-    Inspect { path: PathBuf },
+    Inspect {
+        path: PathBuf,
+        /// Print one JSON document (files, attributes, datasets with shape, dtype and units,
+        /// Parquet columns) instead of the human form.
+        #[arg(long)]
+        json: bool,
+    },
     /// Check a pipeline and report every problem with its key path and line.
     Validate { pipelines: Vec<PathBuf> },
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExportFormat {
+    LammpsDump,
+    Xdmf,
 }
 
 pub fn main() -> ExitCode {
@@ -139,7 +166,13 @@ fn run_command(cli: &Cli) -> ExitCode {
             quiet: cli.quiet,
             progress,
         }),
-        Command::Inspect { path } => inspect::inspect(path),
+        Command::Export {
+            run,
+            format,
+            frames,
+            output,
+        } => stages::export_cmd(run, *format, frames, output.as_deref()),
+        Command::Inspect { path, json } => inspect::inspect(path, *json),
         Command::Validate { pipelines } => stages::validate_cmd(pipelines),
     };
     match result {

@@ -33,6 +33,63 @@ fn load(path: &Path, out: Option<&Path>) -> Result<Pipeline> {
     }
 }
 
+/// The files a run directory holds; any of them names its directory.
+pub(crate) const RUN_FILES: [&str; 7] = [
+    "run.h5",
+    "pack.h5",
+    "events.parquet",
+    "series.parquet",
+    "run.mcap",
+    "run.xdmf",
+    "checkpoint.h5",
+];
+
+/// What a command's path argument names.
+pub(crate) enum Target {
+    Pipeline(PathBuf),
+    RunDir(PathBuf),
+}
+
+/// A pipeline YAML, a run directory, or one archive file in a run directory (taken as that
+/// directory); anything else is refused with what was expected.
+pub(crate) fn target(path: &Path) -> Result<Target> {
+    if path.is_dir() {
+        return Ok(Target::RunDir(path.to_path_buf()));
+    }
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if RUN_FILES.contains(&name) {
+        let dir = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        return Ok(Target::RunDir(dir.to_path_buf()));
+    }
+    if matches!(ext, "yaml" | "yml") || !path.exists() {
+        return Ok(Target::Pipeline(path.to_path_buf()));
+    }
+    let mut head = [0u8; 8];
+    let n = std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read(&mut f, &mut head))
+        .unwrap_or(0);
+    let kind = match &head[..n.min(8)] {
+        [0x89, b'H', b'D', b'F', ..] => Some("an HDF5 file"),
+        [b'P', b'A', b'R', b'1', ..] => Some("a Parquet file"),
+        [0x89, b'M', b'C', b'A', b'P', ..] => Some("an MCAP file"),
+        _ => None,
+    };
+    match kind {
+        Some(kind) => bail!(
+            "{}: {kind}, but not one of a run directory's files ({}); give the run directory, \
+             one of its files, or a pipeline YAML",
+            path.display(),
+            RUN_FILES.join(", ")
+        ),
+        // Anything else is read as YAML, whose errors name the file and the line.
+        None => Ok(Target::Pipeline(path.to_path_buf())),
+    }
+}
+
 pub fn validate_cmd(paths: &[PathBuf]) -> Result<()> {
     let mut bad = 0;
     for p in paths {
@@ -134,6 +191,11 @@ fn ensure_pack(pl: &Pipeline, force: bool, quiet: bool) -> Result<PathBuf> {
         }
         .into(),
     };
+    // Positions, radii, groups and bonds, with room to spare.
+    let need = 64 * packing.radius.len() as u64 + 16 * packing.bonds.len() as u64;
+    if let Some(dir) = path.parent() {
+        archive::ensure_room(dir, need + archive::HEADROOM)?;
+    }
     h5::write_pack(&path, &packing, &info, &prov)?;
     if !quiet {
         eprintln!(
@@ -244,13 +306,17 @@ pub fn analyse_cmd(
             anyhow::anyhow!("invalid analysis settings:\n  {}", list.join("\n  "))
         })?),
     };
-    if path.is_dir() {
-        let params = match chosen {
-            Some(p) => p,
-            None => analyse::settings_of_run(path)?,
-        };
-        return analyse_dir(path, &params, quiet);
-    }
+    let path = match target(path)? {
+        Target::RunDir(dir) => {
+            let params = match chosen {
+                Some(p) => p,
+                None => analyse::settings_of_run(&dir)?,
+            };
+            return analyse_dir(&dir, &params, quiet);
+        }
+        Target::Pipeline(p) => p,
+    };
+    let path = path.as_path();
     let mut pl = load(path, out)?;
     // `run` analyses at its end with the pipeline's own section, if it has one.
     let run_analyses = pl.analyse.is_some();
@@ -307,6 +373,46 @@ fn analyse_dir(dir: &Path, params: &AnalyseParams, quiet: bool) -> Result<()> {
     }
     if !quiet {
         eprintln!("analyse: report in {}", s.dir.join("report.md").display());
+    }
+    Ok(())
+}
+
+/// `export RUN_DIR`: the run's frames in a viewer's format.
+pub fn export_cmd(
+    run: &Path,
+    format: super::ExportFormat,
+    frames: &str,
+    output: Option<&Path>,
+) -> Result<()> {
+    let dir = match target(run)? {
+        Target::RunDir(d) => d,
+        Target::Pipeline(p) => bail!(
+            "{}: export takes a run directory (or one of its files: {}), not a pipeline",
+            p.display(),
+            RUN_FILES.join(", ")
+        ),
+    };
+    match format {
+        super::ExportFormat::LammpsDump => {
+            let out = output.map_or_else(|| dir.join("run.lammpstrj"), Path::to_path_buf);
+            let w = crate::export::lammps::write(&dir, frames, &out)?;
+            println!(
+                "export: {} frames of {} particles to {}",
+                w.frames,
+                w.particles,
+                out.display()
+            );
+        }
+        super::ExportFormat::Xdmf => {
+            if output.is_some() || frames != "all" {
+                bail!("export --format xdmf writes <run dir>/run.xdmf over every frame; drop --output and --frames");
+            }
+            let n = archive::xdmf::write(&dir)?;
+            println!(
+                "export: {n} frames described in {}",
+                dir.join(archive::xdmf::FILE).display()
+            );
+        }
     }
     Ok(())
 }

@@ -109,6 +109,8 @@ pub struct FlowFrame {
     pub pressure: Vec<f64>,
     pub saturation: Vec<f64>,
     pub volume: Vec<f64>,
+    /// Mean centre of each domain's bounding particles [m].
+    pub centroid: Vec<[f64; 2]>,
     /// Number of bounding particles of each domain, then the particles themselves.
     pub vertex_count: Vec<u32>,
     pub vertices: Vec<u32>,
@@ -1423,20 +1425,28 @@ impl Flow {
                 .collect(),
             ..FlowFrame::default()
         };
-        let mut verts: Vec<u32> = Vec::new();
+        // (id, storage index) of each domain's bounding particles, in id order.
+        let mut verts: Vec<(u32, u32)> = Vec::new();
         for d in 0..n {
             verts.clear();
             for &t in &self.dom_tri[self.dom_offset[d] as usize..self.dom_offset[d + 1] as usize] {
                 verts.extend(
                     self.topo.tri[t as usize]
                         .iter()
-                        .map(|&q| p.id[q as usize].0),
+                        .map(|&q| (p.id[q as usize].0, q)),
                 );
             }
             verts.sort_unstable();
             verts.dedup();
+            let mut c = [0.0; 2];
+            for &(_, q) in &verts {
+                c[0] += p.pos[q as usize][0];
+                c[1] += p.pos[q as usize][1];
+            }
+            let m = verts.len().max(1) as f64;
+            fr.centroid.push([c[0] / m, c[1] / m]);
             fr.vertex_count.push(verts.len() as u32);
-            fr.vertices.extend_from_slice(&verts);
+            fr.vertices.extend(verts.iter().map(|v| v.0));
         }
         for e in 0..self.topo.edge.len() {
             if self.channel[e] {

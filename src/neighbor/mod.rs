@@ -277,12 +277,12 @@ mod tests {
         let pos: Vec<[f64; 2]> = (0..40)
             .map(|k| [(k % 8) as f64 * 1.9e-3, (k / 8) as f64 * 1.9e-3])
             .collect();
-        let mut p = Particles::new(&pos, &vec![1e-3; 40], &vec![0; 40], 2600.0);
+        let mut p = Particles::new(&pos, &[1e-3; 40], &[0; 40], 2600.0);
         let mut nl = NeighborList::new(2e-4, p.len(), &[], &[]);
         let (mut c, mut walls) = (Contacts::default(), Walls::default());
         nl.rebuild(&p, &mut c, &mut walls);
         let marked = |k: usize| ContactHistory {
-            fs: if k % 3 == 0 { -0.0 } else { k as f64 },
+            fs: if k.is_multiple_of(3) { -0.0 } else { k as f64 },
             cohesive: k % 3 == 1,
             slip_start: if k % 3 == 2 { k as i64 } else { -1 },
             ..ContactHistory::NEW

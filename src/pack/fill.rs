@@ -360,7 +360,7 @@ pub(crate) fn fill(
                     let n = asm.add(p, rr, 0);
                     open_pockets(asm, front, n, false);
                     added.push(n);
-                    if asm.len() % 1024 == 0 {
+                    if asm.len().is_multiple_of(1024) {
                         report(asm.len());
                     }
                     front.heap.extend(stash.drain(..));

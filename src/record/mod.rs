@@ -266,6 +266,46 @@ struct Log {
     max_kinetic_share: f64,
 }
 
+/// What the next frame and checkpoint will take on disk, from what the last ones took: a run
+/// stops with a clear error while there is still room to close its archives (HDF5 cannot fail
+/// cleanly on a full disk).
+struct Room {
+    frame: u64,
+    checkpoint: u64,
+    run_len: u64,
+}
+
+impl Room {
+    fn new(scene: &Scene) -> Room {
+        // First guesses [bytes]: a frame's positions, rotations, velocities and network state;
+        // the checkpoint's particles, contacts and bonds.
+        let n = scene.particles.len() as u64;
+        let bonds = scene.bonds.as_ref().map_or(0, |b| b.len()) as u64;
+        Room {
+            frame: 300 * n,
+            checkpoint: 300 * n + 80 * bonds,
+            run_len: 0,
+        }
+    }
+    fn check(&self, paths: &RunPaths) -> Result<(), ArchiveError> {
+        let need = 2 * (self.frame + self.checkpoint) + crate::archive::HEADROOM;
+        crate::archive::ensure_room(&paths.dir, need)
+    }
+    fn frame_written(&mut self, paths: &RunPaths) {
+        if let Ok(m) = std::fs::metadata(&paths.run_h5) {
+            if self.run_len > 0 && m.len() > self.run_len {
+                self.frame = self.frame.max(m.len() - self.run_len);
+            }
+            self.run_len = m.len();
+        }
+    }
+    fn checkpoint_written(&mut self, paths: &RunPaths) {
+        if let Ok(m) = std::fs::metadata(&paths.checkpoint) {
+            self.checkpoint = self.checkpoint.max(m.len());
+        }
+    }
+}
+
 /// Options of one `run` invocation.
 pub struct RunOptions {
     pub progress: bool,
@@ -336,21 +376,29 @@ pub fn run(
         f.frame_every = if rec.frames { rec.frame_every } else { 0 };
     }
     // The MCAP stream cannot be appended to: a resumed run writes it afresh from the resume point.
+    let names: Vec<&str> = cols.iter().map(|c| c.name).collect();
     let mut mcap = if rec.mcap {
-        Some(McapStream::create(&paths.mcap)?)
+        Some(McapStream::create(
+            &paths.mcap,
+            &scene.particles.group,
+            &scene.particles.radius,
+            scene.dt,
+            &names,
+        )?)
     } else {
         None
     };
+    let mut room = Room::new(scene);
     let bounds = guard_bounds(scene);
     let max_steps = pl.loading.max_steps;
     let expected = expected_steps(pl, scene).min(max_steps);
     let bar = progress_bar(opts.progress, expected, scene.step);
-    let names: Vec<&str> = cols.iter().map(|c| c.name).collect();
     let mut stop_reason = String::new();
     let outcome: Result<(), RunError> = (|| {
         if !opts.resume {
             record_row(scene, &mut log, &mut mcap, &names)?;
             if rec.frames {
+                room.check(paths)?;
                 file.append_frame(scene.step, scene.time, &scene.particles)?;
                 if rec.interactions {
                     file.append_interactions(&interactions(scene))?;
@@ -375,14 +423,21 @@ pub fn run(
             if !out.events.is_empty() {
                 log.events.extend_from_slice(out.events);
                 if let Some(m) = &mut mcap {
-                    let broke: Vec<[u32; 2]> = out
+                    let cracks: Vec<&crate::physics::Event> = out
                         .events
                         .iter()
                         .filter(|e| e.kind != EventKind::Slip)
-                        .map(|e| [e.i, e.j.unwrap_or(u32::MAX)])
                         .collect();
-                    if !broke.is_empty() {
-                        m.broken_bonds(scene.step, scene.time, &broke)?;
+                    if !cracks.is_empty() {
+                        let pairs: Vec<[u32; 2]> = cracks
+                            .iter()
+                            .map(|e| [e.i, e.j.unwrap_or(u32::MAX)])
+                            .collect();
+                        let lines: Vec<([f64; 2], f64, bool)> = cracks
+                            .iter()
+                            .map(|e| ([e.x, e.y], e.angle, e.kind == EventKind::Tensile))
+                            .collect();
+                        m.cracks(scene.step, &pairs, &lines)?;
                     }
                 }
             }
@@ -408,6 +463,7 @@ pub fn run(
                 ));
             }
             if rec.frames && step.is_multiple_of(rec.frame_every) {
+                room.check(paths)?;
                 file.append_frame(step, scene.time, &scene.particles)?;
                 if rec.interactions {
                     file.append_interactions(&interactions(scene))?;
@@ -424,13 +480,16 @@ pub fn run(
                         &scene.particles.radius,
                     )?;
                 }
+                room.frame_written(paths);
             }
             if step.is_multiple_of(rec.checkpoint_every) && stop_reason.is_empty() {
                 // The frames the checkpoint counts must be on disk before it is: a kill after
                 // this point must not leave them only in HDF5's chunk cache.
                 file.flush()?;
+                room.check(paths)?;
                 let cp = capture(scene, &log, cols.len(), &frame_steps, &key);
                 crate::archive::h5::write_checkpoint_file(&paths.checkpoint, &cp, prov)?;
+                room.checkpoint_written(paths);
                 write_tables(paths, &cols, &log, scene.dt, prov)?;
             }
             if !stop_reason.is_empty() {
@@ -465,7 +524,7 @@ pub fn run(
     if let Some(m) = mcap {
         m.finish()?;
     }
-    match outcome {
+    let done = match outcome {
         Ok(()) => {
             let cp = capture(scene, &log, cols.len(), &frame_steps, &key);
             file.write_checkpoint(&cp)?;
@@ -477,7 +536,13 @@ pub fn run(
             file.flush()?;
             Err(e)
         }
+    };
+    // run.xdmf describes the frames run.h5 holds now (read back once the writer is closed).
+    drop(file);
+    if rec.frames {
+        crate::archive::xdmf::write(&paths.dir)?;
     }
+    done
 }
 
 fn record_row(

@@ -4,6 +4,7 @@
 //! run as a child `dempipe run`, and the sweep ends with a summary table of every cell. No physics
 //! here: the cells are ordinary pipelines.
 
+pub mod gather;
 pub mod run;
 pub mod snakemake;
 pub mod summary;

@@ -144,6 +144,7 @@ pub fn write(sweep: &Sweep, layout: &Layout, cells: &[Prepared]) -> Result<Vec<S
     std::fs::create_dir_all(&layout.dir)
         .with_context(|| format!("cannot create {}", layout.dir.display()))?;
     write_parquet(sweep, &layout.dir.join("summary.parquet"), cells, &rows)?;
+    notes.extend(super::gather::write(sweep, &layout.dir, cells, &rows)?);
     let md = markdown(sweep, cells, &rows);
     crate::archive::write_atomic(&layout.dir.join("summary.md"), |tmp| {
         std::fs::write(tmp, &md).map_err(crate::archive::ArchiveError::io(tmp))

@@ -1,0 +1,219 @@
+//! Output faults: an output root that cannot be written, a disk that fills during a run, and
+//! paths with spaces and non-ASCII characters. Each fault gives a clear error naming the file,
+//! never a panic, and leaves nothing half-written that looks valid. (A run directory of a newer
+//! schema major version is refused in `tests/cli.rs`.)
+//!
+//! The read-only and full file systems are small tmpfs mounts made by the test, which needs root
+//! (as the test machines run); without it the test fails saying so.
+
+mod common;
+use common::*;
+use std::path::Path;
+use std::process::{Command, Output};
+
+const TINY: &str = "name: tiny
+seed: 3
+specimen: {width: 16 mm, height: 32 mm, rmin: 0.5 mm, rmax: 1.0 mm}
+scene: ucs
+loading: {velocity: 0.5 m/s, max_steps: 3000}
+record: {series_every: 100, frame_every: 500, checkpoint_every: 1000, velocities: true}
+";
+
+fn run(pipeline: &Path, out: &Path) -> Output {
+    Command::new(bin())
+        .args(["--quiet", "--threads", "1", "--out"])
+        .arg(out)
+        .arg("run")
+        .arg(pipeline)
+        .output()
+        .unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// A tmpfs of `size` at `dir` (removed when the guard drops).
+struct Mount(std::path::PathBuf);
+impl Mount {
+    fn new(dir: &Path, options: &str) -> Mount {
+        std::fs::create_dir_all(dir).unwrap();
+        let o = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", options, "tmpfs"])
+            .arg(dir)
+            .output()
+            .expect("mount runs");
+        assert!(
+            o.status.success(),
+            "cannot mount a tmpfs at {} (this test needs root): {}",
+            dir.display(),
+            stderr(&o)
+        );
+        Mount(dir.to_path_buf())
+    }
+}
+impl Drop for Mount {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+/// Files under `dir` whose names end in `.tmp` (a half-written file left behind).
+fn leftovers(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Ok(rd) = std::fs::read_dir(dir) {
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                out.extend(leftovers(&p));
+            } else if p.to_string_lossy().ends_with(".tmp") {
+                out.push(p.display().to_string());
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn an_output_root_that_cannot_be_written_is_refused_naming_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("tiny.yaml");
+    std::fs::write(&p, TINY).unwrap();
+    // Below a regular file.
+    let file = tmp.path().join("a file");
+    std::fs::write(&file, "x").unwrap();
+    let o = run(&p, &file.join("out"));
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("a file/out"),
+        "the error names the path: {err}"
+    );
+    // On a read-only file system.
+    let ro = tmp.path().join("ro");
+    let _m = Mount::new(&ro, "ro,size=1m");
+    let o = run(&p, &ro.join("out"));
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.contains(&ro.join("out").display().to_string())
+            && err.contains("Read-only file system"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_full_disk_stops_the_run_with_a_clear_error_and_it_resumes_once_there_is_room() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("tiny.yaml");
+    // Frames of about 12 kB each (234 particles, velocities): 2.5 MB fill up within the run.
+    std::fs::write(
+        &p,
+        TINY.replace("max_steps: 3000", "max_steps: 40000")
+            .replace("frame_every: 500", "frame_every: 100"),
+    )
+    .unwrap();
+    let small = tmp.path().join("small");
+    let _m = Mount::new(&small, "size=2500k");
+    let o = run(&p, &small);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let dir = small.join("tiny");
+    assert!(
+        err.contains(&dir.display().to_string())
+            && err.contains("bytes are free on its file system")
+            && err.contains("dempipe run --resume"),
+        "{err}"
+    );
+    assert_eq!(
+        leftovers(&small),
+        Vec::<String>::new(),
+        "half-written files left"
+    );
+    // run.h5 is readable, does not claim a finished run, and every frame it holds is whole.
+    let check = "import sys, h5py\nf = h5py.File(sys.argv[1])\nr = f['results'].attrs\nassert not r.get('stop_reason') and 'bytes are free' in r['error'], dict(r)\nn = len(f['frames/step'])\nassert n >= 3 and f['frames/position'][n - 1].shape[1] == 2, n\n";
+    run_ok(
+        Command::new(python())
+            .arg("-c")
+            .arg(check)
+            .arg(dir.join("run.h5")),
+    );
+    // A second run stops the same way instead of taking the run for finished...
+    let again = run(&p, &small);
+    assert_eq!(again.status.code(), Some(1), "{}", stderr(&again));
+    assert!(
+        stderr(&again).contains("bytes are free"),
+        "{}",
+        stderr(&again)
+    );
+    // ...and once there is room, `run --resume` finishes it as if nothing had happened.
+    let o = Command::new("mount")
+        .args(["-o", "remount,size=32m"])
+        .arg(&small)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let resumed = Command::new(bin())
+        .args(["--quiet", "--threads", "1", "--out"])
+        .arg(&small)
+        .args(["run", "--resume"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+    let whole = tmp.path().join("whole");
+    let o = run(&p, &whole);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let same = "import sys, h5py, numpy as np\na, b = (h5py.File(x) for x in sys.argv[1:3])\nfor k in ('frames/step', 'frames/position', 'frames/velocity', 'bonds/broken_step'):\n    assert np.array_equal(a[k][()], b[k][()]), k\n";
+    run_ok(
+        Command::new(python())
+            .arg("-c")
+            .arg(same)
+            .arg(dir.join("run.h5"))
+            .arg(whole.join("tiny/run.h5")),
+    );
+}
+
+#[test]
+fn paths_with_spaces_and_non_ascii_characters_work_end_to_end() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("Prüfung Ø 1/été 2026");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("tiny run ü.yaml");
+    std::fs::write(&p, TINY).unwrap();
+    let out = dir.join("out dir ñ");
+    let o = run(&p, &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let run_dir = out.join("tiny");
+    for f in [
+        "pack.h5",
+        "run.h5",
+        "events.parquet",
+        "series.parquet",
+        "run.xdmf",
+    ] {
+        assert!(run_dir.join(f).exists(), "{f}");
+    }
+    run_ok(
+        Command::new(python())
+            .arg(repo().join("tests/python/check_archive.py"))
+            .arg("--dry")
+            .arg(&run_dir),
+    );
+    run_ok(
+        Command::new(bin())
+            .args(["--quiet", "analyse"])
+            .arg(run_dir.join("run.h5")),
+    );
+    run_ok(Command::new(bin()).arg("export").arg(&run_dir));
+    run_ok(Command::new(bin()).arg("inspect").arg(&run_dir));
+    run_ok(
+        Command::new(python())
+            .arg(repo().join("tests/python/check_viewers.py"))
+            .arg("xdmf")
+            .arg(&run_dir),
+    );
+}
