@@ -217,3 +217,79 @@ fn paths_with_spaces_and_non_ascii_characters_work_end_to_end() {
             .arg(&run_dir),
     );
 }
+
+/// The short form of `benches/kill_campaign.py`: a tiny UCS killed with SIGKILL at four random
+/// moments (packing, frames, checkpoints, analysis); each time every file left reads whole in
+/// h5py, Polars and the mcap reader, and the continued run equals the uninterrupted one.
+#[test]
+fn a_run_killed_at_random_moments_leaves_readable_files_and_resumes_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = run_ok(
+        Command::new(python())
+            .arg(repo().join("benches/kill_campaign.py"))
+            .args(["--kills", "4", "--cases", "ucs", "--seed", "7", "--out"])
+            .arg(tmp.path().join("kc"))
+            .arg("--bin")
+            .arg(bin()),
+    );
+    assert!(
+        out.contains("| ucs |") && out.contains("| 0 | ") && out.contains("4 of 4"),
+        "{out}"
+    );
+}
+
+/// The short form of `benches/extreme.py`: stiff grains and platens (thesis table 4.2), real
+/// water, the thinnest and thickest fluids, radius ratios 5 and 10, a 0.05 mm slit, particle
+/// friction 0 and 10, confinement 0.1 and 100 MPa and a time step at 0.95 of the critical one,
+/// each for 3,000 steps: every case runs stable or stops with the guard's message, and none
+/// leaves a NaN or an infinity in its series, results or last frame.
+#[test]
+fn extreme_inputs_run_stable_or_stop_with_a_clear_message() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases = "table4.2_stiff,water_kf_2.1GPa,viscosity_0.05,viscosity_1000,radius_ratio_5,\
+                 radius_ratio_10,slit_0.05mm,friction_0,friction_10,confinement_0.1MPa,\
+                 confinement_100MPa,safety_0.95";
+    let out = run_ok(
+        Command::new(python())
+            .current_dir(repo())
+            .arg("benches/extreme.py")
+            .args(["--cases", cases, "--steps", "3000", "--jobs", "2", "--out"])
+            .arg(tmp.path())
+            .arg("--bin")
+            .arg(bin()),
+    );
+    assert_eq!(out.matches("| none |").count(), 12, "{out}");
+    assert!(!out.contains("CRASHED"), "{out}");
+}
+
+/// Found by fuzzing: a damaged `run.h5` whose pipeline text is not UTF-8 (the HDF5 binding
+/// trusted it, handing the YAML parser an invalid string) is refused with the file named; the
+/// other readers do not fall over either.
+#[test]
+fn a_run_file_with_damaged_text_is_refused_naming_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("tiny.yaml");
+    std::fs::write(&p, TINY).unwrap();
+    let o = run(&p, &tmp.path().join("out"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let h5 = tmp.path().join("out/tiny/run.h5");
+    let damage = "import sys, h5py, numpy as np\nwith h5py.File(sys.argv[1], 'r+') as f:\n    del f.attrs['pipeline_yaml']\n    f.attrs.create('pipeline_yaml', np.array(b'name: \\xff\\xfe tiny', dtype=h5py.string_dtype('utf-8')))\n";
+    run_ok(Command::new(python()).arg("-c").arg(damage).arg(&h5));
+    let an = Command::new(bin())
+        .arg("analyse")
+        .arg(&h5)
+        .output()
+        .unwrap();
+    let err = stderr(&an);
+    assert_eq!(an.status.code(), Some(1), "{err}");
+    assert!(err.contains("run.h5") && err.contains("not UTF-8"), "{err}");
+    for args in [vec!["inspect"], vec!["inspect", "--json"], vec!["export"]] {
+        let o = Command::new(bin()).args(&args).arg(&h5).output().unwrap();
+        assert!(
+            o.status.code() == Some(0)
+                || (o.status.code() == Some(1) && stderr(&o).contains("run.h5")),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+}

@@ -159,6 +159,16 @@ fn read_parquet(
     path: &Path,
     schema: &str,
 ) -> Result<(Vec<RecordBatch>, BTreeMap<String, String>), AnalyseError> {
+    // The parquet crate asserts, rather than errs, on some damaged files (found by fuzzing):
+    // its panic becomes an error naming the file.
+    archive::guarded(|| read_parquet_unguarded(path, schema))
+        .unwrap_or_else(|why| Err(fmt_err(path, format!("damaged Parquet file ({why})"))))
+}
+
+fn read_parquet_unguarded(
+    path: &Path,
+    schema: &str,
+) -> Result<(Vec<RecordBatch>, BTreeMap<String, String>), AnalyseError> {
     let file = std::fs::File::open(path).map_err(ArchiveError::io(path))?;
     let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| fmt_err(path, e))?;
     let mut kv = BTreeMap::new();

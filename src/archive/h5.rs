@@ -27,11 +27,16 @@ pub fn num_attr<T: H5Type + Copy>(loc: &Location, name: &str, value: T) -> hdf5:
 }
 
 pub fn read_str_attr(loc: &Location, name: &str) -> hdf5::Result<String> {
-    Ok(loc
-        .attr(name)?
-        .read_scalar::<VarLenUnicode>()?
-        .as_str()
-        .to_string())
+    text(&loc.attr(name)?.read_scalar::<VarLenUnicode>()?)
+        .map_err(|m| hdf5::Error::from(format!("attribute {name}: {m}").as_str()))
+}
+
+/// The text of a string read from a file, checked: `VarLenUnicode::as_str` trusts the file to
+/// hold UTF-8 (a damaged file gave the YAML parser an invalid `str`, found by fuzzing).
+pub fn text(s: &VarLenUnicode) -> Result<String, String> {
+    std::str::from_utf8(s.as_bytes())
+        .map(str::to_string)
+        .map_err(|e| format!("not UTF-8 text ({e})"))
 }
 
 fn annotate(ds: &hdf5::Dataset, units: &str, description: &str) -> hdf5::Result<()> {
@@ -1126,8 +1131,21 @@ pub fn read_interactions(path: &Path, k: usize) -> R<FrameInteractions> {
             ),
         });
     }
-    let a = count[..k].iter().sum::<u64>() as usize;
-    let b = a + count[k] as usize;
+    // Counts from a damaged file may overflow: checked, and the rows must exist.
+    let rows = g.dataset("i").map_err(&e)?.size() as u64;
+    let a = count[..k].iter().try_fold(0u64, |s, &c| s.checked_add(c));
+    let b = a.and_then(|a| a.checked_add(count[k]));
+    let (a, b) = match (a, b) {
+        (Some(a), Some(b)) if b <= rows => (a as usize, b as usize),
+        _ => {
+            return Err(ArchiveError::Format {
+                path: path.into(),
+                message: format!(
+                    "/frames/interactions/count does not fit its {rows} rows at frame {k}"
+                ),
+            })
+        }
+    };
     if a == b {
         return Ok(FrameInteractions::default());
     }

@@ -80,6 +80,35 @@ pub fn ensure_room(dir: &Path, need: u64) -> Result<(), ArchiveError> {
 /// (results, tables, run.xdmf) must still fit.
 pub const HEADROOM: u64 = 1 << 20;
 
+thread_local! {
+    static GUARDED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Run a third-party reader that may panic on a damaged file (the parquet crate asserts on some,
+/// found by fuzzing); its panic comes back as `Err` with the panic's message, and the panic hook
+/// installed by `quiet_guarded_panics` prints nothing for it.
+pub fn guarded<T>(read: impl FnOnce() -> T + std::panic::UnwindSafe) -> Result<T, String> {
+    GUARDED.with(|g| g.set(true));
+    let r = std::panic::catch_unwind(read);
+    GUARDED.with(|g| g.set(false));
+    r.map_err(|p| {
+        p.downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_default()
+    })
+}
+
+/// Keep the default panic report for every panic but those inside `guarded`.
+pub fn quiet_guarded_panics() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !GUARDED.with(|g| g.get()) {
+            default(info)
+        }
+    }));
+}
+
 /// Check a `schema_version` string against the major version this build reads.
 pub fn check_version(path: &Path, found: &str) -> Result<(), ArchiveError> {
     let major = found.split('.').next().and_then(|m| m.parse::<u64>().ok());

@@ -31,14 +31,18 @@ pub fn inspect(path: &Path, as_json: bool) -> Result<()> {
     Ok(())
 }
 
-fn describe(path: &Path) -> Result<Value> {
+/// One file of an archive described as JSON (what `inspect --json` prints for it).
+pub fn describe(path: &Path) -> Result<Value> {
     let bytes = std::fs::metadata(path)
         .with_context(|| format!("cannot read {}", path.display()))?
         .len();
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
     let mut v = match ext {
-        "h5" => describe_h5(path)?,
-        "parquet" => describe_parquet(path)?,
+        "h5" => describe_h5(path).with_context(|| format!("cannot read {}", path.display()))?,
+        // The parquet crate asserts on some damaged files: its panic becomes the error.
+        "parquet" => crate::archive::guarded(|| describe_parquet(path))
+            .unwrap_or_else(|why| Err(anyhow::anyhow!("damaged Parquet file ({why})")))
+            .with_context(|| format!("cannot read {}", path.display()))?,
         "mcap" => json!({ "format": "mcap" }),
         "xdmf" => json!({ "format": "xdmf" }),
         _ => json!({ "format": "other" }),
@@ -76,9 +80,13 @@ fn attr_value(a: &hdf5::Attribute) -> Value {
         Ok(TypeDescriptor::Float(_)) => a
             .read_scalar::<f64>()
             .map(|x| serde_json::Number::from_f64(x).map_or(json!(x.to_string()), Value::Number)),
-        _ => a
-            .read_scalar::<VarLenUnicode>()
-            .map(|s| Value::from(s.as_str())),
+        _ => {
+            return a
+                .read_scalar::<VarLenUnicode>()
+                .ok()
+                .and_then(|s| crate::archive::h5::text(&s).ok())
+                .map_or(Value::Null, Value::from)
+        }
     }
     .unwrap_or(Value::Null)
 }

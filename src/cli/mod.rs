@@ -1,7 +1,7 @@
 //! Command line: `dempipe pack | run | analyse | sweep | inspect | validate`. Parses arguments, resolves the stages
 //! to build, reports results and errors; no physics here.
 
-mod inspect;
+pub mod inspect;
 pub(crate) mod stages;
 mod sweep;
 
@@ -110,6 +110,7 @@ pub enum ExportFormat {
 }
 
 pub fn main() -> ExitCode {
+    crate::archive::quiet_guarded_panics();
     let cli = Cli::parse();
     // The whole command runs inside the pool, so the step loop is itself a worker: parallel
     // loops then cost no hand-over to another thread (with one thread they run inline).
