@@ -227,6 +227,19 @@ assert [c["name"] for c in ev["columns"]] == t.column_names
             && err.contains("run.h5, pack.h5"),
         "{err}"
     );
+    // `inspect` takes archive files (any .h5 or .parquet) but says what it expected otherwise.
+    let yaml = tmp.path().join("tiny.yaml");
+    let o = Command::new(bin())
+        .arg("inspect")
+        .arg(&yaml)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("tiny.yaml: not an archive file; inspect takes a run directory"),
+        "{err}"
+    );
     // A second run reuses the fresh packing.
     let p = tmp.path().join("tiny.yaml");
     let again = Command::new(bin())

@@ -45,7 +45,11 @@ pub fn describe(path: &Path) -> Result<Value> {
             .with_context(|| format!("cannot read {}", path.display()))?,
         "mcap" => json!({ "format": "mcap" }),
         "xdmf" => json!({ "format": "xdmf" }),
-        _ => json!({ "format": "other" }),
+        _ => anyhow::bail!(
+            "{}: not an archive file; inspect takes a run directory or one of its files ({})",
+            path.display(),
+            super::stages::RUN_FILES.join(", ")
+        ),
     };
     v["path"] = json!(path.display().to_string());
     v["bytes"] = json!(bytes);
