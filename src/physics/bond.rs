@@ -154,11 +154,10 @@ pub fn step_bond(
     st.fn_ = b.kn[k] * (b.rest[k] - dist);
     st.fs += b.ks[k] * vt * dt;
     st.moment += b.kr[k] * (wj - wi) * dt;
-    let fnt = st.fn_ - b.cn[k] * vn;
-    let fst = st.fs + b.cs[k] * vt;
     let w = b.diameter[k] * p.section;
+    // The dashpot forces are formed before the check only when the criterion judges them.
     let (sigma, tau) = if p.break_on_damped {
-        (fnt / w, fst / w)
+        ((st.fn_ - b.cn[k] * vn) / w, (st.fs + b.cs[k] * vt) / w)
     } else {
         (st.fn_ / w, st.fs / w)
     };
@@ -175,6 +174,8 @@ pub fn step_bond(
             normal: n,
         };
     }
+    let fnt = st.fn_ - b.cn[k] * vn;
+    let fst = st.fs + b.cs[k] * vt;
     let m = st.moment + b.cr[k] * (wj - wi);
     let f = [-fnt * n[0] + fst * t[0], -fnt * n[1] + fst * t[1]];
     BondOutcome::Force([f[0], f[1], half * fst + m, half * fst - m])
