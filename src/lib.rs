@@ -1,7 +1,8 @@
 //! dempipe: the 2D Distinct Element Method for rock and sand fracturing, with versioned archives.
 //!
 //! Modules in the order data flows through them:
-//! cli -> config -> pack -> scene -> state / neighbor / physics -> protocol -> integrate -> record
+//! cli -> config -> pack -> scene (asking scenes, one module per laboratory test) -> state /
+//! neighbor / physics -> protocol -> integrate -> record
 //! -> archive -> analyse and export (which read archives only); sweep runs many pipelines as child
 //! processes.
 
@@ -18,6 +19,7 @@ pub mod physics;
 pub mod protocol;
 pub mod record;
 pub mod scene;
+pub mod scenes;
 pub mod state;
 pub mod sweep;
 pub mod team;

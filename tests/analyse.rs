@@ -119,6 +119,7 @@ fn run_with_an_analyse_section_writes_tables_figures_and_report() {
         "stress_strain_ae.png",
         "stress_strain_ae.svg",
         "crack_map.png",
+        "complete_stress_strain.png",
         "b_value.svg",
     ] {
         assert!(an.join(f).is_file(), "{f} missing");

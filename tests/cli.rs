@@ -146,7 +146,7 @@ fn pack_run_inspect_and_archives_match_the_schema() {
     assert!(insp.status.success());
     for needle in [
         "/frames/position",
-        "schema_version = 1.4.0",
+        "schema_version = 1.5.0",
         "/results/",
         "ucs_pa",
         "elastic_method",
@@ -476,6 +476,29 @@ numerics: {max_overlap: 0.45}
 record: {series_every: 100, frame_every: 5000, checkpoint_every: 20000}
 ";
     assert_resume_equals_uninterrupted(yaml, "tiny_bi");
+}
+
+/// Radial control resumed in the middle of a control interval (the servo's memory and the
+/// platen's speed are in the checkpoint), and under roll-back at an interval's end.
+#[test]
+fn resumed_radial_control_run_equals_uninterrupted_run() {
+    let servo = "\
+name: tiny_rc
+seed: 2
+scene: ucs_radial_control
+specimen: {width: 16 mm, height: 32 mm, rmin: 0.5 mm, rmax: 1.0 mm}
+material: {tensile_strength: 100 GPa, shear_strength: 1000 GPa}
+loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 200000, max_strain: 0.5}
+record: {series_every: 500, frame_every: 20000, checkpoint_every: 11000}
+";
+    assert_resume_equals_uninterrupted(servo, "tiny_rc");
+    let rollback = servo
+        .replace(
+            "max_strain: 0.5}",
+            "max_strain: 0.5, control_method: rollback, control_interval: 2000}",
+        )
+        .replace("checkpoint_every: 11000", "checkpoint_every: 10000");
+    assert_resume_equals_uninterrupted(&rollback, "tiny_rc");
 }
 
 #[test]

@@ -24,6 +24,17 @@ record: {series_every: 100, frame_every: 1000, checkpoint_every: 100000}
         &["cracks_tensile", "ucs_pa"],
     ),
     (
+        "ucs_radial_control",
+        "name: ucs_radial_control
+seed: 2
+scene: ucs_radial_control
+specimen: {width: 16 mm, height: 32 mm, rmin: 0.5 mm, rmax: 1.0 mm}
+loading: {velocity: 8 m/s, radial_strain_rate: 40 1/s, max_steps: 16000, control_method: rollback, control_interval: 4000}
+record: {series_every: 100, frame_every: 4000, checkpoint_every: 100000}
+",
+        &["cracks_tensile", "control_rollbacks"],
+    ),
+    (
         "tension",
         "name: tension
 seed: 2
@@ -153,7 +164,10 @@ fn every_scene_archives_the_same_bits_as_the_blessed_build() {
             }
         }
     }
-    assert!(missing.is_empty(), "runs that did not reach their phase: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "runs that did not reach their phase: {missing:?}"
+    );
     if std::env::var_os("DEMPIPE_BLESS").is_some() {
         let mut text = String::from(
             "# Archive fingerprints of tests/fingerprint.rs (scene, SHA-256 of tests/python/fingerprint.py).\n",
@@ -175,5 +189,9 @@ fn every_scene_archives_the_same_bits_as_the_blessed_build() {
         "archives differ from tests/fingerprints.txt (re-bless with DEMPIPE_BLESS=1 only if the change is meant to alter results):\n{}",
         differ.join("\n")
     );
-    assert_eq!(want.len(), RUNS.len(), "tests/fingerprints.txt lists other scenes");
+    assert_eq!(
+        want.len(),
+        RUNS.len(),
+        "tests/fingerprints.txt lists other scenes"
+    );
 }

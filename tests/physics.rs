@@ -369,7 +369,7 @@ fn young_modulus_scales_linearly_with_particle_modulus() {
         for k in 0..60000 {
             integrate::step(&mut s).unwrap();
             if k % 500 == 499 {
-                let r = s.protocol.read(&s.particles, &s.walls, None, s.time);
+                let r = s.reading();
                 st.push(r.stress);
                 ax.push(r.axial_strain);
                 ra.push(r.radial_strain);

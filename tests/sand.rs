@@ -218,9 +218,7 @@ fn spring_walls_hold_the_confining_stresses_and_the_casing_stays_rigid() {
         s.prepare_step();
         integrate::step(&mut s).unwrap();
         if s.protocol.injection_step.is_some() {
-            let r = s
-                .protocol
-                .read(&s.particles, &s.walls, s.flow.as_ref(), s.time);
+            let r = s.reading();
             at_injection = Some(r);
             break;
         }

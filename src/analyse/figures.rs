@@ -101,6 +101,11 @@ fn draw_inner(r: &Results, out: &Path, files: &mut Vec<String>) -> Fallible {
             stress_strain(root, r, stress_name, xname)
         });
     }
+    if s.get("axial_stress_pa").is_some() && s.get("radial_strain").is_some() {
+        both!(out, files, "complete_stress_strain", (1000, 700), |root| {
+            complete_curve(root, r)
+        });
+    }
     both!(out, files, "crack_map", (1200, 700), |root| {
         event_map(root, r, true)
     });
@@ -523,6 +528,70 @@ where
         }
     }
     bottom
+        .configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.8))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    Ok(())
+}
+
+/// Thesis figs 4.1 and 4.6: axial stress against the axial strain (right) and the radial
+/// strain (left, expansion negative), with the post-peak class the run reported.
+fn complete_curve<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, r: &Results) -> Fallible
+where
+    DB::ErrorType: 'static,
+{
+    let s = &r.archive.series;
+    let ax = s.get("axial_strain").unwrap_or(&[]);
+    let ra = s.get("radial_strain").unwrap_or(&[]);
+    let st: Vec<f64> = s
+        .get("axial_stress_pa")
+        .unwrap_or(&[])
+        .iter()
+        .map(|v| v / 1e6)
+        .collect();
+    let pct = |v: &[f64]| -> Vec<f64> { v.iter().map(|e| 100.0 * e).collect() };
+    let (ax, ra) = (pct(ax), pct(ra));
+    let (x0, _) = range(ra.iter().copied());
+    let (_, x1) = range(ax.iter().copied());
+    let (_, y1) = range(st.iter().copied());
+    let class = r
+        .archive
+        .result_texts
+        .get("post_peak_class")
+        .map_or(String::new(), |c| format!(": {c}"));
+    let control = r
+        .archive
+        .result_texts
+        .get("control_method")
+        .map_or("axial control".to_string(), |m| {
+            format!("radial control, {m}")
+        });
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            format!("Complete stress-strain curve ({control}){class}"),
+            ("sans-serif", 20),
+        )
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0.min(0.0)..x1.max(0.0), 0.0..y1 * 1.05)?;
+    chart
+        .configure_mesh()
+        .x_desc("strain [%] (radial left, expansion negative; axial right)")
+        .y_desc("axial stress [MPa]")
+        .draw()?;
+    for (e, colour, name) in [(&ax, BLACK, "axial strain"), (&ra, BLUE, "radial strain")] {
+        chart
+            .draw_series(LineSeries::new(
+                e.iter().copied().zip(st.iter().copied()),
+                colour.stroke_width(2),
+            ))?
+            .label(name)
+            .legend(move |(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], colour));
+    }
+    chart
         .configure_series_labels()
         .border_style(BLACK)
         .background_style(WHITE.mix(0.8))

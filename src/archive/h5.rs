@@ -997,6 +997,9 @@ impl Checkpoint {
         put_rows(&pr, "gauges", &ps.gauges)?;
         put_rows(&pr, "plateau", &ps.plateau)?;
         put(&pr, "casing", &ps.casing)?;
+        if !ps.control.is_empty() {
+            put(&pr, "control", &ps.control)?;
+        }
         if let Some(fs) = &self.flow {
             let fl = g.create_group("flow")?;
             put_rows(&fl, "tri_ref", &fs.tri_ref)?;
@@ -1058,6 +1061,8 @@ impl Checkpoint {
                 gauges: get_rows(&pr, "gauges")?,
                 plateau: get_rows(&pr, "plateau")?,
                 casing: get(&pr, "casing")?,
+                // Written by radial control only (schema 1.5.0).
+                control: get(&pr, "control").unwrap_or_default(),
             };
         }
         if let Ok(fl) = g.group("flow") {

@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Archive schema version written by this build.
-pub const SCHEMA_VERSION: &str = "1.4.0";
+pub const SCHEMA_VERSION: &str = "1.5.0";
 pub const SCHEMA_MAJOR: u64 = 1;
 pub const DEMPIPE_VERSION: &str = env!("CARGO_PKG_VERSION");
 

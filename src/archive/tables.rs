@@ -118,7 +118,7 @@ pub fn write_events(
 }
 
 /// A series column: name, units, and whether it is a count (written as u64).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 pub struct Column {
     pub name: &'static str,
     pub units: &'static str,

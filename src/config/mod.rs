@@ -150,6 +150,14 @@ pub struct RawLoading {
     pub settle_steps: U,
     pub plateau_steps: U,
     pub plateau_share: Q,
+    pub control: S,
+    pub radial_strain_rate: Q,
+    pub control_method: S,
+    pub control_interval: U,
+    pub control_tolerance: Q,
+    pub control_gain: Q,
+    pub control_attempts: U,
+    pub control_max_velocity: Q,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -240,6 +248,9 @@ pub enum ShapeKind {
 pub enum SceneKind {
     /// Uniaxial compression by a platen at constant velocity (axial strain control, fig 2.6a).
     Ucs,
+    /// Uniaxial compression whose platen follows a set rate of radial strain (thesis chapter 4,
+    /// fig 4.4): `scene: ucs_radial_control`, or `scene: ucs` with `loading.control: radial`.
+    UcsRadialControl,
     /// Uniaxial tension by moving grip particles (fig 2.6b).
     Tension,
     /// Brazilian disc between two platens (fig 2.6c).
@@ -260,6 +271,7 @@ impl SceneKind {
     pub fn name(self) -> &'static str {
         match self {
             SceneKind::Ucs => "ucs",
+            SceneKind::UcsRadialControl => "ucs_radial_control",
             SceneKind::Tension => "tension",
             SceneKind::Brazilian => "brazilian",
             SceneKind::Relax => "relax",
@@ -351,6 +363,26 @@ pub enum BondKind {
     /// Unconsolidated sand: one tensile spring per touching pair that breaks at a strain and
     /// forms again whenever the pair touches (eqs 6.1-6.7); no rotational springs.
     Sand,
+}
+
+/// What the UCS test's top platen follows (thesis chapter 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Control {
+    /// A constant platen velocity (axial strain control): Class I past the peak.
+    Axial,
+    /// A constant rate of radial (lateral) strain at the gauges, the platen's velocity adjusted
+    /// to it: follows a Class II curve back.
+    Radial,
+}
+
+/// How radial control adjusts the platen (thesis 4.2.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControlMethod {
+    /// A proportional-integral servo on the radial strain, every `control_interval` steps.
+    Servo,
+    /// The thesis's method (fig 4.4): each interval is repeated from its start with a corrected
+    /// velocity until the radial strain ends it within `control_tolerance` of its ideal value.
+    Rollback,
 }
 
 /// How the confining walls are held once the confining stresses are reached.
@@ -551,6 +583,28 @@ pub struct LoadingParams {
     pub plateau_steps: u64,
     /// Default: 0.05.
     pub plateau_share: f64,
+    /// Radial control (`ucs_radial_control`): the set rate of lateral expansion at the gauges
+    /// [1/s]. Default: a quarter of the axial strain rate `velocity / specimen.height`.
+    pub radial_strain_rate: f64,
+    /// Radial control: servo or rollback. Default: servo.
+    pub control_method: ControlMethod,
+    /// Radial control: steps between adjustments of the platen velocity. Default: the steps of
+    /// one elastic wave's transit of the specimen's height, H / sqrt(Ep / rho) (a change of the
+    /// platen's speed reaches the gauges no sooner; the thesis used 20,000 steps on a specimen
+    /// of 9,457 particles).
+    pub control_interval: Option<u64>,
+    /// Rollback: an interval is repeated while its final radial strain is off its ideal value by
+    /// more than this fraction (of the ideal value, or of one interval's set change if that is
+    /// larger). Default: 0.05 (thesis 4.2.2).
+    pub control_tolerance: f64,
+    /// Servo: the proportional gain (the integral gain is a quarter of it), as velocity change
+    /// per `velocity` per interval of lag. Default: 1 (unstable from about 4 on the test
+    /// specimens, where the control interval is a wave transit).
+    pub control_gain: f64,
+    /// Rollback: repeats of one interval before the run stops with an error. Default: 20.
+    pub control_attempts: u64,
+    /// Radial control: the platen's speed limit either way [m/s]. Default: 10 `velocity`.
+    pub control_max_velocity: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -936,7 +990,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             r.err(
                 "scene",
                 None,
-                "is required: one of ucs, tension, brazilian, relax, permeability, hydrofrac_rock, biaxial, hydrofrac_sand"
+                "is required: one of ucs, ucs_radial_control, tension, brazilian, relax, permeability, hydrofrac_rock, biaxial, hydrofrac_sand"
                     .into(),
             );
             SceneKind::Ucs
@@ -947,6 +1001,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             SceneKind::Ucs,
             &[
                 ("ucs", SceneKind::Ucs),
+                ("ucs_radial_control", SceneKind::UcsRadialControl),
                 ("tension", SceneKind::Tension),
                 ("brazilian", SceneKind::Brazilian),
                 ("relax", SceneKind::Relax),
@@ -1390,6 +1445,90 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             0.05,
             FRACTION_OPEN,
         ),
+        radial_strain_rate: 0.0,
+        control_method: r.choice(
+            &l.control_method,
+            "loading.control_method",
+            ControlMethod::Servo,
+            &[
+                ("servo", ControlMethod::Servo),
+                ("rollback", ControlMethod::Rollback),
+            ],
+        ),
+        control_interval: None,
+        control_tolerance: r.q(
+            &l.control_tolerance,
+            "loading.control_tolerance",
+            Dim::Dimensionless,
+            0.05,
+            FRACTION_OPEN,
+        ),
+        control_gain: r.q(
+            &l.control_gain,
+            "loading.control_gain",
+            Dim::Dimensionless,
+            1.0,
+            Range::new(0.0, true, 100.0, false),
+        ),
+        control_attempts: r.u(&l.control_attempts, "loading.control_attempts", 20, 1),
+        control_max_velocity: 0.0,
+    };
+    let mut loading = loading;
+    loading.radial_strain_rate = r.q(
+        &l.radial_strain_rate,
+        "loading.radial_strain_rate",
+        Dim::StrainRate,
+        0.25 * loading.velocity / specimen.height,
+        Range::new(0.0, false, 1e6, false),
+    );
+    loading.control_interval = l
+        .control_interval
+        .is_some()
+        .then(|| r.u(&l.control_interval, "loading.control_interval", 1, 1));
+    loading.control_max_velocity = r.q(
+        &l.control_max_velocity,
+        "loading.control_max_velocity",
+        Dim::Velocity,
+        10.0 * loading.velocity,
+        Range::new(0.0, false, 1e3, false),
+    );
+    // `scene: ucs` with `loading.control: radial` is the radial-control scene.
+    let radial_scene = scene == SceneKind::UcsRadialControl;
+    let control = r.choice(
+        &l.control,
+        "loading.control",
+        if radial_scene {
+            Control::Radial
+        } else {
+            Control::Axial
+        },
+        &[("axial", Control::Axial), ("radial", Control::Radial)],
+    );
+    let scene = match (scene, control) {
+        (SceneKind::Ucs, Control::Radial) => SceneKind::UcsRadialControl,
+        (SceneKind::UcsRadialControl, Control::Axial) => {
+            let loc = l.control.as_ref().map(|s| s.referenced);
+            r.err(
+                "loading.control",
+                loc,
+                "the ucs_radial_control scene is radially controlled; use scene: ucs for axial control".into(),
+            );
+            scene
+        }
+        (SceneKind::Ucs | SceneKind::UcsRadialControl, _) => scene,
+        (_, Control::Radial) => {
+            let loc = l.control.as_ref().map(|s| s.referenced);
+            r.err(
+                "loading.control",
+                loc,
+                format!(
+                    "radial control applies to the ucs scene, not {}",
+                    scene.name()
+                ),
+            );
+            scene
+        }
+        (_, Control::Axial) => scene,
     };
     let n = &raw.numerics;
     let numerics = NumericsParams {
@@ -1515,6 +1654,15 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             ),
         );
     }
+    // A stream cannot take back a repeated interval.
+    let rollback = loading.control_method == ControlMethod::Rollback;
+    if scene == SceneKind::UcsRadialControl && rollback && record.mcap {
+        r.err(
+            "record.mcap",
+            rc.mcap.as_ref().map(|s| s.referenced),
+            "true is not available under roll-back control (a stream cannot take back a repeated interval); use control_method: servo or leave it off".into(),
+        );
+    }
     if scene == SceneKind::Brazilian && shape != ShapeKind::Disc {
         let loc = sp.shape.as_ref().map(|s| s.referenced);
         r.err(
@@ -1523,7 +1671,11 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             "the brazilian scene needs shape: disc".into(),
         );
     }
-    if matches!(scene, SceneKind::Ucs | SceneKind::Tension) && shape == ShapeKind::Disc {
+    if matches!(
+        scene,
+        SceneKind::Ucs | SceneKind::UcsRadialControl | SceneKind::Tension
+    ) && shape == ShapeKind::Disc
+    {
         let loc = sp.shape.as_ref().map(|s| s.referenced);
         r.err(
             "specimen.shape",

@@ -24,6 +24,8 @@ pub enum Dim {
     FlowRate,
     /// Force per metre of thickness [N/m].
     LineForce,
+    /// Rate of strain [1/s].
+    StrainRate,
 }
 
 impl Dim {
@@ -42,6 +44,7 @@ impl Dim {
             Dim::PressureRate => "Pa/s",
             Dim::FlowRate => "m2/s",
             Dim::LineForce => "N/m",
+            Dim::StrainRate => "1/s",
         }
     }
 
@@ -60,6 +63,7 @@ impl Dim {
             Dim::PressureRate => "a pressurization rate (Pa/s, kPa/s, MPa/s)",
             Dim::FlowRate => "a flow rate per metre of thickness (m2/s, m3/s/m, mm2/s)",
             Dim::LineForce => "a force per metre of thickness (N/m, kN/m, MN/m)",
+            Dim::StrainRate => "a strain rate (1/s)",
         }
     }
 }
@@ -105,6 +109,7 @@ const UNITS: &[(&str, Dim, f64)] = &[
     ("N/m", Dim::LineForce, 1.0),
     ("kN/m", Dim::LineForce, 1e3),
     ("MN/m", Dim::LineForce, 1e6),
+    ("1/s", Dim::StrainRate, 1.0),
 ];
 
 /// A number with an optional unit suffix, as written in the YAML.

@@ -291,12 +291,6 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
         }
         s.energy.fluid_work += w;
     }
-    if s.forces.broke > 0 && s.protocol.injection_step.is_some() && s.protocol.initiation.is_none()
-    {
-        // Crack initiation: the first bond to break under injection, at the borehole pressure.
-        let pb = s.flow.as_ref().map_or(0.0, |f| f.borehole_pressure());
-        s.protocol.initiation = Some((s.step + 1, pb));
-    }
     for e in &s.forces.events {
         match e.kind {
             EventKind::Tensile => s.cracks_tensile += 1,

@@ -147,7 +147,7 @@ impl Incidence {
 }
 
 /// Scratch buffers and incidence of the force computation; reused every step.
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Clone)]
 pub struct Forces {
     pub bond_buf: Vec<[f64; 4]>,
     pub contact_buf: Vec<[f64; 4]>,

@@ -21,6 +21,9 @@ pub struct ProtocolState {
     pub plateau: Vec<[f64; 3]>,
     /// Rigid casing: centre [m], angle [rad], velocity [m/s], angular velocity [rad/s].
     pub casing: Vec<f64>,
+    /// Radial control: platen speed [m/s], lag and relative error at the last adjustment,
+    /// intervals repeated (empty without radial control).
+    pub control: Vec<f64>,
 }
 
 const SCALARS: usize = 9;
@@ -93,6 +96,9 @@ impl Protocol {
                     c.omega,
                 ]
             }),
+            control: self.radial.as_ref().map_or(Vec::new(), |c| {
+                vec![c.speed, c.lag, c.error, c.rollbacks as f64]
+            }),
         }
     }
 
@@ -153,6 +159,17 @@ impl Protocol {
             .iter()
             .map(|v| (v[0] as u64, v[1], v[2]))
             .collect();
+        if let Some(c) = &mut self.radial {
+            let [speed, lag, error, rollbacks] = st.control[..] else {
+                return Err(format!(
+                    "radial control state of {} values, 4 expected",
+                    st.control.len()
+                ));
+            };
+            (c.speed, c.lag, c.error, c.rollbacks) = (speed, lag, error, rollbacks as u64);
+            c.repeats = 0;
+            c.last_try = None;
+        }
         if let Some(c) = &mut self.casing {
             let v = &st.casing;
             c.centre = [v[0], v[1]];

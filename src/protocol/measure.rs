@@ -119,3 +119,20 @@ mod axis_tests {
         }
     }
 }
+
+/// A decrease of the gauge axial strain after the peak larger than this share of its value at
+/// the peak marks Class II (smaller ones are the gauges' noise).
+pub const CLASS_II_SHARE: f64 = 0.02;
+
+/// The post-peak class of a compression test (fig 4.1): Class II when the axial strain falls,
+/// anywhere after the peak at row `peak`, below its value at the peak by more than
+/// `CLASS_II_SHARE` of it; Class I otherwise.
+pub fn post_peak_class(axial: &[f64], peak: usize) -> &'static str {
+    let at_peak = axial[peak];
+    let least = axial[peak..].iter().fold(f64::INFINITY, |m, &e| m.min(e));
+    if at_peak > 0.0 && at_peak - least > CLASS_II_SHARE * at_peak {
+        "Class II"
+    } else {
+        "Class I"
+    }
+}

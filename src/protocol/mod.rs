@@ -5,11 +5,11 @@
 pub mod casing;
 mod checkpoint;
 pub mod measure;
+pub mod radial;
 
 pub use checkpoint::ProtocolState;
 
-use crate::config::{Pipeline, SceneKind, WallSupport};
-use crate::flow::Flow;
+use crate::config::{Pipeline, WallSupport};
 use crate::state::{group, Particles, Wall, Walls};
 use casing::RigidCasing;
 
@@ -61,7 +61,6 @@ impl Gauges {
 /// A test protocol with its boundary conditions and measurements.
 #[derive(Debug, Clone)]
 pub struct Protocol {
-    pub kind: SceneKind,
     /// Platen or grip speed [m/s].
     pub velocity: f64,
     /// Specimen width, height [m] (diameter for a disc).
@@ -108,6 +107,10 @@ pub struct Protocol {
     pub wall_support: WallSupport,
     /// The rigid casing of the sand scene.
     pub casing: Option<RigidCasing>,
+    /// Radial-strain control of the top platen (ucs_radial_control), and the platen's starting
+    /// height [m].
+    pub radial: Option<radial::RadialControl>,
+    pub top_start: f64,
     /// Biaxial test: step axial loading started, top platen position [m] and specimen height
     /// [m] then.
     pub axial_start: Option<(u64, f64, f64)>,
@@ -152,21 +155,30 @@ pub struct Reading {
     /// (hydrofrac_sand), and the simulated time [s].
     pub closed_rate: f64,
     pub time: f64,
-    /// Flow in at the inlet and out at the outlet [m^2/s] (permeability).
+    /// Flow in at the inlet and out at the outlet [m^2/s], and the permeability eq 5.12 from
+    /// their mean [m^2] (permeability).
     pub inflow: f64,
     pub outflow: f64,
+    pub permeability: f64,
+    /// Injection has started (hydrofrac); axial loading has started (biaxial).
+    pub injecting: bool,
+    pub loading: bool,
+    /// Outward give of the spring-held walls, x and y pairs summed [m], and the casing's
+    /// displacement [m] (hydrofrac_sand).
+    pub wall_opening: [f64; 2],
+    pub casing_shift: [f64; 2],
+    /// Radial control: the platen's velocity (down positive) [m/s], the ideal radial strain and
+    /// the relative error of the radial strain at the last adjustment.
+    pub platen_velocity: f64,
+    pub ideal_radial_strain: f64,
+    pub control_error: f64,
 }
 
 impl Protocol {
     /// Set up walls and grips for the scene; the specimen occupies [0, width] x [0, height].
     pub fn build(pl: &Pipeline, p: &mut Particles, walls: &mut Walls) -> Protocol {
-        let sp = &pl.specimen;
-        let (width, height) = match pl.scene {
-            SceneKind::Brazilian => (sp.diameter, sp.diameter),
-            _ => (sp.width, sp.height),
-        };
+        let (width, height) = crate::scenes::of(pl.scene).size(&pl.specimen);
         let mut proto = Protocol {
-            kind: pl.scene,
             velocity: pl.loading.velocity,
             width,
             height,
@@ -197,159 +209,14 @@ impl Protocol {
             settle_steps: pl.loading.settle_steps,
             wall_support: pl.loading.wall_support,
             casing: None,
+            radial: None,
+            top_start: 0.0,
             axial_start: None,
             plateau_steps: pl.loading.plateau_steps,
             plateau_share: pl.loading.plateau_share,
             plateau_samples: Default::default(),
         };
-        // Bounds of the packed particles (a disc or rectangle may not reach its outline exactly).
-        let (ymin, ymax) = extent(p, 1);
-        match pl.scene {
-            SceneKind::Ucs | SceneKind::Brazilian => {
-                let span = [-width, 2.0 * width];
-                walls.list.push(platen(
-                    "bottom",
-                    [0.0, ymin],
-                    [0.0, 1.0],
-                    span,
-                    pl.platen.friction,
-                ));
-                let mut top = platen(
-                    "top",
-                    [0.0, ymax],
-                    [0.0, -1.0],
-                    [-2.0 * width, width],
-                    pl.platen.friction,
-                );
-                top.velocity = [0.0, -pl.loading.velocity];
-                walls.list.push(top);
-                proto.bottom = Some(0);
-                proto.top = Some(1);
-                if pl.scene == SceneKind::Ucs {
-                    proto.gauges = Some(Gauges::place(p, width, height, [0.0, 0.0]));
-                }
-            }
-            SceneKind::Tension => {
-                let depth = pl.loading.grip_depth;
-                for q in 0..p.len() {
-                    if p.pos[q][1] > ymax - depth {
-                        p.group[q] = group::GRIP_TOP;
-                        p.kinematic[q] = true;
-                        p.vel[q] = [0.0, 0.5 * pl.loading.velocity];
-                        proto.grip_top.push(q as u32);
-                    } else if p.pos[q][1] < ymin + depth {
-                        p.group[q] = group::GRIP_BOTTOM;
-                        p.kinematic[q] = true;
-                        p.vel[q] = [0.0, -0.5 * pl.loading.velocity];
-                        proto.grip_bottom.push(q as u32);
-                    }
-                }
-                proto.gauges = Some(Gauges::place(p, width, height, [0.0, 0.0]));
-            }
-            SceneKind::HydrofracRock => {
-                // Start from an affine elastic pre-strain (plane strain, E ~ 0.85 Ep, nu ~ 0.25,
-                // typical of our bonded packings) so that the servo walls only correct the
-                // estimate: a servo that had to load the whole specimen from its edge would react
-                // to the local stress at the wall and creep or chatter.
-                let (e_est, nu) = (0.85 * pl.material.young_modulus, 0.25);
-                let (e1, nu1) = (e_est / (1.0 - nu * nu), nu / (1.0 - nu));
-                let (sx, sy) = (pl.loading.confining_x, pl.loading.confining_y);
-                let ex = (sx - nu1 * sy) / e1;
-                let ey = (sy - nu1 * sx) / e1;
-                for x in p.pos.iter_mut() {
-                    x[0] *= 1.0 - ex;
-                    x[1] *= 1.0 - ey;
-                }
-                proto.prestrain = [ex, ey];
-                // Left and bottom fixed, right and top servo-controlled (fig 5.7a).
-                box_walls(p, walls, width, height, pl.loading.wall_friction);
-                proto
-                    .servo
-                    .push(Servo::new(1, [2, 3], pl.loading.confining_x));
-                proto
-                    .servo
-                    .push(Servo::new(3, [0, 1], pl.loading.confining_y));
-            }
-            SceneKind::HydrofracSand | SceneKind::Biaxial => {
-                // Servo walls alone would take long to compact loose sand from its packing: start
-                // from an affine pre-strain whose contact overlaps carry about the confining
-                // stresses (Hertz, a mean contact force sigma (rmin + rmax)), then let the
-                // servos correct it (fig 6.8, fig 6.12a).
-                let rm = 0.5 * (sp.rmin + sp.rmax);
-                let hz = crate::physics::contact::Hertz::cylinders(
-                    pl.material.young_modulus,
-                    pl.material.poisson_ratio,
-                    rm,
-                    rm,
-                );
-                let strain = |sigma: f64| {
-                    let f = sigma * 2.0 * rm;
-                    if f <= 0.0 {
-                        return 0.0;
-                    }
-                    (hz.a * f * (hz.p + hz.q * (hz.b / f).ln())).max(0.0) / (2.0 * rm)
-                };
-                let (ex, ey) = (
-                    strain(pl.loading.confining_x),
-                    strain(pl.loading.confining_y),
-                );
-                // About the casing, sand shrinks towards the casing's surface rather than its
-                // centre (the casing is rigid): the displacement fades to zero at the ring.
-                let ring: Vec<usize> = (0..p.len())
-                    .filter(|&q| p.group[q] == group::CASING)
-                    .collect();
-                let (c, rc) = if ring.is_empty() {
-                    ([0.5 * width, 0.5 * height], 0.0)
-                } else {
-                    let n = ring.len() as f64;
-                    let c = [
-                        ring.iter().map(|&q| p.pos[q][0]).sum::<f64>() / n,
-                        ring.iter().map(|&q| p.pos[q][1]).sum::<f64>() / n,
-                    ];
-                    let rc = ring
-                        .iter()
-                        .map(|&q| (p.pos[q][0] - c[0]).hypot(p.pos[q][1] - c[1]) + p.radius[q])
-                        .fold(0.0, f64::max);
-                    (c, rc)
-                };
-                for q in 0..p.len() {
-                    if p.group[q] == group::CASING {
-                        continue;
-                    }
-                    let x = &mut p.pos[q];
-                    let d = [x[0] - c[0], x[1] - c[1]];
-                    let g = (1.0 - rc / d[0].hypot(d[1]).max(f64::MIN_POSITIVE)).max(0.0);
-                    x[0] -= ex * d[0] * g;
-                    x[1] -= ey * d[1] * g;
-                }
-                proto.prestrain = [ex, ey];
-                let ([xmin, xmax], [ymin, ymax]) =
-                    box_walls(p, walls, width, height, pl.loading.wall_friction);
-                let (sx, sy) = (pl.loading.confining_x, pl.loading.confining_y);
-                // A spring backs each wall like a block of modulus E as deep as the specimen.
-                let e = pl.loading.wall_support_modulus;
-                let (kx, ky) = (e / (xmax - xmin), e / (ymax - ymin));
-                if pl.scene == SceneKind::HydrofracSand {
-                    proto.servo.push(Servo::new(0, [2, 3], sx).with_spring(kx));
-                    proto.servo.push(Servo::new(1, [2, 3], sx).with_spring(kx));
-                    proto.servo.push(Servo::new(2, [0, 1], sy).with_spring(ky));
-                    proto.servo.push(Servo::new(3, [0, 1], sy).with_spring(ky));
-                    proto.casing = RigidCasing::build(p);
-                } else {
-                    // Biaxial: the bottom platen is fixed; the top one confines, then loads.
-                    proto.servo.push(Servo::new(0, [2, 3], sx));
-                    proto.servo.push(Servo::new(1, [2, 3], sx));
-                    proto.servo.push(Servo::new(3, [0, 1], sy));
-                    proto.bottom = Some(2);
-                    proto.top = Some(3);
-                }
-            }
-            SceneKind::Relax | SceneKind::Permeability => {}
-        }
-        if pl.scene == SceneKind::Permeability {
-            // The network of the specimen at rest is what is measured: no mechanics at all.
-            p.kinematic.iter_mut().for_each(|k| *k = true);
-        }
+        crate::scenes::of(pl.scene).boundaries(pl, p, walls, &mut proto);
         proto
     }
 
@@ -444,83 +311,17 @@ impl Protocol {
         self.grip_work += w;
     }
 
-    pub fn read(&self, p: &Particles, walls: &Walls, flow: Option<&Flow>, time: f64) -> Reading {
-        let mut r = Reading::default();
-        if let Some(g) = &self.gauges {
-            let (e1, e2) = g.strains(p);
-            r.axial_strain = e1;
-            r.radial_strain = e2;
-        }
-        match self.kind {
-            SceneKind::Ucs | SceneKind::Brazilian => {
-                let top = &walls.list[self.top.unwrap()];
-                // The particles push the top platen up: a compressive load is positive.
-                r.load = top.force[1];
-                r.platen_strain = self.velocity * time / self.height;
-                r.stress = if self.kind == SceneKind::Ucs {
-                    r.load / self.width
-                } else {
-                    2.0 * r.load / (std::f64::consts::PI * self.width)
-                };
-            }
-            SceneKind::Tension => {
-                // The specimen pulls the top grip down: tension is a negative y-force on it.
-                let f: f64 = self.grip_top.iter().map(|&q| -p.force[q as usize][1]).sum();
-                r.load = f;
-                r.stress = f / self.width;
-                r.platen_strain = self.velocity * time / self.height;
-            }
-            SceneKind::HydrofracRock => {
-                r.confining_x = self.wall_stress(walls, &self.servo[0]);
-                r.confining_y = self.wall_stress(walls, &self.servo[1]);
-                r.pressure = flow.map_or(0.0, |f| f.borehole_pressure());
-                r.stress = r.pressure;
-            }
-            SceneKind::HydrofracSand => {
-                // Mean of the two walls on each axis.
-                let sv = |k: usize| self.wall_stress(walls, &self.servo[k]);
-                r.confining_x = 0.5 * (sv(0) + sv(1));
-                r.confining_y = 0.5 * (sv(2) + sv(3));
-                r.pressure = flow.map_or(0.0, |f| f.borehole_pressure());
-                r.stress = r.pressure;
-                r.closed_rate = flow.map_or(0.0, |f| {
-                    f.injection_rate * f.params.bulk_modulus
-                        / f.borehole_volume.max(f64::MIN_POSITIVE)
-                });
-                r.time = time;
-            }
-            SceneKind::Biaxial => {
-                let (left, right) = (&walls.list[0], &walls.list[1]);
-                let width = (right.point[0] - left.point[0]).abs();
-                let top = &walls.list[self.top.unwrap()];
-                // Elastic force (as for the servos): the stress the specimen carries.
-                r.load = top.elastic_force[1];
-                r.stress = r.load / width.max(f64::MIN_POSITIVE);
-                r.confining_x = 0.5
-                    * (self.wall_stress(walls, &self.servo[0])
-                        + self.wall_stress(walls, &self.servo[1]));
-                r.confining_y = r.stress;
-                if let Some((_, y0, h)) = self.axial_start {
-                    r.platen_strain = (y0 - top.point[1]) / h;
-                } else {
-                    r.axial_strain = 0.0;
-                    r.radial_strain = 0.0;
-                }
-            }
-            SceneKind::Permeability => {
-                if let Some(f) = flow {
-                    r.inflow = f.boundary_in;
-                    r.outflow = f.boundary_out;
-                }
-            }
-            SceneKind::Relax => {}
-        }
-        r
+    /// The platen tests' load (the particles push the top platen up: compression positive) and
+    /// platen strain.
+    pub fn read_platen(&self, walls: &Walls, time: f64, r: &mut Reading) {
+        let top = self.top.expect("a platen test has a top platen");
+        r.load = walls.list[top].force[1];
+        r.platen_strain = self.velocity * time / self.height;
     }
 
     /// hydrofrac_sand: whether the borehole pressure has reached an equilibrium (see
     /// `LoadingParams::plateau_steps`), from the readings since injection started.
-    fn plateau(&mut self, r: &Reading, step: u64) -> Option<String> {
+    pub fn plateau(&mut self, r: &Reading, step: u64) -> Option<String> {
         let start = self.injection_step?;
         if self.plateau_steps == 0 || r.closed_rate <= 0.0 {
             return None;
@@ -551,85 +352,24 @@ impl Protocol {
         })
     }
 
-    /// Update the peak; return why the test is over, if it is.
-    /// `cracks` is the number of broken bonds so far: a drop of load counts as failure only when
-    /// `min_cracks_after_peak` bonds broke after the peak, so a local crushing at a platen (a
-    /// drop with a few cracks, after which the load recovers) does not end the test.
-    pub fn update(&mut self, r: &Reading, step: u64, cracks: u64) -> Option<String> {
+    /// Update the peak load and the cracks when it was reached (`cracks`: broken bonds so far).
+    /// A drop of load counts as failure only when `min_cracks_after_peak` bonds broke after the
+    /// peak, so a local crushing at a platen (a drop with a few cracks, after which the load
+    /// recovers) does not end the test.
+    pub fn update_peak(&mut self, r: &Reading, step: u64, cracks: u64) {
         if r.stress > self.peak {
             self.peak = r.stress;
             self.peak_step = step;
             self.cracks_at_peak = cracks;
         }
-        match self.kind {
-            SceneKind::Relax => return None,
-            SceneKind::Permeability => {
-                let steady = r.inflow > 0.0
-                    && (r.inflow - r.outflow).abs() <= self.steady_tolerance * r.inflow;
-                return (steady && step > 0).then(|| {
-                    format!(
-                        "steady flow: inflow and outflow within loading.steady_tolerance = {:e}",
-                        self.steady_tolerance
-                    )
-                });
-            }
-            SceneKind::Biaxial if self.axial_start.is_none() => return None,
-            SceneKind::HydrofracSand => {
-                // The fluid found its way out: the borehole pressure fell to a fraction of a
-                // peak that had reached half the smaller confining stress (so that the first
-                // ripples of a filling borehole do not end the run).
-                let least = self
-                    .servo
-                    .iter()
-                    .map(|s| s.target)
-                    .fold(f64::INFINITY, f64::min);
-                if self.injection_step.is_some()
-                    && self.peak >= 0.5 * least
-                    && r.stress < self.stop_below_peak * self.peak
-                {
-                    return Some(format!(
-                        "borehole pressure fell below {:.0}% of its peak {:.4e} Pa",
-                        100.0 * self.stop_below_peak,
-                        self.peak
-                    ));
-                }
-                return self.plateau(r, step);
-            }
-            SceneKind::HydrofracRock => {
-                // Breakdown: the borehole pressure falls after its peak, with cracks past it.
-                if self.injection_step.is_some()
-                    && self.peak > 0.0
-                    && r.stress < self.stop_below_peak * self.peak
-                    && cracks >= self.cracks_at_peak + self.min_cracks_after_peak
-                {
-                    return Some(format!(
-                        "borehole pressure fell below {:.0}% of its peak {:.4e} Pa (breakdown)",
-                        100.0 * self.stop_below_peak,
-                        self.peak
-                    ));
-                }
-                return None;
-            }
-            _ => {}
+    }
+
+    /// Crack initiation (hydraulic fracturing): the first step after injection started in which
+    /// a bond broke, with the borehole pressure then [Pa].
+    pub fn note_initiation(&mut self, broke: bool, step: u64, pressure: impl FnOnce() -> f64) {
+        if broke && self.injection_step.is_some() && self.initiation.is_none() {
+            self.initiation = Some((step, pressure()));
         }
-        if self.peak > 0.0
-            && r.stress < self.stop_below_peak * self.peak
-            && step > self.peak_step
-            && cracks >= self.cracks_at_peak + self.min_cracks_after_peak
-        {
-            return Some(format!(
-                "load fell below {:.0}% of its peak {:.4e} Pa",
-                100.0 * self.stop_below_peak,
-                self.peak
-            ));
-        }
-        if r.platen_strain >= self.max_strain {
-            return Some(format!(
-                "platen strain reached loading.max_strain = {}",
-                self.max_strain
-            ));
-        }
-        None
     }
 }
 
@@ -660,9 +400,85 @@ impl Servo {
     }
 }
 
+/// The platen tests' walls (ucs, brazilian, fig 2.12): a fixed bottom platen and a top platen
+/// moving down at the loading velocity, both touching the particles' extent.
+pub fn platens(pl: &Pipeline, p: &Particles, walls: &mut Walls, proto: &mut Protocol) {
+    // Bounds of the packed particles (a disc or rectangle may not reach its outline exactly).
+    let (ymin, ymax) = extent(p, 1);
+    let width = proto.width;
+    let fr = pl.platen.friction;
+    walls.list.push(platen(
+        "bottom",
+        [0.0, ymin],
+        [0.0, 1.0],
+        [-width, 2.0 * width],
+        fr,
+    ));
+    let mut top = platen("top", [0.0, ymax], [0.0, -1.0], [-2.0 * width, width], fr);
+    top.velocity = [0.0, -pl.loading.velocity];
+    walls.list.push(top);
+    proto.bottom = Some(0);
+    proto.top = Some(1);
+}
+
+/// Sand's affine pre-strain (fig 6.8, fig 6.12a): servo walls alone would take long to compact
+/// loose sand from its packing, so the particles start where the contact overlaps carry about
+/// the confining stresses (Hertz, a mean contact force sigma (rmin + rmax)) and the servos
+/// correct it. About a rigid casing the displacement fades to zero at its ring: sand shrinks
+/// towards the casing's surface rather than its centre.
+pub fn sand_prestrain(pl: &Pipeline, p: &mut Particles, proto: &mut Protocol) {
+    let sp = &pl.specimen;
+    let rm = 0.5 * (sp.rmin + sp.rmax);
+    let hz = crate::physics::contact::Hertz::cylinders(
+        pl.material.young_modulus,
+        pl.material.poisson_ratio,
+        rm,
+        rm,
+    );
+    let strain = |sigma: f64| {
+        let f = sigma * 2.0 * rm;
+        if f <= 0.0 {
+            return 0.0;
+        }
+        (hz.a * f * (hz.p + hz.q * (hz.b / f).ln())).max(0.0) / (2.0 * rm)
+    };
+    let (ex, ey) = (
+        strain(pl.loading.confining_x),
+        strain(pl.loading.confining_y),
+    );
+    let ring: Vec<usize> = (0..p.len())
+        .filter(|&q| p.group[q] == group::CASING)
+        .collect();
+    let (c, rc) = if ring.is_empty() {
+        ([0.5 * proto.width, 0.5 * proto.height], 0.0)
+    } else {
+        let n = ring.len() as f64;
+        let c = [
+            ring.iter().map(|&q| p.pos[q][0]).sum::<f64>() / n,
+            ring.iter().map(|&q| p.pos[q][1]).sum::<f64>() / n,
+        ];
+        let rc = ring
+            .iter()
+            .map(|&q| (p.pos[q][0] - c[0]).hypot(p.pos[q][1] - c[1]) + p.radius[q])
+            .fold(0.0, f64::max);
+        (c, rc)
+    };
+    for q in 0..p.len() {
+        if p.group[q] == group::CASING {
+            continue;
+        }
+        let x = &mut p.pos[q];
+        let d = [x[0] - c[0], x[1] - c[1]];
+        let g = (1.0 - rc / d[0].hypot(d[1]).max(f64::MIN_POSITIVE)).max(0.0);
+        x[0] -= ex * d[0] * g;
+        x[1] -= ey * d[1] * g;
+    }
+    proto.prestrain = [ex, ey];
+}
+
 /// Four walls touching the particles' extent: left, right, bottom, top (indices 0-3), each long
 /// enough to stay in contact as the specimen deforms. Returns the x and y extents [m].
-fn box_walls(
+pub fn box_walls(
     p: &Particles,
     walls: &mut Walls,
     w: f64,
@@ -682,7 +498,7 @@ fn box_walls(
 }
 
 /// Smallest and largest extent of the particles along an axis (0 = x, 1 = y) [m].
-fn extent(p: &Particles, axis: usize) -> (f64, f64) {
+pub fn extent(p: &Particles, axis: usize) -> (f64, f64) {
     (0..p.len()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
         let (x, r) = (p.pos[q][axis], p.radius[q]);
         (lo.min(x - r), hi.max(x + r))

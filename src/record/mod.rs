@@ -7,11 +7,12 @@ use crate::archive::h5::{Checkpoint, FrameInteractions, RunFile};
 use crate::archive::mcap_stream::McapStream;
 use crate::archive::tables::{self, Column};
 use crate::archive::{ArchiveError, Provenance};
-use crate::config::{Pipeline, SceneKind};
+use crate::config::{ControlMethod, Pipeline, SceneKind};
 use crate::integrate::{self, Blowup};
 use crate::physics::{Event, EventKind};
-use crate::protocol::measure;
+use crate::protocol::Reading;
 use crate::scene::Scene;
+use crate::scenes;
 use crate::state::ContactHistory;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -24,6 +25,8 @@ pub enum RunError {
     Blowup(Blowup),
     #[error("checkpoint does not fit this pipeline: {0}")]
     Resume(String),
+    #[error("{0} (archives flushed up to this point)")]
+    Control(String),
 }
 
 impl From<Blowup> for RunError {
@@ -32,193 +35,77 @@ impl From<Blowup> for RunError {
     }
 }
 
-/// The scene's series columns (after `step` and `time`).
-pub fn series_columns(kind: SceneKind) -> Vec<Column> {
-    // (name, units, integer count)
-    const HYDROFRAC: &[(&str, &str, bool)] = &[
-        ("borehole_pressure_pa", "Pa", false),
-        ("confining_x_pa", "Pa", false),
-        ("confining_y_pa", "Pa", false),
-        ("injecting", "1", true),
-    ];
-    const SAND: &[(&str, &str, bool)] = &[
-        ("wall_opening_x_m", "m", false),
-        ("wall_opening_y_m", "m", false),
-        ("casing_dx_m", "m", false),
-        ("casing_dy_m", "m", false),
-    ];
-    const FLUID: &[(&str, &str, bool)] = &[
-        ("injected_volume_m2", "m2", false),
-        ("drained_volume_m2", "m2", false),
-        ("stored_volume_m2", "m2", false),
-        ("domains", "1", true),
-        ("saturated_domains", "1", true),
-    ];
-    const ALWAYS: &[(&str, &str, bool)] = &[
-        ("kinetic_energy_j", "J/m", false),
-        ("cracks_tensile", "1", true),
-        ("cracks_shear", "1", true),
-        ("slips", "1", true),
-    ];
-    let scene: &[&[(&str, &str, bool)]] = match kind {
-        SceneKind::Ucs => &[&[
-            ("axial_stress_pa", "Pa", false),
-            ("axial_strain", "1", false),
-            ("radial_strain", "1", false),
-            ("volumetric_strain", "1", false),
-            ("platen_strain", "1", false),
-            ("platen_force_n_per_m", "N/m", false),
-        ]],
-        SceneKind::Tension => &[&[
-            ("tensile_stress_pa", "Pa", false),
-            ("axial_strain", "1", false),
-            ("radial_strain", "1", false),
-            ("grip_strain", "1", false),
-            ("grip_force_n_per_m", "N/m", false),
-        ]],
-        SceneKind::Brazilian => &[&[
-            ("indirect_tensile_stress_pa", "Pa", false),
-            ("platen_strain", "1", false),
-            ("platen_force_n_per_m", "N/m", false),
-        ]],
-        SceneKind::HydrofracRock => &[HYDROFRAC],
-        SceneKind::HydrofracSand => &[HYDROFRAC, SAND],
-        SceneKind::Biaxial => &[&[
-            ("axial_stress_pa", "Pa", false),
-            ("confining_pa", "Pa", false),
-            ("axial_strain", "1", false),
-            ("radial_strain", "1", false),
-            ("volumetric_strain", "1", false),
-            ("platen_strain", "1", false),
-            ("loading", "1", true),
-        ]],
-        SceneKind::Permeability => &[&[
-            ("inflow_m2_per_s", "m2/s", false),
-            ("outflow_m2_per_s", "m2/s", false),
-            ("permeability_m2", "m2", false),
-        ]],
-        SceneKind::Relax => &[],
-    };
-    let fluid: &[&[(&str, &str, bool)]] = if kind.has_fluid() { &[FLUID] } else { &[] };
-    scene
-        .iter()
-        .chain(fluid)
-        .chain([ALWAYS].iter())
-        .flat_map(|cols| cols.iter())
-        .map(|&(name, units, count)| Column { name, units, count })
-        .collect()
+/// A column every fluid scene or every scene records, with its getter.
+#[derive(Clone, Copy)]
+struct Common {
+    column: Column,
+    get: fn(&Scene) -> f64,
 }
 
-fn series_row(s: &Scene, r: &crate::protocol::Reading) -> Vec<f64> {
-    let mut v = Vec::with_capacity(10);
-    match s.kind {
-        SceneKind::Ucs => {
-            // Plane-strain volumetric strain from the two in-plane strains (compression positive).
-            v.extend([
-                r.stress,
-                r.axial_strain,
-                r.radial_strain,
-                r.axial_strain + r.radial_strain,
-                r.platen_strain,
-                r.load,
-            ]);
-        }
-        SceneKind::Tension => v.extend([
-            r.stress,
-            r.axial_strain,
-            r.radial_strain,
-            r.platen_strain,
-            r.load,
-        ]),
-        SceneKind::Brazilian => v.extend([r.stress, r.platen_strain, r.load]),
-        SceneKind::HydrofracRock => v.extend([
-            r.pressure,
-            r.confining_x,
-            r.confining_y,
-            if s.protocol.injection_step.is_some() {
-                1.0
-            } else {
-                0.0
-            },
-        ]),
-        SceneKind::HydrofracSand => {
-            v.extend([
-                r.pressure,
-                r.confining_x,
-                r.confining_y,
-                if s.protocol.injection_step.is_some() {
-                    1.0
-                } else {
-                    0.0
-                },
-            ]);
-            // How far the walls gave way since they were handed to their springs (outward
-            // positive, both walls of an axis summed), and the casing's displacement.
-            let open = |a: usize, b: usize| -> f64 {
-                [a, b]
-                    .iter()
-                    .map(|&k| {
-                        let sv = &s.protocol.servo[k];
-                        let w = &s.walls.list[sv.wall];
-                        sv.hold.map_or(0.0, |h| {
-                            -((w.point[0] - h[0]) * w.normal[0] + (w.point[1] - h[1]) * w.normal[1])
-                        })
-                    })
-                    .sum()
-            };
-            v.push(open(0, 1));
-            v.push(open(2, 3));
-            let c = s.protocol.casing.as_ref();
-            v.push(c.map_or(0.0, |c| c.centre[0] - c.start[0]));
-            v.push(c.map_or(0.0, |c| c.centre[1] - c.start[1]));
-        }
-        SceneKind::Biaxial => v.extend([
-            r.stress,
-            r.confining_x,
-            r.axial_strain,
-            r.radial_strain,
-            r.axial_strain + r.radial_strain,
-            r.platen_strain,
-            if s.protocol.axial_start.is_some() {
-                1.0
-            } else {
-                0.0
-            },
-        ]),
-        SceneKind::Permeability => v.extend([
-            r.inflow,
-            r.outflow,
-            permeability(s, 0.5 * (r.inflow + r.outflow)),
-        ]),
-        SceneKind::Relax => {}
+const fn common(
+    name: &'static str,
+    units: &'static str,
+    count: bool,
+    get: fn(&Scene) -> f64,
+) -> Common {
+    Common {
+        column: Column { name, units, count },
+        get,
     }
-    if let Some(f) = &s.flow {
-        v.extend([
-            f.injected,
-            f.drained,
-            f.stored(),
-            f.domains() as f64,
-            f.saturated() as f64,
-        ]);
-    }
-    v.push(s.particles.kinetic_energy());
-    v.extend([
-        s.cracks_tensile as f64,
-        s.cracks_shear as f64,
-        s.slips as f64,
-    ]);
-    v
 }
 
-/// Eq 5.12: k = Q mu W / (H (P_in - P_out)) [m^2], from the steady flow Q [m^2/s].
-fn permeability(s: &Scene, q: f64) -> f64 {
-    match &s.flow {
-        Some(f) => {
-            let (lo, hi) = f.params.bounds;
-            let dp = f.params.sides[0].unwrap_or(0.0) - f.params.sides[1].unwrap_or(0.0);
-            q * f.params.viscosity * (hi[0] - lo[0]) / ((hi[1] - lo[1]) * dp)
+/// The pore network's volume ledger and domains (fluid scenes).
+const FLUID: [Common; 5] = [
+    common("injected_volume_m2", "m2", false, |s| {
+        s.flow.as_ref().map_or(0.0, |f| f.injected)
+    }),
+    common("drained_volume_m2", "m2", false, |s| {
+        s.flow.as_ref().map_or(0.0, |f| f.drained)
+    }),
+    common("stored_volume_m2", "m2", false, |s| {
+        s.flow.as_ref().map_or(0.0, |f| f.stored())
+    }),
+    common("domains", "1", true, |s| {
+        s.flow.as_ref().map_or(0.0, |f| f.domains() as f64)
+    }),
+    common("saturated_domains", "1", true, |s| {
+        s.flow.as_ref().map_or(0.0, |f| f.saturated() as f64)
+    }),
+];
+
+/// What every scene ends its rows with.
+const ALWAYS: [Common; 4] = [
+    common("kinetic_energy_j", "J/m", false, |s| {
+        s.particles.kinetic_energy()
+    }),
+    common("cracks_tensile", "1", true, |s| s.cracks_tensile as f64),
+    common("cracks_shear", "1", true, |s| s.cracks_shear as f64),
+    common("slips", "1", true, |s| s.slips as f64),
+];
+
+/// A scene's series after `step` and `time`: its test's columns, the fluid's, the common ones.
+pub struct SeriesTable {
+    test: &'static [scenes::Series],
+    common: Vec<Common>,
+}
+
+impl SeriesTable {
+    pub fn of(kind: SceneKind) -> SeriesTable {
+        let fluid: &[Common] = if kind.has_fluid() { &FLUID } else { &[] };
+        SeriesTable {
+            test: scenes::of(kind).series(),
+            common: fluid.iter().chain(&ALWAYS).copied().collect(),
         }
-        None => 0.0,
+    }
+
+    pub fn columns(&self) -> Vec<Column> {
+        let test = self.test.iter().map(|c| c.column);
+        test.chain(self.common.iter().map(|c| c.column)).collect()
+    }
+
+    fn row(&self, s: &Scene, r: &Reading) -> Vec<f64> {
+        let test = self.test.iter().map(|c| (c.get)(r));
+        test.chain(self.common.iter().map(|c| (c.get)(s))).collect()
     }
 }
 
@@ -322,7 +209,9 @@ pub fn run(
 ) -> Result<Summary, RunError> {
     let started = std::time::Instant::now();
     let rec = &pl.record;
-    let cols = series_columns(scene.kind);
+    let table = SeriesTable::of(scene.kind);
+    let test = scenes::of(scene.kind);
+    let cols = table.columns();
     let mut log = Log {
         steps: Vec::new(),
         rows: Vec::new(),
@@ -394,9 +283,16 @@ pub fn run(
     let expected = expected_steps(pl, scene).min(max_steps);
     let bar = progress_bar(opts.progress, expected, scene.step);
     let mut stop_reason = String::new();
+    let rollback = scene
+        .protocol
+        .radial
+        .as_ref()
+        .is_some_and(|c| c.method == ControlMethod::Rollback);
+    let mut saved: Option<Saved> = None;
+    let mut due = Due::default();
     let outcome: Result<(), RunError> = (|| {
         if !opts.resume {
-            record_row(scene, &mut log, &mut mcap, &names)?;
+            record_row(scene, &table, &mut log, &mut mcap, &names)?;
             if rec.frames {
                 room.check(paths)?;
                 file.append_frame(scene.step, scene.time, &scene.particles)?;
@@ -418,6 +314,9 @@ pub fn run(
             }
         }
         while scene.step < max_steps {
+            if rollback && saved.is_none() {
+                saved = Some(Saved::take(scene, &log)?);
+            }
             scene.prepare_step();
             let out = integrate::step(scene)?;
             if !out.events.is_empty() {
@@ -442,16 +341,34 @@ pub fn run(
                 }
             }
             let step = scene.step;
+            // Crack initiation under injection: the first step in which a bond broke.
+            let broke = scene.forces.broke > 0;
+            let flow = scene.flow.as_ref();
+            scene
+                .protocol
+                .note_initiation(broke, step, || flow.map_or(0.0, |f| f.borehole_pressure()));
+            if let Some(sv) = saved
+                .as_ref()
+                .filter(|_| step.is_multiple_of(sv_interval(scene)))
+            {
+                // Roll-back radial control: judge the interval before anything of its end is
+                // recorded; a repeat starts again from the saved state with a corrected speed.
+                match sv.judge(scene)? {
+                    Some(speed) => {
+                        sv.repeat(scene, &mut log, speed);
+                        continue;
+                    }
+                    None => saved = None,
+                }
+            }
             if step.is_multiple_of(pl.numerics.guard_every) {
                 integrate::guard(scene, bounds)?;
             }
             if step.is_multiple_of(rec.series_every) {
-                let reading = record_row(scene, &mut log, &mut mcap, &names)?;
-                if let Some(why) =
-                    scene
-                        .protocol
-                        .update(&reading, step, scene.cracks_tensile + scene.cracks_shear)
-                {
+                let reading = record_row(scene, &table, &mut log, &mut mcap, &names)?;
+                let cracks = scene.cracks_tensile + scene.cracks_shear;
+                scene.protocol.update_peak(&reading, step, cracks);
+                if let Some(why) = test.stop(&mut scene.protocol, &reading, step, cracks) {
                     stop_reason = why;
                 }
                 bar.set_position(step.min(expected));
@@ -462,7 +379,11 @@ pub fn run(
                     scene.slips
                 ));
             }
-            if rec.frames && step.is_multiple_of(rec.frame_every) {
+            // Under roll-back a frame or checkpoint that falls due inside a control interval
+            // waits for the interval's end (nothing of an attempt may reach the disk).
+            let (frame_due, checkpoint_due) =
+                due.take(step, rec.frame_every, rec.checkpoint_every, saved.is_none());
+            if rec.frames && frame_due {
                 room.check(paths)?;
                 file.append_frame(step, scene.time, &scene.particles)?;
                 if rec.interactions {
@@ -482,7 +403,7 @@ pub fn run(
                 }
                 room.frame_written(paths);
             }
-            if step.is_multiple_of(rec.checkpoint_every) && stop_reason.is_empty() {
+            if checkpoint_due && stop_reason.is_empty() {
                 // The frames the checkpoint counts must be on disk before it is: a kill after
                 // this point must not leave them only in HDF5's chunk cache.
                 file.flush()?;
@@ -545,19 +466,114 @@ pub fn run(
     done
 }
 
+/// Frames and checkpoints that fell due and are not written yet.
+#[derive(Default)]
+struct Due {
+    frame: bool,
+    checkpoint: bool,
+}
+
+impl Due {
+    /// Whether a frame and a checkpoint are written at `step`; `free` says whether anything may
+    /// reach the disk now (always, unless inside a roll-back interval).
+    fn take(
+        &mut self,
+        step: u64,
+        frame_every: u64,
+        checkpoint_every: u64,
+        free: bool,
+    ) -> (bool, bool) {
+        self.frame |= step.is_multiple_of(frame_every);
+        self.checkpoint |= step.is_multiple_of(checkpoint_every);
+        if !free {
+            return (false, false);
+        }
+        (
+            std::mem::take(&mut self.frame),
+            std::mem::take(&mut self.checkpoint),
+        )
+    }
+}
+
+/// Roll-back radial control (thesis fig 4.4): the state at the start of a control interval and
+/// how much of the record it had.
+struct Saved {
+    scene: Scene,
+    rows: usize,
+    events: usize,
+    /// Radial strain at the start of the interval.
+    e2: f64,
+}
+
+fn sv_interval(s: &Scene) -> u64 {
+    s.protocol.radial.as_ref().map_or(u64::MAX, |c| c.interval)
+}
+
+impl Saved {
+    fn take(scene: &Scene, log: &Log) -> Result<Saved, RunError> {
+        let copy = scene.snapshot().ok_or_else(|| {
+            RunError::Control("roll-back control cannot copy a scene with a pore network".into())
+        })?;
+        let e2 = scene.reading().radial_strain;
+        Ok(Saved {
+            scene: copy,
+            rows: log.rows.len(),
+            events: log.events.len(),
+            e2,
+        })
+    }
+
+    /// At the end of an interval: `None` to accept it, or the speed to repeat it with.
+    fn judge(&self, scene: &mut Scene) -> Result<Option<f64>, RunError> {
+        let e2 = scene.reading().radial_strain;
+        let (time, dt, step) = (scene.time, scene.dt, scene.step);
+        let Some(c) = scene.protocol.radial.as_mut() else {
+            return Ok(None);
+        };
+        let rel = c.relative_error(e2, time, dt);
+        if rel.abs() <= c.tolerance {
+            c.error = rel;
+            c.repeats = 0;
+            c.last_try = None;
+            return Ok(None);
+        }
+        if c.repeats >= c.attempts {
+            return Err(RunError::Control(format!(
+                "radial control lost at step {step}: after {} repeats of the interval the radial strain is {e2:.4e} against the ideal {:.4e} ({:+.1}% off, loading.control_tolerance = {}); a shorter loading.control_interval or a higher loading.control_max_velocity may hold it",
+                c.repeats,
+                c.ideal(time),
+                100.0 * rel,
+                c.tolerance
+            )));
+        }
+        Ok(Some(c.corrected_speed(self.e2, e2, c.ideal(time))))
+    }
+
+    /// Go back to the start of the interval, keeping the controller's counters, at `speed`.
+    fn repeat(&self, scene: &mut Scene, log: &mut Log, speed: f64) {
+        let mut c = scene.protocol.radial.take();
+        *scene = self.scene.snapshot().expect("a snapshot copies again");
+        if let Some(c) = c.as_mut() {
+            c.speed = speed;
+            c.repeats += 1;
+            c.rollbacks += 1;
+        }
+        scene.protocol.radial = c;
+        log.steps.truncate(self.rows);
+        log.rows.truncate(self.rows);
+        log.events.truncate(self.events);
+    }
+}
+
 fn record_row(
     scene: &Scene,
+    table: &SeriesTable,
     log: &mut Log,
     mcap: &mut Option<McapStream>,
     names: &[&str],
-) -> Result<crate::protocol::Reading, RunError> {
-    let reading = scene.protocol.read(
-        &scene.particles,
-        &scene.walls,
-        scene.flow.as_ref(),
-        scene.time,
-    );
-    let row = series_row(scene, &reading);
+) -> Result<Reading, RunError> {
+    let reading = scene.reading();
+    let row = table.row(scene, &reading);
     if let Some(m) = mcap {
         m.scalars(scene.step, scene.time, names, &row)?;
     }
@@ -652,12 +668,6 @@ fn summarize(
     why: &str,
     wall: f64,
 ) -> Summary {
-    let col = |name: &str| -> Vec<f64> {
-        match cols.iter().position(|c| c.name == name) {
-            Some(k) => log.rows.iter().map(|r| r[k]).collect(),
-            None => Vec::new(),
-        }
-    };
     let mut numbers: Vec<(&'static str, f64)> = vec![
         ("dt_s", s.dt),
         ("dt_critical_s", s.dt_critical),
@@ -674,113 +684,17 @@ fn summarize(
         ("stop_reason", why.to_string()),
         ("scene", s.kind.name().to_string()),
     ];
-    match s.kind {
-        SceneKind::Ucs => {
-            let stress = col("axial_stress_pa");
-            if let Some((pk, _)) = measure::peak(&stress) {
-                numbers.push(("ucs_pa", pk));
-            }
-            if let Some(el) =
-                measure::secant_elastic(&stress, &col("axial_strain"), &col("radial_strain"))
-            {
-                numbers.push(("young_modulus_pa", el.young));
-                numbers.push(("poisson_ratio", el.poisson));
-                numbers.push(("young_modulus_2d_pa", el.young_2d));
-                numbers.push(("poisson_ratio_2d", el.poisson_2d));
-            }
-            texts.push(("elastic_method", measure::ELASTIC_METHOD.to_string()));
-        }
-        SceneKind::Tension => {
-            if let Some((pk, _)) = measure::peak(&col("tensile_stress_pa")) {
-                numbers.push(("tensile_strength_pa", pk));
-            }
-        }
-        SceneKind::Brazilian => {
-            if let Some((pk, _)) = measure::peak(&col("indirect_tensile_stress_pa")) {
-                numbers.push(("brazilian_strength_pa", pk));
-            }
-        }
-        SceneKind::Biaxial => {
-            let stress = col("axial_stress_pa");
-            let load = col("loading");
-            let during: Vec<f64> = stress
-                .iter()
-                .zip(&load)
-                .map(|(s, l)| if *l > 0.0 { *s } else { 0.0 })
-                .collect();
-            if let Some((pk, k)) = measure::peak(&during) {
-                let conf = col("confining_pa");
-                numbers.push(("peak_axial_stress_pa", pk));
-                numbers.push(("confining_at_peak_pa", conf[k]));
-                numbers.push(("peak_deviator_pa", pk - conf[k]));
-                // Secant modulus of the deviator against axial strain to half the peak deviator.
-                let dev: Vec<f64> = during
-                    .iter()
-                    .zip(&conf)
-                    .zip(&load)
-                    .map(|((s, c), l)| if *l > 0.0 { s - c } else { 0.0 })
-                    .collect();
-                if let Some(el) =
-                    measure::secant_elastic(&dev, &col("axial_strain"), &col("radial_strain"))
-                {
-                    numbers.push(("young_modulus_pa", el.young));
-                    numbers.push(("poisson_ratio", el.poisson));
-                }
-            }
-            texts.push((
-                "elastic_method",
-                "secant of the deviator stress against the gauge strains to 50% of the peak deviator (plane strain)"
-                    .to_string(),
-            ));
-        }
-        SceneKind::HydrofracRock | SceneKind::HydrofracSand => {
-            let p = col("borehole_pressure_pa");
-            let inj = col("injecting");
-            let after: Vec<f64> = p
-                .iter()
-                .zip(&inj)
-                .map(|(p, i)| if *i > 0.0 { *p } else { 0.0 })
-                .collect();
-            if let Some((pk, k)) = measure::peak(&after) {
-                numbers.push(("breakdown_pressure_pa", pk));
-                numbers.push(("breakdown_step", log.steps[k] as f64));
-            }
-            if let Some(st) = s.protocol.injection_step {
-                numbers.push(("injection_start_step", st as f64));
-                let cracks: Vec<&Event> = log
-                    .events
-                    .iter()
-                    .filter(|e| e.kind != EventKind::Slip && e.step >= st)
-                    .collect();
-                let tensile = cracks
-                    .iter()
-                    .filter(|e| e.kind == EventKind::Tensile)
-                    .count();
-                numbers.push(("injection_cracks_tensile", tensile as f64));
-                numbers.push(("injection_cracks_shear", (cracks.len() - tensile) as f64));
-                if let Some(a) = measure::principal_axis(cracks.iter().map(|e| [e.x, e.y])) {
-                    numbers.push(("fracture_orientation_deg", a.to_degrees()));
-                }
-            }
-            if let Some((st, pi)) = s.protocol.initiation {
-                numbers.push(("initiation_pressure_pa", pi));
-                numbers.push(("initiation_step", st as f64));
-            }
-        }
-        SceneKind::Permeability => {
-            let (qi, qo) = (col("inflow_m2_per_s"), col("outflow_m2_per_s"));
-            if let (Some(a), Some(b)) = (qi.last(), qo.last()) {
-                let k = permeability(s, 0.5 * (a + b));
-                numbers.push(("permeability_m2", k));
-                numbers.push(("permeability_md", k / 9.869_233e-16));
-                numbers.push((
-                    "flow_imbalance",
-                    (a - b).abs() / a.abs().max(f64::MIN_POSITIVE),
-                ));
-            }
-        }
-        SceneKind::Relax => {}
-    }
+    scenes::of(s.kind).results(
+        &scenes::Recorded {
+            columns: cols,
+            steps: &log.steps,
+            rows: &log.rows,
+            events: &log.events,
+            protocol: &s.protocol,
+        },
+        &mut numbers,
+        &mut texts,
+    );
     if let Some(c) = &s.protocol.casing {
         numbers.push(("casing_distortion_m", c.max_distortion(&s.particles)));
         numbers.push(("casing_outer_radius_m", c.outer_radius(&s.particles)));

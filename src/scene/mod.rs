@@ -260,6 +260,10 @@ impl Scene {
             Some(dt) => dt,
             None => pl.numerics.safety * crit,
         };
+        let mut protocol = protocol;
+        if let Some(c) = &mut protocol.radial {
+            c.set_interval(pl.specimen.height, (m.young_modulus / m.density).sqrt(), dt);
+        }
         let energy = Energy::default();
         let mut scene = Scene {
             kind: pl.scene,
@@ -303,31 +307,77 @@ impl Scene {
         Ok(scene)
     }
 
-    /// Boundary conditions for the next step: kinematic particles, servo walls, and the start of
-    /// injection once the confining stresses are reached.
+    /// Boundary conditions for the next step: kinematic particles, servo walls, and the test
+    /// proper (injection, axial loading) once the confining stresses are reached.
     pub fn prepare_step(&mut self) {
         self.protocol.apply_kinematics(&mut self.particles);
+        let test = crate::scenes::of(self.kind);
+        test.drive(
+            &mut self.protocol,
+            &mut self.walls,
+            &self.particles,
+            self.step,
+            self.dt,
+        );
         if !self.protocol.servo.is_empty() {
             let confined = self.protocol.control_walls(&mut self.walls);
             if confined && self.protocol.confined_step.is_none() {
                 self.protocol.confined(&self.walls, self.step);
             }
             if self.protocol.ready(self.step) {
-                if self.kind == SceneKind::Biaxial {
-                    if self.protocol.axial_start.is_none() {
-                        self.protocol
-                            .start_axial(&self.particles, &mut self.walls, self.step);
-                    }
-                } else if self.protocol.injection_step.is_none() {
-                    self.protocol.injection_step = Some(self.step);
-                    // Cracks from now on count towards initiation; the peak is the borehole's.
-                    self.protocol.peak = 0.0;
-                    if let Some(f) = &mut self.flow {
-                        f.injecting = true;
-                    }
-                }
+                test.settled(
+                    &mut self.protocol,
+                    &mut self.walls,
+                    &self.particles,
+                    self.flow.as_mut(),
+                    self.step,
+                );
             }
         }
+    }
+
+    /// A copy of the whole state to continue from (the roll-back of radial control); `None` for
+    /// a scene with a pore network, whose triangulation's point locator is not copied.
+    pub fn snapshot(&self) -> Option<Scene> {
+        if self.flow.is_some() {
+            return None;
+        }
+        Some(Scene {
+            kind: self.kind,
+            particles: self.particles.clone(),
+            bonds: self.bonds.clone(),
+            bond_params: self.bond_params,
+            contacts: self.contacts.clone(),
+            contact_params: self.contact_params,
+            walls: self.walls.clone(),
+            neighbors: self.neighbors.clone(),
+            forces: self.forces.clone(),
+            protocol: self.protocol.clone(),
+            flow: None,
+            frozen: self.frozen,
+            fluid_every: self.fluid_every,
+            gravity: self.gravity,
+            dt: self.dt,
+            dt_critical: self.dt_critical,
+            step: self.step,
+            time: self.time,
+            energy: self.energy,
+            cracks_tensile: self.cracks_tensile,
+            cracks_shear: self.cracks_shear,
+            slips: self.slips,
+        })
+    }
+
+    /// The test's measurements now (gauges, platen or wall stresses, borehole pressure, flow).
+    pub fn reading(&self) -> crate::protocol::Reading {
+        crate::scenes::reading(
+            crate::scenes::of(self.kind),
+            &self.protocol,
+            &self.particles,
+            &self.walls,
+            self.flow.as_ref(),
+            self.time,
+        )
     }
 
     /// Largest kinetic energy seen at a record row over the work put in so far (walls, grips,

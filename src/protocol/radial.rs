@@ -1,0 +1,107 @@
+//! Radial-strain control of the top platen (thesis 4.2.2, figs 4.3-4.4): the lateral strain at
+//! the gauges must grow at a set rate, and the platen's velocity is adjusted so that it does.
+//! Two methods: a proportional-integral servo, and the thesis's roll-back (an interval repeated
+//! from its start with a corrected velocity; the run loop keeps the saved state).
+
+use crate::config::{ControlMethod, LoadingParams};
+
+/// The controller's settings and state.
+#[derive(Debug, Clone)]
+pub struct RadialControl {
+    pub method: ControlMethod,
+    /// Set rate of lateral expansion at the gauges [1/s].
+    pub rate: f64,
+    /// Steps between adjustments.
+    pub interval: u64,
+    /// Nominal platen speed [m/s] (the servo's unit of velocity change) and the speed limit.
+    pub v0: f64,
+    pub max_speed: f64,
+    pub gain: f64,
+    pub tolerance: f64,
+    pub attempts: u64,
+    /// The platen's speed, positive down [m/s].
+    pub speed: f64,
+    /// Lag of the last adjustment, in intervals of the set change (the servo's memory).
+    pub lag: f64,
+    /// Relative error of the radial strain at the last adjustment.
+    pub error: f64,
+    /// Intervals repeated so far (roll-back), and repeats of the current one.
+    pub rollbacks: u64,
+    pub repeats: u64,
+    /// Roll-back: the current interval's previous attempt (speed [m/s], expansion).
+    pub last_try: Option<(f64, f64)>,
+}
+
+impl RadialControl {
+    pub fn new(l: &LoadingParams) -> RadialControl {
+        RadialControl {
+            method: l.control_method,
+            rate: l.radial_strain_rate,
+            // Set by the scene builder once the time step is known (`set_interval`).
+            interval: l.control_interval.unwrap_or(0),
+            v0: l.velocity,
+            max_speed: l.control_max_velocity,
+            gain: l.control_gain,
+            tolerance: l.control_tolerance,
+            attempts: l.control_attempts,
+            speed: l.velocity,
+            lag: 0.0,
+            error: 0.0,
+            rollbacks: 0,
+            repeats: 0,
+            last_try: None,
+        }
+    }
+
+    /// Without a set interval: one elastic wave's transit of `height` [m] at `wave_speed` [m/s]
+    /// in steps of `dt` [s].
+    pub fn set_interval(&mut self, height: f64, wave_speed: f64, dt: f64) {
+        if self.interval == 0 {
+            self.interval = ((height / wave_speed / dt).round() as u64).max(1);
+        }
+    }
+
+    /// The ideal radial strain at `time` [s] (compression positive: expansion is negative).
+    pub fn ideal(&self, time: f64) -> f64 {
+        -self.rate * time
+    }
+
+    /// One interval's set change of radial strain, for `dt` [s].
+    fn span(&self, dt: f64) -> f64 {
+        self.rate * self.interval as f64 * dt
+    }
+
+    /// Relative error of the radial strain `e2` at `time`: of the ideal value, or of one
+    /// interval's set change while the ideal value is smaller (at the start).
+    pub fn relative_error(&self, e2: f64, time: f64, dt: f64) -> f64 {
+        let ideal = self.ideal(time);
+        (e2 - ideal) / ideal.abs().max(self.span(dt))
+    }
+
+    /// Servo: adjust the speed from the lag of the radial strain `e2` behind its ideal value
+    /// (velocity form of a PI controller, the integral gain a quarter of the proportional one).
+    pub fn servo(&mut self, e2: f64, time: f64, dt: f64) {
+        let lag = (e2 - self.ideal(time)) / self.span(dt);
+        let dv = self.v0 * self.gain * ((lag - self.lag) + 0.25 * lag);
+        self.speed = (self.speed + dv).clamp(-self.max_speed, self.max_speed);
+        self.lag = lag;
+        self.error = self.relative_error(e2, time, dt);
+    }
+
+    /// Roll-back: the speed for a repeat of the interval that began at the radial strain
+    /// `e2_start` and ended at `e2`, where it should have reached `ideal_end`. Secant through the
+    /// interval's last two attempts (lateral expansion against speed: expansion need not vanish
+    /// at rest past the peak); after the first attempt, proportional; a speed that moved nothing
+    /// steps by the nominal speed.
+    pub fn corrected_speed(&mut self, e2_start: f64, e2: f64, ideal_end: f64) -> f64 {
+        let (want, got, v) = (e2_start - ideal_end, e2_start - e2, self.speed);
+        let tiny = 1e-6 * want.abs().max(f64::MIN_POSITIVE);
+        let next = match self.last_try {
+            Some((va, ga)) if (got - ga).abs() > tiny => v + (want - got) * (v - va) / (got - ga),
+            _ if got.abs() > tiny && v != 0.0 => v * want / got,
+            _ => v + self.v0 * (want - got).signum(),
+        };
+        self.last_try = Some((v, got));
+        next.clamp(-self.max_speed, self.max_speed)
+    }
+}

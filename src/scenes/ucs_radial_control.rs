@@ -1,0 +1,118 @@
+//! Uniaxial compression under radial-strain control (thesis chapter 4, figs 4.3-4.4): the UCS
+//! test whose top platen is driven so that the lateral strain at the gauges grows at
+//! `loading.radial_strain_rate`. Past the peak of a brittle rock the platen backs off and the
+//! axial strain decreases: the Class II curve (fig 4.1, OABDE) that axial control cannot follow.
+
+use super::{real, ucs::Ucs, LabTest, Numbers, Recorded, Series, Texts};
+use crate::config::{ControlMethod, Pipeline};
+use crate::flow::Flow;
+use crate::protocol::radial::RadialControl;
+use crate::protocol::{Protocol, Reading};
+use crate::state::{Particles, Walls};
+
+pub struct UcsRadialControl;
+
+impl LabTest for UcsRadialControl {
+    fn boundaries(
+        &self,
+        pl: &Pipeline,
+        p: &mut Particles,
+        walls: &mut Walls,
+        proto: &mut Protocol,
+    ) {
+        Ucs.boundaries(pl, p, walls, proto);
+        proto.radial = Some(RadialControl::new(&pl.loading));
+        proto.top_start = walls.list[proto.top.expect("platens")].point[1];
+    }
+
+    fn drive(&self, proto: &mut Protocol, walls: &mut Walls, p: &Particles, step: u64, dt: f64) {
+        let (Some(c), Some(g), Some(top)) = (proto.radial.as_mut(), &proto.gauges, proto.top)
+        else {
+            return;
+        };
+        if c.method == ControlMethod::Servo && step > 0 && step.is_multiple_of(c.interval) {
+            let (_, e2) = g.strains(p);
+            c.servo(e2, step as f64 * dt, dt);
+        }
+        walls.list[top].velocity = [0.0, -c.speed];
+    }
+
+    fn read(
+        &self,
+        proto: &Protocol,
+        p: &Particles,
+        walls: &Walls,
+        flow: Option<&Flow>,
+        time: f64,
+        r: &mut Reading,
+    ) {
+        Ucs.read(proto, p, walls, flow, time, r);
+        let top = &walls.list[proto.top.expect("platens")];
+        // The platen moves both ways: its strain is its displacement, not velocity x time.
+        r.platen_strain = (proto.top_start - top.point[1]) / proto.height;
+        if let Some(c) = &proto.radial {
+            r.platen_velocity = c.speed;
+            r.ideal_radial_strain = c.ideal(time);
+            r.control_error = c.error;
+        }
+    }
+
+    fn series(&self) -> &'static [Series] {
+        const S: &[Series] = &[
+            real("axial_stress_pa", "Pa", |r| r.stress),
+            real("axial_strain", "1", |r| r.axial_strain),
+            real("radial_strain", "1", |r| r.radial_strain),
+            real("volumetric_strain", "1", |r| {
+                r.axial_strain + r.radial_strain
+            }),
+            real("platen_strain", "1", |r| r.platen_strain),
+            real("platen_force_n_per_m", "N/m", |r| r.load),
+            real("platen_velocity_m_per_s", "m/s", |r| r.platen_velocity),
+            real("ideal_radial_strain", "1", |r| r.ideal_radial_strain),
+            real("control_error", "1", |r| r.control_error),
+        ];
+        S
+    }
+
+    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<String> {
+        if proto.peak > 0.0
+            && r.stress < proto.stop_below_peak * proto.peak
+            && step > proto.peak_step
+            && cracks >= proto.cracks_at_peak + proto.min_cracks_after_peak
+        {
+            return Some(format!(
+                "load fell below {:.0}% of its peak {:.4e} Pa",
+                100.0 * proto.stop_below_peak,
+                proto.peak
+            ));
+        }
+        // The controlled strain is the radial one: the strain limit applies to it.
+        (-r.radial_strain >= proto.max_strain).then(|| {
+            format!(
+                "radial strain reached loading.max_strain = {} (radial control)",
+                proto.max_strain
+            )
+        })
+    }
+
+    fn results(&self, rec: &Recorded, numbers: &mut Numbers, texts: &mut Texts) {
+        // UCS, E, nu and the post-peak class as for axial control.
+        Ucs.results(rec, numbers, texts);
+        let err = rec.column("control_error");
+        let worst = err.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+        numbers.push(("max_control_error", worst));
+        if let Some(c) = &rec.protocol.radial {
+            numbers.push(("radial_strain_rate_per_s", c.rate));
+            numbers.push(("control_interval_steps", c.interval as f64));
+            numbers.push(("control_rollbacks", c.rollbacks as f64));
+            texts.push((
+                "control_method",
+                match c.method {
+                    ControlMethod::Servo => "servo (PI on the radial strain)",
+                    ControlMethod::Rollback => "rollback (thesis fig 4.4)",
+                }
+                .to_string(),
+            ));
+        }
+    }
+}

@@ -1,0 +1,192 @@
+//! Radial-strain control (thesis chapter 4): the servo and the roll-back follow the set radial
+//! strain rate, a roll-back leaves no trace, a brittle specimen turns back (Class II) under
+//! radial control and not under axial control.
+
+mod common;
+
+use common::{bin, python, run_ok};
+use std::path::Path;
+use std::process::Command;
+
+/// A small specimen whose bonds cannot break (elastic throughout).
+const ELASTIC: &str = "name: el
+seed: 2
+scene: ucs_radial_control
+specimen: {width: 16 mm, height: 32 mm, rmin: 0.5 mm, rmax: 1.0 mm}
+material: {tensile_strength: 100 GPa, shear_strength: 1000 GPa}
+loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 80000, max_strain: 0.5}
+record: {series_every: 500, frame_every: 20000, checkpoint_every: 100000}
+";
+
+fn run(dir: &Path, yaml: &str) -> std::path::PathBuf {
+    let p = dir.join("p.yaml");
+    std::fs::write(&p, yaml).unwrap();
+    run_ok(
+        Command::new(bin())
+            .args(["--quiet", "--out"])
+            .arg(dir.join("out"))
+            .arg("run")
+            .arg(&p),
+    );
+    let name = yaml.lines().next().unwrap().trim_start_matches("name: ");
+    dir.join("out").join(name)
+}
+
+/// Python over the run directory; the script prints what the test reports.
+fn check(dir: &Path, script: &str) -> String {
+    run_ok(Command::new(python()).arg("-c").arg(script).arg(dir))
+}
+
+/// After a first interval, the radial strain stays within `tol` of its ideal value.
+const FOLLOWS: &str = r#"
+import sys, polars as pl, h5py
+d, tol = sys.argv[1], float(sys.argv[2])
+s = pl.read_parquet(d + '/series.parquet')
+late = s.filter(pl.col("time") > 0.4 * s["time"].max())
+e, ideal = late['radial_strain'].to_numpy(), late['ideal_radial_strain'].to_numpy()
+err = abs(e - ideal).max() / abs(ideal).max()
+assert err <= tol, (err, tol)
+assert (ideal < 0).all() and ideal[-1] < 0.5 * ideal.min(), 'the ideal strain grows'
+with h5py.File(d + '/run.h5') as f:
+    r = dict(f['results'].attrs)
+print('max error', err, 'rollbacks', r['control_rollbacks'], 'method', r['control_method'])
+"#;
+
+#[test]
+fn the_servo_holds_the_radial_strain_on_its_set_rate() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = run(tmp.path(), ELASTIC);
+    let out = run_ok(
+        Command::new(python())
+            .arg("-c")
+            .arg(FOLLOWS)
+            .arg(&d)
+            .arg("0.05"),
+    );
+    assert!(out.contains("servo"), "{out}");
+}
+
+#[test]
+fn the_rollback_holds_the_radial_strain_within_its_tolerance_and_leaves_no_trace() {
+    let tmp = tempfile::tempdir().unwrap();
+    let yaml = ELASTIC
+        .replace(
+            "max_strain: 0.5}",
+            "max_strain: 0.5, control_method: rollback, control_interval: 2000}",
+        )
+        .replace("frame_every: 20000", "frame_every: 10000");
+    let d = run(tmp.path(), &yaml);
+    let out = run_ok(
+        Command::new(python())
+            .arg("-c")
+            .arg(FOLLOWS)
+            .arg(&d)
+            .arg("0.06"),
+    );
+    assert!(out.contains("rollback"), "{out}");
+    // Repeated intervals happened, and none of their cracks, slips or rows reached the archive:
+    // the events equal the scene's counts, the rows are evenly spaced.
+    let script = r#"
+import sys, polars as pl, h5py, numpy as np
+d = sys.argv[1]
+with h5py.File(d + '/run.h5') as f:
+    r = dict(f['results'].attrs)
+ev = pl.read_parquet(d + '/events.parquet')
+s = pl.read_parquet(d + '/series.parquet')
+assert r['control_rollbacks'] > 0, r['control_rollbacks']
+assert ev.height == r['cracks_tensile'] + r['cracks_shear'] + r['slips'], (ev.height, r)
+st = s['step'].to_numpy()
+assert (np.diff(st) == 500).all(), 'rows of a discarded attempt'
+print(r['control_rollbacks'])
+"#;
+    check(&d, script);
+}
+
+/// The roll-back's saved state is the whole state: an interval run at one speed, then repeated
+/// from the copy at another, ends bit for bit where a run at the second speed from the start of
+/// the interval ends, cracks included.
+#[test]
+fn an_interval_repeated_from_a_snapshot_equals_one_run_at_the_corrected_speed() {
+    use dempipe::pack::{pack, PackParams, Shape};
+    let packing = pack(&PackParams::new(
+        Shape::Rectangle {
+            width: 0.016,
+            height: 0.032,
+        },
+        0.5e-3,
+        1.0e-3,
+        3,
+    ))
+    .unwrap();
+    let yaml = "scene: ucs_radial_control\nloading: {velocity: 8 m/s, control_method: rollback}\n";
+    let mut s = common::scene(yaml, &packing);
+    let advance = |s: &mut dempipe::scene::Scene, speed: f64, steps: u64| {
+        s.protocol.radial.as_mut().unwrap().speed = speed;
+        for _ in 0..steps {
+            s.prepare_step();
+            dempipe::integrate::step(s).unwrap();
+        }
+    };
+    advance(&mut s, 8.0, 5000);
+    let saved = s.snapshot().unwrap();
+    advance(&mut s, 3.0, 3000);
+    let mut repeated = saved.snapshot().unwrap();
+    advance(&mut repeated, 12.0, 3000);
+    let mut direct = saved;
+    advance(&mut direct, 12.0, 3000);
+    assert!(
+        direct.cracks_tensile + direct.cracks_shear > 0,
+        "the interval must crack"
+    );
+    assert_eq!(repeated.particles.pos, direct.particles.pos);
+    assert_eq!(repeated.particles.vel, direct.particles.vel);
+    assert_eq!(
+        (
+            repeated.cracks_tensile,
+            repeated.cracks_shear,
+            repeated.slips
+        ),
+        (direct.cracks_tensile, direct.cracks_shear, direct.slips)
+    );
+    assert_ne!(
+        s.particles.pos, direct.particles.pos,
+        "the speeds must differ in effect"
+    );
+}
+
+/// Fig 4.6: the same brittle specimen turns back past its peak under radial control (the axial
+/// strain falls: Class II) and keeps straining under axial control (Class I).
+#[test]
+fn a_brittle_specimen_is_class_ii_under_radial_control_and_class_i_under_axial_control() {
+    let radial = "name: br
+seed: 2
+scene: ucs_radial_control
+specimen: {width: 16 mm, height: 32 mm, rmin: 0.5 mm, rmax: 1.0 mm}
+loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 400000, max_strain: 0.05, stop_below_peak: 0.3}
+record: {series_every: 1000, frame_every: 50000, checkpoint_every: 100000}
+";
+    let axial = radial
+        .replace("name: br", "name: br_axial")
+        .replace("scene: ucs_radial_control", "scene: ucs")
+        .replace(", radial_strain_rate: 4 1/s", "");
+    let tmp = tempfile::tempdir().unwrap();
+    let script = r#"
+import sys, h5py, polars as pl, numpy as np
+d = sys.argv[1]
+with h5py.File(d + '/run.h5') as f:
+    r = dict(f['results'].attrs)
+s = pl.read_parquet(d + '/series.parquet')
+st, ax = s['axial_stress_pa'].to_numpy(), s['axial_strain'].to_numpy()
+k = int(np.argmax(st))
+assert 'below 30% of its peak' in r['stop_reason'], r['stop_reason']
+print(r['post_peak_class'], (ax[k] - ax[k:].min()) / ax[k])
+"#;
+    let r = check(&run(tmp.path(), radial), script);
+    let a = check(&run(tmp.path(), &axial), script);
+    assert!(r.starts_with("Class II"), "radial: {r}");
+    assert!(a.starts_with("Class I "), "axial: {a}");
+    // `analyse` draws the complete curve of an archived run.
+    let d = tmp.path().join("out/br");
+    run_ok(Command::new(bin()).args(["--quiet", "analyse"]).arg(&d));
+    assert!(d.join("analysis/complete_stress_strain.png").is_file());
+}
