@@ -488,7 +488,7 @@ seed: 2
 scene: ucs_radial_control
 specimen: {width: 16 mm, height: 32 mm, rmin: 0.5 mm, rmax: 1.0 mm}
 material: {tensile_strength: 100 GPa, shear_strength: 1000 GPa}
-loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 200000, max_strain: 0.5}
+loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 80000, max_strain: 0.5}
 record: {series_every: 500, frame_every: 20000, checkpoint_every: 11000}
 ";
     assert_resume_equals_uninterrupted(servo, "tiny_rc");

@@ -22,7 +22,7 @@ pub struct ProtocolState {
     /// Rigid casing: centre [m], angle [rad], velocity [m/s], angular velocity [rad/s].
     pub casing: Vec<f64>,
     /// Radial control: platen speed [m/s], lag and relative error at the last adjustment,
-    /// intervals repeated (empty without radial control).
+    /// intervals repeated, intervals missed (empty without radial control).
     pub control: Vec<f64>,
 }
 
@@ -97,7 +97,7 @@ impl Protocol {
                 ]
             }),
             control: self.radial.as_ref().map_or(Vec::new(), |c| {
-                vec![c.speed, c.lag, c.error, c.rollbacks as f64]
+                vec![c.speed, c.lag, c.error, c.rollbacks as f64, c.misses as f64]
             }),
         }
     }
@@ -160,15 +160,16 @@ impl Protocol {
             .map(|v| (v[0] as u64, v[1], v[2]))
             .collect();
         if let Some(c) = &mut self.radial {
-            let [speed, lag, error, rollbacks] = st.control[..] else {
+            let [speed, lag, error, rollbacks, misses] = st.control[..] else {
                 return Err(format!(
-                    "radial control state of {} values, 4 expected",
+                    "radial control state of {} values, 5 expected",
                     st.control.len()
                 ));
             };
-            (c.speed, c.lag, c.error, c.rollbacks) = (speed, lag, error, rollbacks as u64);
-            c.repeats = 0;
-            c.last_try = None;
+            (c.speed, c.lag, c.error) = (speed, lag, error);
+            (c.rollbacks, c.misses) = (rollbacks as u64, misses as u64);
+            // Checkpoints fall on accepted interval ends.
+            (c.repeats, c.last_try, c.best, c.final_try) = (0, None, None, false);
         }
         if let Some(c) = &mut self.casing {
             let v = &st.casing;

@@ -6,8 +6,10 @@ pub mod casing;
 mod checkpoint;
 pub mod measure;
 pub mod radial;
+mod stop;
 
 pub use checkpoint::ProtocolState;
+pub use stop::Stop;
 
 use crate::config::{Pipeline, WallSupport};
 use crate::state::{group, Particles, Wall, Walls};
@@ -321,7 +323,7 @@ impl Protocol {
 
     /// hydrofrac_sand: whether the borehole pressure has reached an equilibrium (see
     /// `LoadingParams::plateau_steps`), from the readings since injection started.
-    pub fn plateau(&mut self, r: &Reading, step: u64) -> Option<String> {
+    pub fn plateau(&mut self, r: &Reading, step: u64) -> Option<Stop> {
         let start = self.injection_step?;
         if self.plateau_steps == 0 || r.closed_rate <= 0.0 {
             return None;
@@ -341,14 +343,11 @@ impl Protocol {
                 (a.min(x.2), b.max(x.2))
             });
         let closed = r.closed_rate * (r.time - t0);
-        (hi - lo < self.plateau_share * closed).then(|| {
-            format!(
-                "borehole pressure at equilibrium: it moved {:.3e} Pa over the last {} steps, under loading.plateau_share = {} of the {:.3e} Pa a closed borehole would gain",
-                hi - lo,
-                step - s0,
-                self.plateau_share,
-                closed
-            )
+        (hi - lo < self.plateau_share * closed).then_some(Stop::Plateau {
+            moved: hi - lo,
+            steps: step - s0,
+            share: self.plateau_share,
+            closed,
         })
     }
 

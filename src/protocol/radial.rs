@@ -28,8 +28,22 @@ pub struct RadialControl {
     /// Intervals repeated so far (roll-back), and repeats of the current one.
     pub rollbacks: u64,
     pub repeats: u64,
-    /// Roll-back: the current interval's previous attempt (speed [m/s], expansion).
+    /// Roll-back: the current interval's previous attempt (speed [m/s], expansion), its best
+    /// attempt (absolute relative error, speed [m/s]), and whether the repeat now running is
+    /// the last, at the best speed.
     pub last_try: Option<(f64, f64)>,
+    pub best: Option<(f64, f64)>,
+    pub final_try: bool,
+    /// Intervals accepted outside the tolerance after `attempts` repeats.
+    pub misses: u64,
+}
+
+/// What roll-back control makes of an interval's end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Verdict {
+    Accept,
+    /// Repeat the interval from its start at this speed [m/s].
+    Repeat(f64),
 }
 
 impl RadialControl {
@@ -50,6 +64,9 @@ impl RadialControl {
             rollbacks: 0,
             repeats: 0,
             last_try: None,
+            best: None,
+            final_try: false,
+            misses: 0,
         }
     }
 
@@ -86,6 +103,30 @@ impl RadialControl {
         self.speed = (self.speed + dv).clamp(-self.max_speed, self.max_speed);
         self.lag = lag;
         self.error = self.relative_error(e2, time, dt);
+    }
+
+    /// Roll-back, at the end of an interval that began at the radial strain `e2_start` and ended
+    /// at `e2`: accept it when within the tolerance; else repeat it at a corrected speed; after
+    /// `attempts` repeats, run it once more at its best attempt's speed and accept that (a miss).
+    pub fn judge(&mut self, e2_start: f64, e2: f64, time: f64, dt: f64) -> Verdict {
+        let rel = self.relative_error(e2, time, dt);
+        let within = rel.abs() <= self.tolerance;
+        if within || self.final_try {
+            self.misses += u64::from(!within);
+            self.error = rel;
+            (self.repeats, self.last_try, self.best, self.final_try) = (0, None, None, false);
+            return Verdict::Accept;
+        }
+        if self.best.is_none_or(|(b, _)| rel.abs() < b) {
+            self.best = Some((rel.abs(), self.speed));
+        }
+        self.rollbacks += 1;
+        self.repeats += 1;
+        if self.repeats >= self.attempts {
+            self.final_try = true;
+            return Verdict::Repeat(self.best.map_or(self.speed, |b| b.1));
+        }
+        Verdict::Repeat(self.corrected_speed(e2_start, e2, self.ideal(time)))
     }
 
     /// Roll-back: the speed for a repeat of the interval that began at the radial strain

@@ -10,7 +10,8 @@ use crate::archive::{ArchiveError, Provenance};
 use crate::config::{ControlMethod, Pipeline, SceneKind};
 use crate::integrate::{self, Blowup};
 use crate::physics::{Event, EventKind};
-use crate::protocol::Reading;
+use crate::protocol::radial::Verdict;
+use crate::protocol::{Reading, Stop};
 use crate::scene::Scene;
 use crate::scenes;
 use crate::state::ContactHistory;
@@ -282,7 +283,8 @@ pub fn run(
     let max_steps = pl.loading.max_steps;
     let expected = expected_steps(pl, scene).min(max_steps);
     let bar = progress_bar(opts.progress, expected, scene.step);
-    let mut stop_reason = String::new();
+    // Why the run ended; `None` while it runs, and for a run that stopped with an error.
+    let mut stop: Option<Stop> = None;
     let rollback = scene
         .protocol
         .radial
@@ -353,7 +355,7 @@ pub fn run(
             {
                 // Roll-back radial control: judge the interval before anything of its end is
                 // recorded; a repeat starts again from the saved state with a corrected speed.
-                match sv.judge(scene)? {
+                match sv.judge(scene) {
                     Some(speed) => {
                         sv.repeat(scene, &mut log, speed);
                         continue;
@@ -369,7 +371,7 @@ pub fn run(
                 let cracks = scene.cracks_tensile + scene.cracks_shear;
                 scene.protocol.update_peak(&reading, step, cracks);
                 if let Some(why) = test.stop(&mut scene.protocol, &reading, step, cracks) {
-                    stop_reason = why;
+                    stop = Some(why);
                 }
                 bar.set_position(step.min(expected));
                 bar.set_message(format!(
@@ -403,7 +405,7 @@ pub fn run(
                 }
                 room.frame_written(paths);
             }
-            if checkpoint_due && stop_reason.is_empty() {
+            if checkpoint_due && stop.is_none() {
                 // The frames the checkpoint counts must be on disk before it is: a kill after
                 // this point must not leave them only in HDF5's chunk cache.
                 file.flush()?;
@@ -413,13 +415,11 @@ pub fn run(
                 room.checkpoint_written(paths);
                 write_tables(paths, &cols, &log, scene.dt, prov)?;
             }
-            if !stop_reason.is_empty() {
+            if stop.is_some() {
                 break;
             }
         }
-        if stop_reason.is_empty() {
-            stop_reason = format!("reached loading.max_steps = {max_steps}");
-        }
+        stop.get_or_insert(Stop::MaxSteps { steps: max_steps });
         Ok(())
     })();
     bar.finish_and_clear();
@@ -433,7 +433,7 @@ pub fn run(
         scene,
         &log,
         &cols,
-        &stop_reason,
+        stop.as_ref(),
         started.elapsed().as_secs_f64(),
     );
     if let Err(e) = &outcome {
@@ -524,29 +524,13 @@ impl Saved {
     }
 
     /// At the end of an interval: `None` to accept it, or the speed to repeat it with.
-    fn judge(&self, scene: &mut Scene) -> Result<Option<f64>, RunError> {
+    fn judge(&self, scene: &mut Scene) -> Option<f64> {
         let e2 = scene.reading().radial_strain;
-        let (time, dt, step) = (scene.time, scene.dt, scene.step);
-        let Some(c) = scene.protocol.radial.as_mut() else {
-            return Ok(None);
-        };
-        let rel = c.relative_error(e2, time, dt);
-        if rel.abs() <= c.tolerance {
-            c.error = rel;
-            c.repeats = 0;
-            c.last_try = None;
-            return Ok(None);
+        let (time, dt) = (scene.time, scene.dt);
+        match scene.protocol.radial.as_mut()?.judge(self.e2, e2, time, dt) {
+            Verdict::Accept => None,
+            Verdict::Repeat(speed) => Some(speed),
         }
-        if c.repeats >= c.attempts {
-            return Err(RunError::Control(format!(
-                "radial control lost at step {step}: after {} repeats of the interval the radial strain is {e2:.4e} against the ideal {:.4e} ({:+.1}% off, loading.control_tolerance = {}); a shorter loading.control_interval or a higher loading.control_max_velocity may hold it",
-                c.repeats,
-                c.ideal(time),
-                100.0 * rel,
-                c.tolerance
-            )));
-        }
-        Ok(Some(c.corrected_speed(self.e2, e2, c.ideal(time))))
     }
 
     /// Go back to the start of the interval, keeping the controller's counters, at `speed`.
@@ -555,8 +539,6 @@ impl Saved {
         *scene = self.scene.snapshot().expect("a snapshot copies again");
         if let Some(c) = c.as_mut() {
             c.speed = speed;
-            c.repeats += 1;
-            c.rollbacks += 1;
         }
         scene.protocol.radial = c;
         log.steps.truncate(self.rows);
@@ -665,9 +647,11 @@ fn summarize(
     s: &Scene,
     log: &Log,
     cols: &[Column],
-    why: &str,
+    stop: Option<&Stop>,
     wall: f64,
 ) -> Summary {
+    // A run that stopped with an error did not finish: its stop reason stays empty.
+    let why = stop.map_or(String::new(), |s| s.to_string());
     let mut numbers: Vec<(&'static str, f64)> = vec![
         ("dt_s", s.dt),
         ("dt_critical_s", s.dt_critical),
@@ -681,9 +665,12 @@ fn summarize(
         ("loading_velocity_m_per_s", pl.loading.velocity),
     ];
     let mut texts = vec![
-        ("stop_reason", why.to_string()),
+        ("stop_reason", why.clone()),
         ("scene", s.kind.name().to_string()),
     ];
+    if let Some(stop) = stop {
+        texts.push(("stop_kind", stop.kind().to_string()));
+    }
     scenes::of(s.kind).results(
         &scenes::Recorded {
             columns: cols,
@@ -737,7 +724,7 @@ fn summarize(
     Summary {
         steps: s.step,
         dt: s.dt,
-        stop_reason: why.to_string(),
+        stop_reason: why,
         numbers,
         texts,
         wall_seconds: wall,

@@ -2,10 +2,13 @@
 //! once confined and settled the top platen leaves servo control and loads it at
 //! `loading.velocity` while the side walls hold the confining stress. Peak deviator, E and nu.
 
-use super::{count, load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts};
+use super::{
+    count, load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts,
+    AXIAL_STRAIN, RADIAL_STRAIN, VOLUMETRIC_STRAIN,
+};
 use crate::config::Pipeline;
 use crate::flow::Flow;
-use crate::protocol::{box_walls, measure, sand_prestrain, Protocol, Reading, Servo};
+use crate::protocol::{box_walls, measure, sand_prestrain, Protocol, Reading, Servo, Stop};
 use crate::state::{Particles, Walls};
 
 pub struct Biaxial;
@@ -80,18 +83,16 @@ impl LabTest for Biaxial {
         const S: &[Series] = &[
             real("axial_stress_pa", "Pa", |r| r.stress),
             real("confining_pa", "Pa", |r| r.confining_x),
-            real("axial_strain", "1", |r| r.axial_strain),
-            real("radial_strain", "1", |r| r.radial_strain),
-            real("volumetric_strain", "1", |r| {
-                r.axial_strain + r.radial_strain
-            }),
+            AXIAL_STRAIN,
+            RADIAL_STRAIN,
+            VOLUMETRIC_STRAIN,
             real("platen_strain", "1", |r| r.platen_strain),
             count("loading", |r| f64::from(u8::from(r.loading))),
         ];
         S
     }
 
-    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<String> {
+    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<Stop> {
         proto.axial_start?;
         load_drop_or_strain_limit(proto, r, step, cracks)
     }

@@ -4,7 +4,7 @@
 use super::{load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts};
 use crate::config::{Pipeline, SpecimenParams};
 use crate::flow::Flow;
-use crate::protocol::{measure, platens, Protocol, Reading};
+use crate::protocol::{measure, platens, Protocol, Reading, Stop};
 use crate::state::{Particles, Walls};
 
 pub struct Brazilian;
@@ -46,7 +46,7 @@ impl LabTest for Brazilian {
         S
     }
 
-    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<String> {
+    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<Stop> {
         load_drop_or_strain_limit(proto, r, step, cracks)
     }
 

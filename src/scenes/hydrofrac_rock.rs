@@ -7,7 +7,7 @@ use super::{
 };
 use crate::config::Pipeline;
 use crate::flow::Flow;
-use crate::protocol::{box_walls, Protocol, Reading, Servo};
+use crate::protocol::{box_walls, Protocol, Reading, Servo, Stop};
 use crate::state::{Particles, Walls};
 
 pub struct HydrofracRock;
@@ -76,18 +76,15 @@ impl LabTest for HydrofracRock {
         &HYDROFRAC
     }
 
-    fn stop(&self, proto: &mut Protocol, r: &Reading, _step: u64, cracks: u64) -> Option<String> {
+    fn stop(&self, proto: &mut Protocol, r: &Reading, _step: u64, cracks: u64) -> Option<Stop> {
         // Breakdown: the borehole pressure falls after its peak, with cracks past it.
         (proto.injection_step.is_some()
             && proto.peak > 0.0
             && r.stress < proto.stop_below_peak * proto.peak
             && cracks >= proto.cracks_at_peak + proto.min_cracks_after_peak)
-            .then(|| {
-                format!(
-                    "borehole pressure fell below {:.0}% of its peak {:.4e} Pa (breakdown)",
-                    100.0 * proto.stop_below_peak,
-                    proto.peak
-                )
+            .then_some(Stop::Breakdown {
+                share: proto.stop_below_peak,
+                peak: proto.peak,
             })
     }
 

@@ -9,7 +9,7 @@ use super::{
 use crate::config::Pipeline;
 use crate::flow::Flow;
 use crate::protocol::casing::RigidCasing;
-use crate::protocol::{box_walls, sand_prestrain, Protocol, Reading, Servo};
+use crate::protocol::{box_walls, sand_prestrain, Protocol, Reading, Servo, Stop};
 use crate::state::{Particles, Walls};
 
 pub struct HydrofracSand;
@@ -108,7 +108,7 @@ impl LabTest for HydrofracSand {
         S
     }
 
-    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, _cracks: u64) -> Option<String> {
+    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, _cracks: u64) -> Option<Stop> {
         // The fluid found its way out: the borehole pressure fell to a fraction of a peak that
         // had reached half the smaller confining stress (so that the first ripples of a filling
         // borehole do not end the run).
@@ -121,11 +121,10 @@ impl LabTest for HydrofracSand {
             && proto.peak >= 0.5 * least
             && r.stress < proto.stop_below_peak * proto.peak
         {
-            return Some(format!(
-                "borehole pressure fell below {:.0}% of its peak {:.4e} Pa",
-                100.0 * proto.stop_below_peak,
-                proto.peak
-            ));
+            return Some(Stop::PressureDrop {
+                share: proto.stop_below_peak,
+                peak: proto.peak,
+            });
         }
         proto.plateau(r, step)
     }

@@ -22,7 +22,7 @@ use crate::archive::tables::Column;
 use crate::config::{Pipeline, SceneKind, SpecimenParams};
 use crate::flow::Flow;
 use crate::physics::Event;
-use crate::protocol::{Protocol, Reading};
+use crate::protocol::{Protocol, Reading, Stop};
 use crate::state::{Particles, Walls};
 
 /// Results for `/results`: numbers (SI, the unit in the name) and texts.
@@ -77,7 +77,7 @@ pub trait LabTest: Sync {
     fn series(&self) -> &'static [Series];
 
     /// Why the test is over, if it is; called at every series row, after the peak is updated.
-    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<String>;
+    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<Stop>;
 
     /// The test's results.
     fn results(&self, rec: &Recorded, numbers: &mut Numbers, texts: &mut Texts);
@@ -167,33 +167,32 @@ impl Recorded<'_> {
     }
 }
 
-/// The platen tests' end (ucs, tension, brazilian, biaxial once loading): the load fell below
-/// `loading.stop_below_peak` of its peak with `loading.min_cracks_after_peak` bonds broken since,
-/// or the platen strain reached `loading.max_strain`.
+/// The platen tests' end (ucs, tension, brazilian, biaxial once loading): a load drop, or the
+/// platen strain reached `loading.max_strain`.
 fn load_drop_or_strain_limit(
     proto: &Protocol,
     r: &Reading,
     step: u64,
     cracks: u64,
-) -> Option<String> {
-    if proto.peak > 0.0
+) -> Option<Stop> {
+    load_drop(proto, r, step, cracks).or_else(|| {
+        (r.platen_strain >= proto.max_strain).then_some(Stop::PlatenStrain {
+            limit: proto.max_strain,
+        })
+    })
+}
+
+/// The load fell below `loading.stop_below_peak` of its peak with
+/// `loading.min_cracks_after_peak` bonds broken since.
+fn load_drop(proto: &Protocol, r: &Reading, step: u64, cracks: u64) -> Option<Stop> {
+    (proto.peak > 0.0
         && r.stress < proto.stop_below_peak * proto.peak
         && step > proto.peak_step
-        && cracks >= proto.cracks_at_peak + proto.min_cracks_after_peak
-    {
-        return Some(format!(
-            "load fell below {:.0}% of its peak {:.4e} Pa",
-            100.0 * proto.stop_below_peak,
-            proto.peak
-        ));
-    }
-    if r.platen_strain >= proto.max_strain {
-        return Some(format!(
-            "platen strain reached loading.max_strain = {}",
-            proto.max_strain
-        ));
-    }
-    None
+        && cracks >= proto.cracks_at_peak + proto.min_cracks_after_peak)
+        .then_some(Stop::LoadDrop {
+            share: proto.stop_below_peak,
+            peak: proto.peak,
+        })
 }
 
 /// Start injecting (the hydraulic fracturing tests): cracks from now on count towards
@@ -207,6 +206,14 @@ fn start_injection(proto: &mut Protocol, flow: Option<&mut Flow>, step: u64) {
         }
     }
 }
+
+/// The gauge strains (eqs 2.26-2.27) and the plane-strain volumetric strain from them
+/// (compression positive).
+const AXIAL_STRAIN: Series = real("axial_strain", "1", |r| r.axial_strain);
+const RADIAL_STRAIN: Series = real("radial_strain", "1", |r| r.radial_strain);
+const VOLUMETRIC_STRAIN: Series = real("volumetric_strain", "1", |r| {
+    r.axial_strain + r.radial_strain
+});
 
 /// The hydraulic fracturing tests' series: borehole pressure, confining stresses, injecting.
 const HYDROFRAC: [Series; 4] = [

@@ -5,7 +5,7 @@
 use super::{real, LabTest, Numbers, Recorded, Series, Texts};
 use crate::config::Pipeline;
 use crate::flow::Flow;
-use crate::protocol::{Protocol, Reading};
+use crate::protocol::{Protocol, Reading, Stop};
 use crate::state::{Particles, Walls};
 
 pub struct Permeability;
@@ -54,14 +54,11 @@ impl LabTest for Permeability {
         S
     }
 
-    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, _cracks: u64) -> Option<String> {
+    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, _cracks: u64) -> Option<Stop> {
         let steady =
             r.inflow > 0.0 && (r.inflow - r.outflow).abs() <= proto.steady_tolerance * r.inflow;
-        (steady && step > 0).then(|| {
-            format!(
-                "steady flow: inflow and outflow within loading.steady_tolerance = {:e}",
-                proto.steady_tolerance
-            )
+        (steady && step > 0).then_some(Stop::SteadyFlow {
+            tolerance: proto.steady_tolerance,
         })
     }
 

@@ -3,7 +3,7 @@
 use super::{LabTest, Numbers, Recorded, Series, Texts};
 use crate::config::Pipeline;
 use crate::flow::Flow;
-use crate::protocol::{Protocol, Reading};
+use crate::protocol::{Protocol, Reading, Stop};
 use crate::state::{Particles, Walls};
 
 pub struct Relax;
@@ -33,13 +33,7 @@ impl LabTest for Relax {
         &[]
     }
 
-    fn stop(
-        &self,
-        _proto: &mut Protocol,
-        _r: &Reading,
-        _step: u64,
-        _cracks: u64,
-    ) -> Option<String> {
+    fn stop(&self, _proto: &mut Protocol, _r: &Reading, _step: u64, _cracks: u64) -> Option<Stop> {
         None
     }
 

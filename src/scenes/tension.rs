@@ -1,10 +1,13 @@
 //! Direct tension (thesis 2.3.3): the particles within `loading.grip_depth` of the top and bottom
 //! are grips pulled apart at `loading.velocity`; strain gauges as in the UCS test.
 
-use super::{load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts};
+use super::{
+    load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts, AXIAL_STRAIN,
+    RADIAL_STRAIN,
+};
 use crate::config::Pipeline;
 use crate::flow::Flow;
-use crate::protocol::{extent, measure, Gauges, Protocol, Reading};
+use crate::protocol::{extent, measure, Gauges, Protocol, Reading, Stop};
 use crate::state::{group, Particles, Walls};
 
 pub struct Tension;
@@ -58,15 +61,15 @@ impl LabTest for Tension {
     fn series(&self) -> &'static [Series] {
         const S: &[Series] = &[
             real("tensile_stress_pa", "Pa", |r| r.stress),
-            real("axial_strain", "1", |r| r.axial_strain),
-            real("radial_strain", "1", |r| r.radial_strain),
+            AXIAL_STRAIN,
+            RADIAL_STRAIN,
             real("grip_strain", "1", |r| r.platen_strain),
             real("grip_force_n_per_m", "N/m", |r| r.load),
         ];
         S
     }
 
-    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<String> {
+    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<Stop> {
         load_drop_or_strain_limit(proto, r, step, cracks)
     }
 

@@ -1,13 +1,26 @@
 //! Uniaxial compression (thesis 2.3.1, fig 2.12): the specimen between a fixed bottom platen and a
 //! top platen moving down at `loading.velocity`; strain gauges (eqs 2.26-2.27); UCS, E and nu.
 
-use super::{load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts};
+use super::{
+    load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts, AXIAL_STRAIN,
+    RADIAL_STRAIN, VOLUMETRIC_STRAIN,
+};
 use crate::config::Pipeline;
 use crate::flow::Flow;
-use crate::protocol::{measure, platens, Gauges, Protocol, Reading};
+use crate::protocol::{measure, platens, Gauges, Protocol, Reading, Stop};
 use crate::state::{Particles, Walls};
 
 pub struct Ucs;
+
+/// The UCS test's columns (radial control adds its own after them).
+pub(super) const SERIES: [Series; 6] = [
+    real("axial_stress_pa", "Pa", |r| r.stress),
+    AXIAL_STRAIN,
+    RADIAL_STRAIN,
+    VOLUMETRIC_STRAIN,
+    real("platen_strain", "1", |r| r.platen_strain),
+    real("platen_force_n_per_m", "N/m", |r| r.load),
+];
 
 impl LabTest for Ucs {
     fn boundaries(
@@ -35,21 +48,10 @@ impl LabTest for Ucs {
     }
 
     fn series(&self) -> &'static [Series] {
-        // Plane-strain volumetric strain from the two in-plane strains (compression positive).
-        const S: &[Series] = &[
-            real("axial_stress_pa", "Pa", |r| r.stress),
-            real("axial_strain", "1", |r| r.axial_strain),
-            real("radial_strain", "1", |r| r.radial_strain),
-            real("volumetric_strain", "1", |r| {
-                r.axial_strain + r.radial_strain
-            }),
-            real("platen_strain", "1", |r| r.platen_strain),
-            real("platen_force_n_per_m", "N/m", |r| r.load),
-        ];
-        S
+        &SERIES
     }
 
-    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<String> {
+    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<Stop> {
         load_drop_or_strain_limit(proto, r, step, cracks)
     }
 

@@ -3,11 +3,13 @@
 //! `loading.radial_strain_rate`. Past the peak of a brittle rock the platen backs off and the
 //! axial strain decreases: the Class II curve (fig 4.1, OABDE) that axial control cannot follow.
 
-use super::{real, ucs::Ucs, LabTest, Numbers, Recorded, Series, Texts};
+use super::{
+    load_drop, real, ucs::Ucs, ucs::SERIES as UCS, LabTest, Numbers, Recorded, Series, Texts,
+};
 use crate::config::{ControlMethod, Pipeline};
 use crate::flow::Flow;
 use crate::protocol::radial::RadialControl;
-use crate::protocol::{Protocol, Reading};
+use crate::protocol::{Protocol, Reading, Stop};
 use crate::state::{Particles, Walls};
 
 pub struct UcsRadialControl;
@@ -59,14 +61,12 @@ impl LabTest for UcsRadialControl {
 
     fn series(&self) -> &'static [Series] {
         const S: &[Series] = &[
-            real("axial_stress_pa", "Pa", |r| r.stress),
-            real("axial_strain", "1", |r| r.axial_strain),
-            real("radial_strain", "1", |r| r.radial_strain),
-            real("volumetric_strain", "1", |r| {
-                r.axial_strain + r.radial_strain
-            }),
-            real("platen_strain", "1", |r| r.platen_strain),
-            real("platen_force_n_per_m", "N/m", |r| r.load),
+            UCS[0],
+            UCS[1],
+            UCS[2],
+            UCS[3],
+            UCS[4],
+            UCS[5],
             real("platen_velocity_m_per_s", "m/s", |r| r.platen_velocity),
             real("ideal_radial_strain", "1", |r| r.ideal_radial_strain),
             real("control_error", "1", |r| r.control_error),
@@ -74,24 +74,13 @@ impl LabTest for UcsRadialControl {
         S
     }
 
-    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<String> {
-        if proto.peak > 0.0
-            && r.stress < proto.stop_below_peak * proto.peak
-            && step > proto.peak_step
-            && cracks >= proto.cracks_at_peak + proto.min_cracks_after_peak
-        {
-            return Some(format!(
-                "load fell below {:.0}% of its peak {:.4e} Pa",
-                100.0 * proto.stop_below_peak,
-                proto.peak
-            ));
+    fn stop(&self, proto: &mut Protocol, r: &Reading, step: u64, cracks: u64) -> Option<Stop> {
+        if let Some(stop) = load_drop(proto, r, step, cracks) {
+            return Some(stop);
         }
         // The controlled strain is the radial one: the strain limit applies to it.
-        (-r.radial_strain >= proto.max_strain).then(|| {
-            format!(
-                "radial strain reached loading.max_strain = {} (radial control)",
-                proto.max_strain
-            )
+        (-r.radial_strain >= proto.max_strain).then_some(Stop::RadialStrain {
+            limit: proto.max_strain,
         })
     }
 
@@ -105,6 +94,7 @@ impl LabTest for UcsRadialControl {
             numbers.push(("radial_strain_rate_per_s", c.rate));
             numbers.push(("control_interval_steps", c.interval as f64));
             numbers.push(("control_rollbacks", c.rollbacks as f64));
+            numbers.push(("control_misses", c.misses as f64));
             texts.push((
                 "control_method",
                 match c.method {
