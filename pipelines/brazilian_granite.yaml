@@ -1,4 +1,5 @@
-# Brazilian test of Kurokamijima granite: disc between platens, T = 2F/(pi d) (thesis fig 2.6c, eq 2.28).
+# Brazilian test of Kurokamijima granite: disc between platens, T = 2F/(pi d) (thesis fig 2.6c,
+# eq 2.28), with the micro-parameters fitted to table 3.1 by pipelines/calibrate_granite.yaml.
 name: brazilian_granite
 seed: 1
 specimen:
@@ -7,13 +8,7 @@ specimen:
   rmin: 0.5 mm
   rmax: 1.0 mm
 material:
-  density: 2620 kg/m3
-  young_modulus: 87 GPa
-  stiffness_ratio: 0.54
-  shear_strength: 235 MPa
-  tensile_strength: 26 MPa
-  friction: 0.3
-  poisson_ratio: 0.3
+  calibration: calibrate_granite.yaml
 platen:
   young_modulus: 200 GPa
   poisson_ratio: 0.3

@@ -1,4 +1,5 @@
-# Uniaxial compression of Kurokamijima granite (thesis chapter 3, table 3.1, fig 2.6a).
+# Uniaxial compression of Kurokamijima granite (thesis chapter 3, table 3.1, fig 2.6a), with the
+# micro-parameters fitted to table 3.1 by pipelines/calibrate_granite.yaml (run first when stale).
 name: ucs_granite
 seed: 1
 specimen:
@@ -8,13 +9,7 @@ specimen:
   rmin: 0.5 mm
   rmax: 1.0 mm
 material:
-  density: 2620 kg/m3
-  young_modulus: 87 GPa      # Ep
-  stiffness_ratio: 0.54      # alpha = ks/kn
-  shear_strength: 235 MPa    # tau_c
-  tensile_strength: 26 MPa   # sigma_c
-  friction: 0.3              # tan(phi_p)
-  poisson_ratio: 0.3         # nu_p
+  calibration: calibrate_granite.yaml
 platen:
   young_modulus: 200 GPa
   poisson_ratio: 0.3

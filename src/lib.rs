@@ -8,6 +8,7 @@
 
 pub mod analyse;
 pub mod archive;
+pub mod calibrate;
 pub mod cli;
 pub mod config;
 pub mod export;

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 type R<T> = Result<T, ArchiveError>;
 
-fn vlu(s: &str) -> VarLenUnicode {
+pub(crate) fn vlu(s: &str) -> VarLenUnicode {
     // Only NUL bytes are refused; pipeline text never carries them.
     s.replace('\0', " ").parse().unwrap_or_default()
 }
@@ -39,12 +39,12 @@ pub fn text(s: &VarLenUnicode) -> Result<String, String> {
         .map_err(|e| format!("not UTF-8 text ({e})"))
 }
 
-fn annotate(ds: &hdf5::Dataset, units: &str, description: &str) -> hdf5::Result<()> {
+pub(crate) fn annotate(ds: &hdf5::Dataset, units: &str, description: &str) -> hdf5::Result<()> {
     str_attr(ds, "units", units)?;
     str_attr(ds, "description", description)
 }
 
-fn write_provenance(file: &File, p: &Provenance) -> hdf5::Result<()> {
+pub(crate) fn write_provenance(file: &File, p: &Provenance) -> hdf5::Result<()> {
     str_attr(file, "schema", p.schema)?;
     str_attr(file, "schema_version", SCHEMA_VERSION)?;
     str_attr(file, "dempipe_version", super::DEMPIPE_VERSION)?;
@@ -56,7 +56,13 @@ fn write_provenance(file: &File, p: &Provenance) -> hdf5::Result<()> {
     str_attr(file, "config_sha256", &p.config_sha256)
 }
 
-fn vec1<T: H5Type>(g: &Group, name: &str, data: &[T], units: &str, desc: &str) -> hdf5::Result<()> {
+pub(crate) fn vec1<T: H5Type>(
+    g: &Group,
+    name: &str,
+    data: &[T],
+    units: &str,
+    desc: &str,
+) -> hdf5::Result<()> {
     let ds = g.new_dataset_builder().with_data(data).create(name)?;
     annotate(&ds, units, desc)
 }

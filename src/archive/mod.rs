@@ -2,6 +2,7 @@
 //! atomic file replacement, and the HDF5, Parquet and MCAP writers and readers. Sits at the end of
 //! the flow (record -> **archive**); analyses read only what is here.
 
+pub mod calibration;
 pub mod h5;
 pub mod mcap_stream;
 pub mod tables;

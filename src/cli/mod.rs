@@ -1,6 +1,7 @@
-//! Command line: `dempipe pack | run | analyse | sweep | inspect | validate`. Parses arguments, resolves the stages
+//! Command line: `dempipe pack | calibrate | run | analyse | sweep | inspect | validate`. Parses arguments, resolves the stages
 //! to build, reports results and errors; no physics here.
 
+mod calibrate;
 pub mod inspect;
 pub(crate) mod stages;
 mod sweep;
@@ -41,6 +42,17 @@ pub enum Command {
         /// Rebuild even when pack.h5 is fresh.
         #[arg(long)]
         force: bool,
+    },
+    /// Fit micro-parameters to the targets of a calibration file: writes
+    /// <out>/<name>/calibrate.h5, calibrated.yaml and the trial runs (skipped when fresh).
+    Calibrate {
+        calibration: PathBuf,
+        /// Recompute even when calibrate.h5 is fresh (finished trial runs are still reused).
+        #[arg(long)]
+        force: bool,
+        /// Trial runs at the same time (default: the file's calibrate.jobs, else one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
     },
     /// Run the scene (packing first when pack.h5 is missing or stale).
     Run {
@@ -134,6 +146,18 @@ fn run_command(cli: &Cli) -> ExitCode {
         Command::Pack { pipeline, force } => {
             stages::pack_cmd(pipeline, cli.out.as_deref(), *force, cli.quiet)
         }
+        Command::Calibrate {
+            calibration,
+            force,
+            jobs,
+        } => calibrate::calibrate_cmd(
+            calibration,
+            cli.out.as_deref(),
+            *force,
+            *jobs,
+            cli.quiet,
+            progress,
+        ),
         Command::Run {
             pipeline,
             force,

@@ -6,6 +6,7 @@
 use crate::analyse;
 use crate::archive::h5::{self, SpecimenInfo};
 use crate::archive::{self, Provenance};
+use crate::calibrate;
 use crate::config::{self, AnalyseParams, FillOrder, Pipeline, ShapeKind};
 use crate::pack::{self, PackParams};
 use crate::record::{self, RunOptions, RunPaths};
@@ -94,6 +95,24 @@ pub fn validate_cmd(paths: &[PathBuf]) -> Result<()> {
     let mut bad = 0;
     for p in paths {
         match config::load(p) {
+            Ok(pl) if pl.calibrate.is_some() => {
+                let c = pl.calibrate.as_ref().expect("checked");
+                let tests: Vec<&str> = c.scenes().iter().map(|s| s.name()).collect();
+                match calibrate::Calibration::load(p, None).and_then(|cal| cal.check()) {
+                    Ok(()) => println!(
+                        "{}: ok (calibration {}: {} targets, {} free parameters; trials run {})",
+                        p.display(),
+                        pl.name,
+                        c.targets.len(),
+                        c.free.len(),
+                        tests.join(", ")
+                    ),
+                    Err(e) => {
+                        bad += 1;
+                        println!("{e:#}");
+                    }
+                }
+            }
             Ok(pl) => println!(
                 "{}: ok (scene {}, name {})",
                 p.display(),
@@ -236,7 +255,23 @@ pub fn run_cmd(
     quiet: bool,
     progress: bool,
 ) -> Result<()> {
-    let pl = load(pipeline, out)?;
+    let mut pl = load(pipeline, out)?;
+    if pl.calibrate.is_some() {
+        bail!(
+            "{}: is a calibration file (it has a calibrate section); run `dempipe calibrate {}`",
+            pipeline.display(),
+            pipeline.display()
+        );
+    }
+    let calibration = calibrate::apply(
+        &mut pl,
+        &calibrate::Options {
+            jobs: None,
+            quiet,
+            progress,
+            force: false,
+        },
+    )?;
     let pack_path = ensure_pack(&pl, force, quiet)?;
     let (packing, _) = h5::read_pack(&pack_path)?;
     let mut scene = Scene::build(&pl, &packing)
@@ -249,6 +284,9 @@ pub fn run_cmd(
     );
     prov.inputs
         .insert("pack.h5".into(), archive::file_sha256(&pack_path)?);
+    if let Some((name, sha)) = calibration {
+        prov.inputs.insert(name, sha);
+    }
     let paths = RunPaths::new(&pl.run_dir());
     if resume && !paths.checkpoint.exists() {
         bail!("{}: no checkpoint to resume from (the run finished or never reached its first checkpoint)", paths.checkpoint.display());

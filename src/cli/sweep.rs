@@ -48,7 +48,7 @@ pub fn sweep_cmd(a: &SweepArgs) -> Result<()> {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         let jobs = a.jobs.unwrap_or((cores / sw.threads_per_run).max(1)).max(1);
         let outcome = run::run_cells(
-            &sw,
+            sw.threads_per_run,
             &layout,
             &cells,
             &run::RunOptions {

@@ -5,9 +5,11 @@
 //! Every error names the file, the key path, the line and column, the value and the allowed range.
 
 pub mod analyse;
+pub mod calibrate;
 pub mod units;
 
 pub use analyse::{AnalyseParams, BWindow, Completeness, StressMethod};
+pub use calibrate::{CalibrateParams, Param, Target};
 use serde::Deserialize;
 use serde_saphyr::Spanned;
 use std::fmt;
@@ -82,6 +84,7 @@ pub struct RawPipeline {
     pub record: RawRecord,
     pub analyse: Option<analyse::RawAnalyse>,
     pub fluid: Option<RawFluid>,
+    pub calibrate: Option<calibrate::RawCalibrate>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -119,6 +122,8 @@ pub struct RawMaterial {
     pub bond_max_strain: Q,
     pub bond_section: S,
     pub bond_break_force: S,
+    /// A calibration file whose fitted material this pipeline uses.
+    pub calibration: S,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -680,6 +685,11 @@ pub struct Pipeline {
     pub analyse: Option<AnalyseParams>,
     /// The fluid; present exactly when the scene has a pore network.
     pub fluid: Option<FluidParams>,
+    /// Present in a calibration file (`dempipe calibrate`).
+    pub calibrate: Option<CalibrateParams>,
+    /// `material.calibration`: the calibration file whose fitted material the run uses (resolved
+    /// against this file's folder). `material` holds defaults until the run stage applies it.
+    pub calibration: Option<PathBuf>,
     /// The YAML text as read.
     pub source_text: String,
     pub source_path: PathBuf,
@@ -985,7 +995,25 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             .unwrap_or("out".into()),
     );
 
+    let calibrate = raw
+        .calibrate
+        .as_ref()
+        .map(|c| calibrate::resolve(&mut r, c, seed, raw.fluid.is_some()));
     let scene = match &raw.scene {
+        // A calibration file has no scene of its own: its trials choose theirs.
+        None if calibrate.is_some() => calibrate
+            .as_ref()
+            .and_then(|c| c.scenes().first().copied())
+            .unwrap_or(SceneKind::Ucs),
+        Some(sp) if calibrate.is_some() => {
+            r.err(
+                "scene",
+                Some(sp.referenced),
+                "a calibration file has no scene: its targets choose the tests its trials run"
+                    .into(),
+            );
+            SceneKind::Ucs
+        }
         None => {
             r.err(
                 "scene",
@@ -1615,7 +1643,17 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             Range::new(0.0, true, 0.5, false),
         ),
     };
-    let fluid = resolve_fluid(&mut r, raw.fluid.as_ref(), scene, rmin);
+    // A calibration's fluid section serves its permeameter trials.
+    let fluid_scene = if calibrate.is_some() && raw.fluid.is_some() {
+        SceneKind::Permeability
+    } else {
+        scene
+    };
+    let fluid = resolve_fluid(&mut r, raw.fluid.as_ref(), fluid_scene, rmin);
+    if let Some(c) = &calibrate {
+        check_start_values(&mut r, c, &material, fluid.as_ref());
+    }
+    let calibration = resolve_calibration_ref(&mut r, m, calibrate.is_some(), path);
     if matches!(scene, SceneKind::HydrofracSand) && shape != ShapeKind::Casing {
         let loc = sp.shape.as_ref().map(|s| s.referenced);
         r.err(
@@ -1707,9 +1745,108 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         record,
         analyse,
         fluid,
+        calibrate,
+        calibration,
         source_text: text.to_string(),
         source_path: path.to_path_buf(),
     })
+}
+
+/// The start of a calibration is the file's own material: it must lie within the bounds.
+fn check_start_values(
+    r: &mut Resolver,
+    c: &CalibrateParams,
+    m: &MaterialParams,
+    fluid: Option<&FluidParams>,
+) {
+    for f in &c.free {
+        let v = match f.param {
+            Param::YoungModulus => m.young_modulus,
+            Param::StiffnessRatio => m.stiffness_ratio,
+            Param::TensileStrength => m.tensile_strength,
+            Param::ShearStrength => m.shear_strength,
+            Param::InitialAperture => match fluid {
+                Some(fl) => fl.initial_aperture,
+                None => continue,
+            },
+        };
+        if !(f.lo..=f.hi).contains(&v) {
+            let u = f.param.units();
+            r.err(
+                f.param.pipeline_key(),
+                None,
+                format!(
+                    "the calibration starts from this value, {} {u}, which is outside the \
+                     bounds of calibrate.free.{} [{}, {}] {u}",
+                    number(v),
+                    f.param.key(),
+                    number(f.lo),
+                    number(f.hi)
+                ),
+            );
+        }
+    }
+}
+
+/// `material.calibration`: the path of a calibration file, alone in the material section (the
+/// calibration's own material, with its fitted values, is the one the run uses).
+fn resolve_calibration_ref(
+    r: &mut Resolver,
+    m: &RawMaterial,
+    is_calibration: bool,
+    path: &Path,
+) -> Option<PathBuf> {
+    let sp = m.calibration.as_ref()?;
+    if is_calibration {
+        r.err(
+            "material.calibration",
+            Some(sp.referenced),
+            "a calibration file cannot itself use a calibration".into(),
+        );
+        return None;
+    }
+    let given: [(&str, bool); 11] = [
+        ("density", m.density.is_some()),
+        ("young_modulus", m.young_modulus.is_some()),
+        ("stiffness_ratio", m.stiffness_ratio.is_some()),
+        ("shear_strength", m.shear_strength.is_some()),
+        ("tensile_strength", m.tensile_strength.is_some()),
+        ("friction", m.friction.is_some()),
+        ("poisson_ratio", m.poisson_ratio.is_some()),
+        ("bond", m.bond.is_some()),
+        ("bond_max_stress", m.bond_max_stress.is_some()),
+        ("bond_max_strain", m.bond_max_strain.is_some()),
+        (
+            "bond_section",
+            m.bond_section.is_some() || m.bond_break_force.is_some(),
+        ),
+    ];
+    for (key, present) in given {
+        if present {
+            r.err(
+                &format!("material.{key}"),
+                None,
+                format!(
+                    "the material comes from the calibration {} (its material with the fitted \
+                     values); remove material.{key} or the calibration",
+                    sp.value
+                ),
+            );
+        }
+    }
+    let base = path.parent().unwrap_or(Path::new("."));
+    let file = base.join(&sp.value);
+    if !file.is_file() {
+        r.err(
+            "material.calibration",
+            Some(sp.referenced),
+            format!(
+                "calibration file {} not found (the path is taken from this file's folder)",
+                file.display()
+            ),
+        );
+    }
+    Some(file)
 }
 
 /// Default length of one thesis time step [s] (see [`FluidParams::thesis_step`]).

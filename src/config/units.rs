@@ -110,6 +110,7 @@ const UNITS: &[(&str, Dim, f64)] = &[
     ("kN/m", Dim::LineForce, 1e3),
     ("MN/m", Dim::LineForce, 1e6),
     ("1/s", Dim::StrainRate, 1.0),
+    ("%", Dim::Dimensionless, 0.01),
 ];
 
 /// A number with an optional unit suffix, as written in the YAML.

@@ -27,6 +27,33 @@ pub fn peak(stress: &[f64]) -> Option<(f64, usize)> {
     best
 }
 
+/// Share of the load a disc loses when it splits: a fall of this much below the highest load so
+/// far marks the splitting (the failure load of the Brazilian test).
+pub const SPLIT_DROP: f64 = 0.2;
+
+/// The load at which the disc splits: the highest load before the load first falls by
+/// [`SPLIT_DROP`] of it. A weakly bonded disc goes on carrying load after it has split (its
+/// halves are crushed between the platens), so the highest load of the whole test may come later
+/// and is not the tensile strength.
+/// Drops below this share of the whole test's peak are start-up transients of the platen
+/// contact, not a split.
+const SPLIT_MIN_SHARE: f64 = 0.25;
+
+pub fn split_peak(stress: &[f64]) -> Option<(f64, usize)> {
+    let (top, _) = peak(stress)?;
+    let mut best: Option<(f64, usize)> = None;
+    for (k, &s) in stress.iter().enumerate() {
+        match best {
+            Some((b, _)) if b >= SPLIT_MIN_SHARE * top && s < (1.0 - SPLIT_DROP) * b => {
+                return best
+            }
+            Some((b, _)) if s <= b => {}
+            _ => best = Some((s, k)),
+        }
+    }
+    best
+}
+
 /// Secant moduli at 50% of the peak on the rising branch (linear interpolation between rows).
 pub fn secant_elastic(stress: &[f64], axial: &[f64], radial: &[f64]) -> Option<Elastic> {
     let (pk, kp) = peak(stress)?;
@@ -59,6 +86,17 @@ pub fn secant_elastic(stress: &[f64], axial: &[f64], radial: &[f64]) -> Option<E
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_split_disc_that_goes_on_carrying_load_has_its_split_load_as_strength() {
+        // Start-up wobble, a split at 3.1 (26% drop), then crushing up to 6.2.
+        let s = [0.0, 1.4, 1.0, 2.3, 3.1, 2.3, 2.7, 4.0, 5.5, 6.2, 3.6];
+        assert_eq!(super::split_peak(&s), Some((3.1, 4)));
+        assert_eq!(super::peak(&s), Some((6.2, 9)));
+        // A clean split: the peak itself.
+        let s = [0.0, 2.0, 5.0, 9.7, 9.7, 11.4, 8.4];
+        assert_eq!(super::split_peak(&s), Some((11.4, 5)));
+    }
+
     use super::*;
 
     #[test]

@@ -51,8 +51,12 @@ impl LabTest for Brazilian {
     }
 
     fn results(&self, rec: &Recorded, numbers: &mut Numbers, _texts: &mut Texts) {
-        if let Some((pk, _)) = measure::peak(&rec.column("indirect_tensile_stress_pa")) {
+        let stress = rec.column("indirect_tensile_stress_pa");
+        if let Some((pk, _)) = measure::split_peak(&stress) {
             numbers.push(("brazilian_strength_pa", pk));
+        }
+        if let Some((pk, _)) = measure::peak(&stress) {
+            numbers.push(("peak_indirect_tensile_stress_pa", pk));
         }
     }
 }

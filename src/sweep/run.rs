@@ -145,9 +145,15 @@ pub fn cell_command(exe: &Path, yaml: &Path, runs: &Path, threads: usize) -> Com
     c
 }
 
-/// Run every cell that is not finished and fresh, at most `jobs` at a time. A failing cell
+/// Run every cell that is not finished and fresh, at most `jobs` at a time (a sweep's cells, or
+/// a calibration trial's runs). A failing cell
 /// leaves its stderr in `runs/<cell>/stderr.txt` and does not stop the others.
-pub fn run_cells(sweep: &Sweep, layout: &Layout, cells: &[Prepared], opt: &RunOptions) -> Outcome {
+pub fn run_cells(
+    threads_per_run: usize,
+    layout: &Layout,
+    cells: &[Prepared],
+    opt: &RunOptions,
+) -> Outcome {
     let mut outcome = Outcome::default();
     let mut todo: VecDeque<&Prepared> = VecDeque::new();
     for p in cells {
@@ -198,7 +204,7 @@ pub fn run_cells(sweep: &Sweep, layout: &Layout, cells: &[Prepared], opt: &RunOp
                 bar.set_message(name.clone());
                 let t = std::time::Instant::now();
                 let result =
-                    cell_command(&opt.exe, &p.yaml, &layout.runs, sweep.threads_per_run).output();
+                    cell_command(&opt.exe, &p.yaml, &layout.runs, threads_per_run).output();
                 let dir = p.run_dir();
                 let stderr_file = dir.join("stderr.txt");
                 let ok = match result {

@@ -79,6 +79,13 @@ impl Node {
         unreachable!("the loop returns at the last part")
     }
 
+    /// Remove a top-level key (nothing when absent).
+    pub fn remove(&mut self, key: &str) {
+        if let Node::Map(entries) = self {
+            entries.retain(|(k, _)| k != key);
+        }
+    }
+
     pub fn get(&self, dotted: &str) -> Option<&Node> {
         let mut node = self;
         for part in dotted.split('.') {

@@ -1,0 +1,345 @@
+//! `dempipe calibrate` on the model itself: the scalings the fit relies on, a calibration that
+//! recovers micro-parameters known in advance (and resumes after a kill to the same result), a
+//! target out of reach, and w0 for a target permeability on the hexagonal lattice against the
+//! analytic network conductance.
+
+mod common;
+use common::*;
+use dempipe::archive::{calibration, h5};
+use dempipe::calibrate::fit::{self, Next, Point, Problem};
+use dempipe::config::calibrate::{FreeSpec, TargetSpec};
+use dempipe::config::{Param, Target};
+use dempipe::pack::lattice;
+use dempipe::scene::Scene;
+use std::collections::BTreeMap;
+use std::os::unix::process::CommandExt;
+use std::path::Path;
+use std::process::Command;
+
+/// A tiny UCS specimen (20 x 40 mm, 353 grains), deterministic for a seed: loaded at 0.4 m/s
+/// (10 /s) for the scalings, four times faster where only a fixed model is needed.
+const SPECIMEN: &str = "specimen: {width: 20 mm, height: 40 mm, rmin: 0.5 mm, rmax: 1.0 mm}
+platen: {young_modulus: 200 GPa, poisson_ratio: 0.3, friction: 0.5}
+loading: {velocity: 0.4 m/s, stop_below_peak: 0.6, max_strain: 0.01}
+record: {series_every: 100, checkpoint_every: 100000, frames: false}
+";
+const FAST: &str = "specimen: {width: 20 mm, height: 40 mm, rmin: 0.5 mm, rmax: 1.0 mm}
+platen: {young_modulus: 200 GPa, poisson_ratio: 0.3, friction: 0.5}
+loading: {velocity: 1.6 m/s, stop_below_peak: 0.6, max_strain: 0.01}
+record: {series_every: 100, checkpoint_every: 100000, frames: false}
+";
+
+fn material(ep: f64, alpha: f64, sigma: f64, tau: f64) -> String {
+    format!(
+        "material: {{density: 2620 kg/m3, young_modulus: {ep} GPa, stiffness_ratio: {alpha}, \
+         tensile_strength: {sigma} MPa, shear_strength: {tau} MPa, friction: 0.3, \
+         poisson_ratio: 0.3}}\n"
+    )
+}
+
+/// E, nu and UCS of one tiny UCS run.
+fn ucs(dir: &Path, name: &str, specimen: &str, m: &str) -> BTreeMap<String, f64> {
+    let yaml = dir.join(format!("{name}.yaml"));
+    std::fs::write(&yaml, format!("name: {name}\nscene: ucs\n{specimen}{m}")).unwrap();
+    run_ok(
+        Command::new(bin())
+            .args(["--threads", "1", "-q", "run"])
+            .arg(&yaml)
+            .arg("--out")
+            .arg(dir),
+    );
+    h5::results_numbers(&dir.join(name).join("run.h5")).unwrap()
+}
+
+#[test]
+fn e_scales_with_ep_and_the_strengths_with_the_bond_strengths() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let base = ucs(d, "base", SPECIMEN, &material(60.0, 0.4, 20.0, 200.0));
+    let stiff = ucs(d, "stiff", SPECIMEN, &material(120.0, 0.4, 20.0, 200.0));
+    let strong = ucs(d, "strong", SPECIMEN, &material(60.0, 0.4, 40.0, 400.0));
+    let r = |a: &BTreeMap<String, f64>, b: &BTreeMap<String, f64>, k: &str| b[k] / a[k];
+    let nu = |a: &BTreeMap<String, f64>| a["poisson_ratio"];
+    let report = format!("base {base:?}\nstiff {stiff:?}\nstrong {strong:?}");
+    // Doubling Ep doubles E and leaves nu and the strength; doubling both bond strengths doubles
+    // the UCS and leaves E and nu. Not exactly: the contacts are Hertzian (their stiffness grows
+    // with the force, so a stronger rock meets stiffer contacts at failure), cracks come one by
+    // one on 353 grains, and the loading rate differs against the wave speed. Measured on this
+    // specimen: 1.93, +0.014, 1.07; 1.85, 0.98, +0.014 (docs/results.md, "Calibration").
+    assert!(
+        (r(&base, &stiff, "young_modulus_pa") - 2.0).abs() < 0.1,
+        "{report}"
+    );
+    assert!((nu(&stiff) - nu(&base)).abs() < 0.025, "{report}");
+    assert!((r(&base, &stiff, "ucs_pa") - 1.0).abs() < 0.12, "{report}");
+    assert!((r(&base, &strong, "ucs_pa") - 2.0).abs() < 0.25, "{report}");
+    assert!(
+        (r(&base, &strong, "young_modulus_pa") - 1.0).abs() < 0.04,
+        "{report}"
+    );
+    assert!((nu(&strong) - nu(&base)).abs() < 0.025, "{report}");
+}
+
+/// A calibration of E, nu and UCS on the tiny specimen.
+fn calibration_text(
+    name: &str,
+    targets: &BTreeMap<String, f64>,
+    start: &str,
+    budget: u32,
+) -> String {
+    format!(
+        "name: {name}\nseed: 1\n{FAST}{start}calibrate:\n  targets:\n    \
+         young_modulus: {{value: {e}}}\n    \
+         poisson_ratio: {{value: {nu}}}\n    \
+         ucs: {{value: {ucs}}}\n  free:\n    \
+         young_modulus: [10 GPa, 300 GPa]\n    stiffness_ratio: [0.05, 1.5]\n    \
+         tensile_strength: [2 MPa, 200 MPa]\n    shear_strength: [20 MPa, 2 GPa]\n  \
+         max_trials: {budget}\n  jobs: 1\n",
+        e = targets["young_modulus_pa"],
+        nu = targets["poisson_ratio"],
+        ucs = targets["ucs_pa"],
+    )
+}
+
+fn fitted(dir: &Path) -> BTreeMap<String, f64> {
+    let (v, status) = calibration::read_fitted(&dir.join("calibrate.h5")).unwrap();
+    assert_eq!(status, "converged");
+    v.into_iter().collect()
+}
+
+#[test]
+fn a_calibration_recovers_known_micro_parameters_and_resumes_after_a_kill() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    // The "laboratory": the model itself at known micro-parameters.
+    let truth = ucs(d, "truth", FAST, &material(70.0, 0.35, 25.0, 250.0));
+    // Start 30-50% off (the strengths keep their ratio: one strength target fixes one scale).
+    let start = material(100.0, 0.55, 35.0, 350.0);
+    let file = d.join("cal.yaml");
+    std::fs::write(&file, calibration_text("cal", &truth, &start, 15)).unwrap();
+    let out = Command::new(bin())
+        .args(["--threads", "1", "calibrate"])
+        .arg(&file)
+        .arg("--out")
+        .arg(d.join("a"))
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "{text}");
+    // Within the default tolerances (5% on E and UCS, 0.02 on nu) the parameters are known to
+    // about: Ep 10%, the strengths 10%, alpha 0.02 / |dnu/dalpha| (about 0.1).
+    let got = fitted(&d.join("a/cal"));
+    let rel = |k: &str, t: f64| (got[k] / t - 1.0).abs();
+    assert!(rel("material.young_modulus", 70e9) < 0.1, "{got:?}\n{text}");
+    assert!(
+        rel("material.tensile_strength", 25e6) < 0.1,
+        "{got:?}\n{text}"
+    );
+    assert!(
+        rel("material.shear_strength", 250e6) < 0.1,
+        "{got:?}\n{text}"
+    );
+    assert!(
+        (got["material.stiffness_ratio"] - 0.35).abs() < 0.1,
+        "{got:?}\n{text}"
+    );
+
+    // Killed once its first trial is archived (the whole process group, as Ctrl-C does, so the
+    // trial run under way dies too), then run again: the same trials, the same result.
+    let b = d.join("b");
+    let mut child = Command::new(bin())
+        .args(["--threads", "1", "-q", "calibrate"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&b)
+        .process_group(0)
+        .spawn()
+        .unwrap();
+    let first = b.join("cal/trials/runs/t01_ucs_s1/run.h5");
+    let t0 = std::time::Instant::now();
+    while !(first.exists() && h5::results_text(&first, "stop_reason").is_ok()) {
+        assert!(t0.elapsed().as_secs() < 120, "first trial never finished");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let group = format!("-{}", child.id());
+    run_ok(Command::new("kill").args(["-KILL", "--", &group]));
+    child.wait().unwrap();
+    assert!(!b.join("cal/calibrate.h5").exists());
+    run_ok(
+        Command::new(bin())
+            .args(["--threads", "1", "-q", "calibrate"])
+            .arg(&file)
+            .arg("--out")
+            .arg(&b),
+    );
+    let read = |p: &Path| (trial_params(p), fitted(p.parent().unwrap()));
+    let (pa, fa) = read(&d.join("a/cal/calibrate.h5"));
+    let n = pa.len();
+    let (pb, fb) = read(&b.join("cal/calibrate.h5"));
+    assert_eq!(pa, pb);
+    assert_eq!(fa, fb);
+
+    // A pipeline that names the calibration runs with the fitted values.
+    let run = d.join("use.yaml");
+    std::fs::write(
+        &run,
+        format!("name: use\nscene: ucs\n{FAST}material: {{calibration: cal.yaml}}\n"),
+    )
+    .unwrap();
+    run_ok(
+        Command::new(bin())
+            .args(["--threads", "1", "-q", "run"])
+            .arg(&run)
+            .arg("--out")
+            .arg(d.join("a")),
+    );
+    // It is the chosen trial's run again (the same pipeline but its name): the same UCS, bit for bit.
+    let used = h5::results_numbers(&d.join("a/use/run.h5")).unwrap()["ucs_pa"];
+    let chosen = h5::results_numbers(&d.join(format!("a/cal/trials/runs/t{n:02}_ucs_s1/run.h5")))
+        .unwrap()["ucs_pa"];
+    assert_eq!(used.to_bits(), chosen.to_bits(), "{used} vs {chosen}");
+}
+
+/// The trial parameters of a calibrate.h5 as h5py reads them (repr round-trips a float exactly).
+fn trial_params(p: &Path) -> Vec<Vec<f64>> {
+    let text = Command::new(python())
+        .arg("-c")
+        .arg(
+            "import h5py, sys\nf = h5py.File(sys.argv[1], 'r')\n\
+             for row in f['trials/params'][:]: print(' '.join(repr(float(x)) for x in row))",
+        )
+        .arg(p)
+        .output()
+        .unwrap();
+    assert!(
+        text.status.success(),
+        "{}",
+        String::from_utf8_lossy(&text.stderr)
+    );
+    String::from_utf8_lossy(&text.stdout)
+        .lines()
+        .map(|l| l.split(' ').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn a_target_out_of_reach_ends_with_the_target_the_best_value_and_the_bound() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("far.yaml");
+    std::fs::write(
+        &file,
+        format!(
+            "name: far\n{FAST}{}calibrate:\n  targets:\n    poisson_ratio: {{value: 0.49}}\n  \
+             free:\n    stiffness_ratio: [0.2, 1.0]\n  max_trials: 8\n",
+            material(70.0, 0.3, 25.0, 250.0)
+        ),
+    )
+    .unwrap();
+    let out = Command::new(bin())
+        .args(["--threads", "1", "calibrate"])
+        .arg(&file)
+        .arg("--out")
+        .arg(tmp.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("(unreachable)")
+            && err.contains("target poisson_ratio 0.4900 not reached (closest 0.")
+            && err.contains("stiffness_ratio at its lower bound 0.2"),
+        "{err}"
+    );
+    // The trials are archived all the same, the best of them chosen.
+    let (v, status) = calibration::read_fitted(&tmp.path().join("far/calibrate.h5")).unwrap();
+    assert_eq!(status, "unreachable");
+    assert_eq!(v[0].0, "material.stiffness_ratio");
+}
+
+#[test]
+fn w0_for_a_target_permeability_on_the_hexagonal_lattice_is_the_analytic_one() {
+    // Equal touching discs: k = w0^3 / (24 sqrt(3) r) (tests/flow.rs), so the w0 of a target k
+    // is (24 sqrt(3) r k)^(1/3). The calibration measures k by eq 5.12 on the permeameter.
+    const R: f64 = 1e-3;
+    let (nx, ny) = (120, 30);
+    let pack = lattice::hexagonal(nx, ny, R);
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    for x in &pack.position {
+        for a in 0..2 {
+            lo[a] = lo[a].min(x[a] - R);
+            hi[a] = hi[a].max(x[a] + R);
+        }
+    }
+    let measure = |w0: f64| -> f64 {
+        let yaml = format!(
+            "scene: permeability\nspecimen: {{width: {} m, height: {} m, rmin: 1 mm, rmax: 1 mm}}\n\
+             fluid: {{viscosity: 1 mPa.s, initial_aperture: {w0} m}}\n\
+             loading: {{max_steps: 100000, steady_tolerance: 1e-9}}\n",
+            hi[0] - lo[0],
+            hi[1] - lo[1]
+        );
+        let mut s = Scene::build(&pipeline(&yaml), &pack).expect("scene");
+        for _ in 0..5000 {
+            dempipe::integrate::step(&mut s).expect("step");
+            let f = s.flow.as_ref().unwrap();
+            if f.boundary_in > 0.0 && (f.boundary_in - f.boundary_out).abs() < 1e-9 * f.boundary_in
+            {
+                return s.reading().permeability;
+            }
+        }
+        panic!("no steady state at w0 = {w0}");
+    };
+    let k_target = 5.0 * 9.869_233e-16; // 5 mD
+                                        // Eq 5.12 divides by the nominal height, which includes the half-discs of the top and bottom
+                                        // rows that carry no flow: the honeycomb's height is (ny - 1) sqrt(3) r of it.
+    let flowing = (ny - 1) as f64 * 3f64.sqrt() * R / (hi[1] - lo[1]);
+    let exact = (24.0 * 3f64.sqrt() * R * k_target / flowing).cbrt();
+    let pr = Problem {
+        targets: vec![TargetSpec {
+            target: Target::Permeability,
+            value: k_target,
+            tolerance: 0.002,
+        }],
+        free: vec![FreeSpec {
+            param: Param::InitialAperture,
+            lo: 1e-7,
+            hi: 1e-4,
+        }],
+        start: vec![20e-6],
+    };
+    let mut h: Vec<Point> = Vec::new();
+    let w0 = loop {
+        match fit::next(&pr, &h) {
+            Next::Try(p) => {
+                assert!(h.len() < 4, "{h:?}");
+                let k = measure(p[0]);
+                h.push(Point {
+                    params: p,
+                    measured: vec![k],
+                });
+            }
+            Next::Converged => break h.last().unwrap().params[0],
+            other => panic!("{other:?}"),
+        }
+    };
+    let err = (w0 - exact).abs() / exact;
+    eprintln!(
+        "w0 {w0:e} m, analytic {exact:e} m ({:+.3}%), {} trials",
+        100.0 * (w0 / exact - 1.0),
+        h.len()
+    );
+    assert!(
+        err < 0.01,
+        "w0 {w0:e} m, analytic {exact:e} m ({:.2}%), {} trials",
+        100.0 * err,
+        h.len()
+    );
+    // And k follows w0^3 exactly on the lattice (every channel has w = w0).
+    let (k1, k2) = (h[0].measured[0], measure(0.5 * h[0].params[0]));
+    assert!((k1 / k2 - 8.0).abs() < 1e-6 * 8.0, "{k1:e} {k2:e}");
+}

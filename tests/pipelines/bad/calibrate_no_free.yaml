@@ -1,0 +1,4 @@
+# expect: calibrate.free: no free parameter
+calibrate:
+  targets:
+    young_modulus: {value: 69 GPa}
