@@ -17,6 +17,7 @@ pub mod integrate;
 pub mod neighbor;
 pub mod pack;
 pub mod physics;
+pub mod progress;
 pub mod protocol;
 pub mod record;
 pub mod scene;

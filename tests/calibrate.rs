@@ -17,7 +17,8 @@ use std::path::Path;
 use std::process::Command;
 
 /// A tiny UCS specimen (20 x 40 mm, 353 grains), deterministic for a seed: loaded at 0.4 m/s
-/// (10 /s) for the scalings, four times faster where only a fixed model is needed.
+/// (10 /s) for the scalings, four times faster where only a fixed model is needed (at 1.6 m/s
+/// the strength scaling reads UCS x 1.74 and E x 1.11: the rate, not the model's statics).
 const SPECIMEN: &str = "specimen: {width: 20 mm, height: 40 mm, rmin: 0.5 mm, rmax: 1.0 mm}
 platen: {young_modulus: 200 GPa, poisson_ratio: 0.3, friction: 0.5}
 loading: {velocity: 0.4 m/s, stop_below_peak: 0.6, max_strain: 0.01}
@@ -124,14 +125,24 @@ fn a_calibration_recovers_known_micro_parameters_and_resumes_after_a_kill() {
         .arg(d.join("a"))
         .output()
         .unwrap();
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let text = output_text(&out);
     assert!(out.status.success(), "{text}");
     // Within the default tolerances (5% on E and UCS, 0.02 on nu) the parameters are known to
     // about: Ep 10%, the strengths 10%, alpha 0.02 / |dnu/dalpha| (about 0.1).
+    // The archive follows schemas/ (read by h5py and h5dump).
+    let check = run_ok(
+        Command::new(python())
+            .arg(repo().join("tests/python/check_archive.py"))
+            .arg(d.join("a/cal"))
+            .args(["--calibration", "--h5dump"]),
+    );
+    assert!(check.contains(" 0 failed"), "{check}");
+    // calibrated.yaml is a pipeline ready to run.
+    run_ok(
+        Command::new(bin())
+            .arg("validate")
+            .arg(d.join("a/cal/calibrated.yaml")),
+    );
     let got = fitted(&d.join("a/cal"));
     let rel = |k: &str, t: f64| (got[k] / t - 1.0).abs();
     assert!(rel("material.young_modulus", 70e9) < 0.1, "{got:?}\n{text}");

@@ -58,6 +58,20 @@ fn shipped_pipelines_validate() {
             );
         }
     }
+    // And against the published JSON schema of a pipeline (PyYAML comes with Snakemake).
+    let check = "import glob, json, sys, jsonschema, yaml\n\
+                 s = json.load(open(sys.argv[1]))\n\
+                 for f in sorted(glob.glob(sys.argv[2] + '/*.yaml')):\n    \
+                 jsonschema.validate(yaml.safe_load(open(f)), s)\n\
+                 print('ok')";
+    let out = run_ok(
+        Command::new(python())
+            .arg("-c")
+            .arg(check)
+            .arg(repo().join("schemas/pipeline.schema.json"))
+            .arg(repo().join("pipelines")),
+    );
+    assert_eq!(out.trim(), "ok");
 }
 
 const TINY: &str = "name: tiny
@@ -108,11 +122,7 @@ fn check_archive(run_dir: &Path, flags: &[&str]) {
         .args(flags)
         .output()
         .unwrap();
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let text = output_text(&out);
     assert!(out.status.success(), "archive check failed:\n{text}");
     assert!(text.contains(" 0 failed"), "{text}");
 }

@@ -31,7 +31,12 @@ pub fn write(r: &Results, out: &Path, files: &[String]) -> Result<String, Analys
     );
     let _ = writeln!(t, "- pipeline SHA-256 `{}`", attr("pipeline_sha256"));
     for (k, v) in &a.inputs_sha256 {
-        let _ = writeln!(t, "- `{k}` SHA-256 `{v}`");
+        let what = if k.ends_with("calibrate.h5") {
+            "material from the calibration "
+        } else {
+            ""
+        };
+        let _ = writeln!(t, "- {what}`{k}` SHA-256 `{v}`");
     }
     let _ = writeln!(
         t,

@@ -453,22 +453,11 @@ pub fn run(cal: &Calibration, opt: &Options) -> Result<Outcome> {
     let pr = cal.problem();
     let t0 = std::time::Instant::now();
     let max = cal.params.max_trials as usize;
-    let bar = if opt.progress && !opt.quiet {
-        let b = indicatif::ProgressBar::with_draw_target(
-            Some(max as u64),
-            indicatif::ProgressDrawTarget::stderr_with_hz(4),
-        );
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "calibrate: {elapsed_precise} [{bar:30}] trial {pos}/{len} (at most) ETA {eta} {msg}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = crate::progress::bar(
+        opt.progress && !opt.quiet,
+        max as u64,
+        "calibrate: {elapsed_precise} [{bar:30}] trial {pos}/{len} (at most) ETA {eta} {msg}",
+    );
     let say = |line: String| {
         if opt.progress {
             bar.println(line);
@@ -722,8 +711,8 @@ fn draw_convergence(f: &CalibrationFile, path: &Path) -> Result<(), String> {
         .flatten()
         .copied()
         .filter(|v| v.is_finite())
-        .fold(1.0f64, f64::max)
-        * 1.5;
+        .fold(1.0f64, f64::max);
+    let hi = 10f64.powf((hi * 1.5).log10().ceil());
     let root = BitMapBackend::new(path, (800, 500)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let mut chart = ChartBuilder::on(&root)
@@ -767,6 +756,7 @@ fn draw_convergence(f: &CalibrationFile, path: &Path) -> Result<(), String> {
     }
     chart
         .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()

@@ -1,6 +1,7 @@
 //! `dempipe calibrate`: load the calibration file, run the trials (or find calibrate.h5 fresh)
 //! and report the fitted micro-parameters against the targets.
 
+use crate::calibrate::fit::shown;
 use crate::calibrate::{self, Calibration, Status};
 use crate::sweep::format_value;
 use anyhow::{bail, Result};
@@ -40,22 +41,26 @@ pub fn calibrate_cmd(
     }
     println!("{line}");
     for r in &f.free {
-        println!("  {} = {} {}", r.key, format_value(r.fitted), r.units);
+        if r.units == "1" {
+            println!("  {} = {}", r.key, format_value(r.fitted));
+        } else {
+            let (v, u) = (shown(&r.units, r.fitted), format_value(r.fitted));
+            println!("  {} = {v} ({u} {})", r.key, r.units);
+        }
     }
     if outcome.ran {
         let k = f.chosen_trial as usize - 1;
         for (i, t) in f.targets.iter().enumerate() {
             println!(
-                "  {}: {} {u} (target {} {u}, error {})",
+                "  {}: {} (target {}, error {})",
                 t.name,
-                format_value(f.measured[k][i]),
-                format_value(t.value),
+                shown(&t.units, f.measured[k][i]),
+                shown(&t.units, t.value),
                 if t.tolerance_kind == "absolute" {
-                    format_value(f.error[k][i])
+                    format!("{:+.4}", f.error[k][i])
                 } else {
                     format!("{:+.1}%", 100.0 * f.error[k][i])
-                },
-                u = t.units
+                }
             );
         }
     }

@@ -207,6 +207,18 @@ fn print_human(f: &Value) {
     for (k, v) in f["attributes"].as_object().into_iter().flatten() {
         println!("  @{k} = {}", short(v));
     }
+    // The archives a file was made from, one per line (a run's packing and calibration).
+    let inputs = f["attributes"]["inputs_sha256"]
+        .as_str()
+        .and_then(|t| serde_json::from_str::<Map<String, Value>>(t).ok());
+    for (name, sha) in inputs.iter().flatten() {
+        let what = if name.ends_with("calibrate.h5") {
+            "calibration"
+        } else {
+            "input"
+        };
+        println!("  {what}: {name} (sha256 {})", sha.as_str().unwrap_or("?"));
+    }
     for (k, v) in f["metadata"].as_object().into_iter().flatten() {
         println!("  {k} = {}", short(v));
     }

@@ -166,22 +166,11 @@ fn ensure_pack(pl: &Pipeline, force: bool, quiet: bool) -> Result<PathBuf> {
     let t = std::time::Instant::now();
     // A bar for packings that take more than a few seconds (shown on a terminal only).
     let estimate = pl.specimen.estimated_particles();
-    let bar = if quiet || pl.specimen.estimated_pack_seconds() < 2.0 {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let b = indicatif::ProgressBar::with_draw_target(
-            Some(estimate as u64),
-            indicatif::ProgressDrawTarget::stderr_with_hz(4),
-        );
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "pack: {elapsed_precise} [{bar:30}] about {pos}/{len} particles ETA {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        b
-    };
+    let bar = crate::progress::bar(
+        !quiet && pl.specimen.estimated_pack_seconds() >= 2.0,
+        estimate as u64,
+        "pack: {elapsed_precise} [{bar:30}] about {pos}/{len} particles ETA {eta}",
+    );
     let packing = pack::pack_reporting(&PackParams::of(pl), &|n| bar.set_position(n as u64))
         .with_context(|| format!("{}: specimen", pl.source_path.display()))?;
     bar.finish_and_clear();

@@ -45,6 +45,26 @@ pub fn sweep_cmd(a: &SweepArgs) -> Result<()> {
     }
     let mut failed = Vec::new();
     if !a.summarize {
+        // Calibrations the cells name are brought up to date once, before the cells start, so
+        // that parallel cells do not each refit them.
+        let mut seen: Vec<PathBuf> = Vec::new();
+        for c in &cells {
+            if let Some(path) = &c.pipeline.calibration {
+                if !seen.contains(path) {
+                    seen.push(path.clone());
+                    let cal = crate::calibrate::Calibration::load(path, Some(&layout.runs))?;
+                    crate::calibrate::run(
+                        &cal,
+                        &crate::calibrate::Options {
+                            jobs: a.jobs,
+                            quiet: a.quiet,
+                            progress: a.progress,
+                            force: false,
+                        },
+                    )?;
+                }
+            }
+        }
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         let jobs = a.jobs.unwrap_or((cores / sw.threads_per_run).max(1)).max(1);
         let outcome = run::run_cells(

@@ -15,7 +15,7 @@ use crate::protocol::{Reading, Stop};
 use crate::scene::Scene;
 use crate::scenes;
 use crate::state::ContactHistory;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -627,16 +627,10 @@ fn expected_steps(pl: &Pipeline, s: &Scene) -> u64 {
 }
 
 fn progress_bar(enabled: bool, total: u64, at: u64) -> ProgressBar {
-    if !enabled {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(4));
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] step {pos}/{len} ETA {eta} {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
+    let bar = crate::progress::bar(
+        enabled,
+        total,
+        "{elapsed_precise} [{bar:30}] step {pos}/{len} ETA {eta} {msg}",
     );
     bar.set_position(at);
     bar

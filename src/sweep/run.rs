@@ -5,7 +5,6 @@
 use super::{Cell, Sweep};
 use crate::config::{self, Pipeline};
 use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -164,19 +163,11 @@ pub fn run_cells(
         }
     }
     let total = todo.len() as u64;
-    let bar = if opt.progress && total > 0 {
-        let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr_with_hz(4));
-        b.set_style(
-            ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:30}] cells {pos}/{len} ETA {eta} {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let bar = crate::progress::bar(
+        opt.progress && total > 0,
+        total,
+        "{elapsed_precise} [{bar:30}] cells {pos}/{len} ETA {eta} {msg}",
+    );
     let say = |line: String| {
         if opt.progress {
             bar.println(line);

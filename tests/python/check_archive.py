@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Check a dempipe run directory against schemas/archive.schema.json.
 
-Usage: check_archive.py DIR [--dry] [--h5dump] [--mcap] [--schema FILE]
+Usage: check_archive.py DIR [--dry] [--h5dump] [--mcap] [--calibration] [--schema FILE]
 
   --dry     the scene is dry: run.h5 must have no /flow group
   --h5dump  also read run.h5 back with the h5dump tool (fails if it is missing)
   --mcap    also check DIR/run.mcap
+  --calibration  DIR is a calibration directory: check its calibrate.h5
 
 The list of groups, datasets, attributes and columns comes from the schema file;
 this script only knows how to check each kind of rule. Prints every failing check
@@ -163,9 +164,13 @@ def check_dataset_shape(rep, where, d, item, dims, dimensionless):
     """dtype, rank, symbolic sizes, units, description, chunking. Returns ok."""
     rep.check(bool(text(d.attrs.get("description"))), where,
               "missing or empty string attribute 'description'")
-    kind, size = NUMERIC[item["dtype"]]
-    ok = rep.check(d.dtype.kind == kind and d.dtype.itemsize == size, where,
-                   f"dtype {d.dtype}, expected {item['dtype']}")
+    if item["dtype"] == "string":
+        ok = rep.check(h5py.check_string_dtype(d.dtype) is not None, where,
+                       f"dtype {d.dtype}, expected strings")
+    else:
+        kind, size = NUMERIC[item["dtype"]]
+        ok = rep.check(d.dtype.kind == kind and d.dtype.itemsize == size, where,
+                       f"dtype {d.dtype}, expected {item['dtype']}")
     want = item["shape"]
     if rep.check(len(d.shape) == len(want), where, f"rank {len(d.shape)} {list(d.shape)}, "
                                                    f"expected {len(want)} {want}"):
@@ -271,8 +276,8 @@ def check_hdf5(rep, directory, fname, fspec, schema, opts):
     return dims, root
 
 
-def check_h5dump(rep, path, fspec):
-    """Read run.h5 back with the HDF5 command-line tool."""
+def check_h5dump(rep, path, fspec, steps=True):
+    """Read run.h5 (or, steps=False, another file's listing) back with the HDF5 command-line tool."""
     exe = shutil.which("h5dump")
     if not rep.check(exe, "h5dump", "h5dump not found on PATH (install hdf5-tools)"):
         return
@@ -282,6 +287,8 @@ def check_h5dump(rep, path, fspec):
             if item["required"]:
                 tag = f'{"GROUP" if item["kind"] == "group" else "DATASET"} "{item["path"].rsplit("/", 1)[-1]}"'
                 rep.check(tag in r.stdout, f"h5dump -H {path.name}", f"does not list {item['path']}")
+    if not steps:
+        return
     r = subprocess.run([exe, "-d", "/frames/step", str(path)], capture_output=True, text=True)
     where = f"h5dump -d /frames/step {path.name}"
     if not rep.check(r.returncode == 0 and 'DATASET "/frames/step"' in r.stdout, where,
@@ -491,6 +498,8 @@ def main(argv=None):
     ap.add_argument("--dry", action="store_true", help="assert run.h5 has no /flow group")
     ap.add_argument("--h5dump", action="store_true", help="also read run.h5 with h5dump")
     ap.add_argument("--mcap", action="store_true", help="also check run.mcap")
+    ap.add_argument("--calibration", action="store_true",
+                    help="DIR is a calibration directory (calibrate.h5)")
     ap.add_argument("--schema", type=Path, default=DEFAULT_SCHEMA, help="schema JSON file")
     opts = ap.parse_args(argv)
 
@@ -499,6 +508,19 @@ def main(argv=None):
     files = schema["files"]
     rep = Report()
     if not rep.check(opts.dir.is_dir(), str(opts.dir), "not a directory"):
+        return finish(rep)
+    if opts.calibration:
+        for n, s in schema["calibration_files"].items():
+            if n.startswith("$"):
+                continue
+            check_hdf5(rep, opts.dir, n, s, schema, opts)
+            for attr in ("status", "message"):
+                with h5py.File(opts.dir / n, "r") as f:
+                    rep.check(text(f.attrs.get(attr)) is not None, f"{n}:/@{attr}",
+                              "missing string attribute")
+        if opts.h5dump:
+            check_h5dump(rep, opts.dir / "calibrate.h5", schema["calibration_files"]["calibrate.h5"],
+                         steps=False)
         return finish(rep)
 
     found = {n: check_hdf5(rep, opts.dir, n, s, schema, opts)
