@@ -159,9 +159,25 @@ fn a_calibration_recovers_known_micro_parameters_and_resumes_after_a_kill() {
         "{got:?}\n{text}"
     );
 
-    // Killed once its first trial is archived (the whole process group, as Ctrl-C does, so the
-    // trial run under way dies too), then run again: the same trials, the same result.
+    // Killed during its last trial (the whole process group, as Ctrl-C does, so the trial run
+    // under way dies too), then run again: the same trials, the same result. To save time it
+    // starts from a copy of the first n - 2 trial runs, which it replays.
     let b = d.join("b");
+    let trials_a = trial_params(&d.join("a/cal/calibrate.h5")).len();
+    assert!(trials_a >= 3, "{trials_a} trials");
+    std::fs::create_dir_all(b.join("cal/trials/runs")).unwrap();
+    for k in 1..=trials_a - 2 {
+        let name = format!("t{k:02}_ucs_s1");
+        let (from, to) = (
+            d.join("a/cal/trials/runs").join(&name),
+            b.join("cal/trials/runs").join(&name),
+        );
+        std::fs::create_dir_all(&to).unwrap();
+        for f in std::fs::read_dir(&from).unwrap() {
+            let f = f.unwrap().path();
+            std::fs::copy(&f, to.join(f.file_name().unwrap())).unwrap();
+        }
+    }
     let mut child = Command::new(bin())
         .args(["--threads", "1", "-q", "calibrate"])
         .arg(&file)
@@ -170,10 +186,17 @@ fn a_calibration_recovers_known_micro_parameters_and_resumes_after_a_kill() {
         .process_group(0)
         .spawn()
         .unwrap();
-    let first = b.join("cal/trials/runs/t01_ucs_s1/run.h5");
+    let before_last = b.join(format!(
+        "cal/trials/runs/t{:02}_ucs_s1/run.h5",
+        trials_a - 1
+    ));
     let t0 = std::time::Instant::now();
-    while !(first.exists() && h5::results_text(&first, "stop_reason").is_ok()) {
-        assert!(t0.elapsed().as_secs() < 120, "first trial never finished");
+    while !(before_last.exists() && h5::results_text(&before_last, "stop_reason").is_ok()) {
+        assert!(
+            t0.elapsed().as_secs() < 120,
+            "trial {} never finished",
+            trials_a - 1
+        );
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
     let group = format!("-{}", child.id());

@@ -291,12 +291,16 @@ fn classify(edit: &[(&str, &str)]) -> Outcome {
 /// sand and breaks down at a lower pressure on the same packing.
 #[test]
 fn small_low_mobility_cell_fractures_along_sigma_max_and_more_mobility_breaks_down_lower() {
-    let lf = classify(&[("  thesis_rate: 10\n", "  thesis_rate: 1\n")]);
+    // The two runs at once, one core each.
+    let (lf, ce) = std::thread::scope(|s| {
+        let lf = s.spawn(|| classify(&[("  thesis_rate: 10\n", "  thesis_rate: 1\n")]));
+        let ce = s.spawn(|| classify_100md_q1("  viscosity: 10 mPa.s\n"));
+        (lf.join().unwrap(), ce.join().unwrap())
+    });
     assert!(
         ["LF", "BF"].contains(&lf.pattern.as_str()) && lf.angle_deg <= 20.0,
         "{lf:?}"
     );
-    let ce = classify_100md_q1("  viscosity: 10 mPa.s\n");
     assert!(ce.peak_pa < lf.peak_pa, "{ce:?} against {lf:?}");
 }
 
