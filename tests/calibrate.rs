@@ -66,7 +66,7 @@ fn e_scales_with_ep_and_the_strengths_with_the_bond_strengths() {
     // the UCS and leaves E and nu. Not exactly: the contacts are Hertzian (their stiffness grows
     // with the force, so a stronger rock meets stiffer contacts at failure), cracks come one by
     // one on 353 grains, and the loading rate differs against the wave speed. Measured on this
-    // specimen: 1.93, +0.014, 1.07; 1.85, 0.98, +0.014 (docs/results.md, "Calibration").
+    // specimen: 1.93, +0.014, 1.07; 1.85, 0.98, +0.014 (docs/physics.md, "Calibration").
     assert!(
         (r(&base, &stiff, "young_modulus_pa") - 2.0).abs() < 0.1,
         "{report}"
