@@ -2,7 +2,7 @@
 //! library; replay, older archives, the Python example, and stress fields against analytic
 //! solutions (uniform compression, Kirsch's plate with a hole).
 
-mod common;
+use crate::common;
 
 use common::{bin, python, repo};
 use dempipe::analyse::{self, input};

@@ -1,7 +1,7 @@
 //! End to end through the binary: bad pipelines, pack -> run -> inspect, archives checked against
 //! `schemas/` by the real Python readers, thread-count determinism and resume.
 
-mod common;
+use crate::common;
 use common::*;
 use std::path::Path;
 use std::process::Command;

@@ -6,7 +6,7 @@
 //! The read-only and full file systems are small tmpfs mounts made by the test, which needs root
 //! (as the test machines run); without it the test fails saying so.
 
-mod common;
+use crate::common;
 use common::*;
 use std::path::Path;
 use std::process::{Command, Output};

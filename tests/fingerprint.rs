@@ -1,9 +1,10 @@
 //! Archive fingerprints: one small run of every scene, hashed through the real readers and
 //! compared with `tests/fingerprints.txt`. A change meant to keep the results (a restructuring,
 //! a faster kernel) must leave every line equal; a change meant to alter them re-blesses the file
-//! with `DEMPIPE_BLESS=1 cargo test --release --test fingerprint` and says so in its commit.
+//! with `DEMPIPE_BLESS=1 cargo test --release --test integration fingerprint::` and says so in
+//! its commit.
 
-mod common;
+use crate::common;
 
 use common::{bin, python, repo, run_ok};
 use std::collections::BTreeMap;

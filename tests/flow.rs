@@ -1,7 +1,7 @@
 //! The pore-network fluid against analytic results: lattice permeability, exact mass balance
 //! across network rebuilds, saturation, implicit against explicit, the pressure force on a ring.
 
-mod common;
+use crate::common;
 
 use common::{pipeline, Lcg};
 use dempipe::config::{FluidSolver, Injection};

@@ -1,7 +1,7 @@
 //! Physics against analytic solutions: two-particle spring periods, bond strength and crack
 //! classification, energy conservation, the stable time step and the guard.
 
-mod common;
+use crate::common;
 use common::*;
 use dempipe::integrate;
 use dempipe::pack::lattice;

@@ -2,7 +2,7 @@
 //! strain rate, a roll-back leaves no trace, a brittle specimen turns back (Class II) under
 //! radial control and not under axial control.
 
-mod common;
+use crate::common;
 
 use common::{bin, python, run_ok};
 use std::path::Path;

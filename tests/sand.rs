@@ -1,7 +1,7 @@
 //! The unconsolidated-sand model (thesis chapter 6): the reforming sand bond (eqs 6.1-6.7), the
 //! casing that lets fluid out only through its slit, and the spring-supported walls.
 
-mod common;
+use crate::common;
 use common::*;
 use dempipe::integrate;
 use dempipe::pack::{self, PackParams, Packing};

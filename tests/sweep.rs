@@ -2,7 +2,7 @@
 //! summary read back by the Python readers, resumption, bad sweep files, and the emitted Snakemake
 //! workflow run by the real `snakemake`.
 
-mod common;
+use crate::common;
 use common::*;
 use serde_json::Value;
 use std::collections::BTreeMap;

@@ -31,6 +31,8 @@ pub struct Problem {
     pub free: Vec<FreeSpec>,
     /// Start value of each free parameter, in `free` order [SI].
     pub start: Vec<f64>,
+    /// Sand: Hertz contacts, so E follows Ep only nearly one for one (learnt, not fixed).
+    pub granular: bool,
 }
 
 /// One trial: its parameters (in `free` order) and the measured macro-properties (in `targets`
@@ -59,6 +61,9 @@ const MAX_STEP: f64 = 1.0986;
 const MIN_STEP: f64 = 0.01;
 /// A typical step of a trial [ln units], the scale of the priors' weight.
 const TYPICAL_STEP: f64 = 0.3;
+/// Trials in a row that do not beat the best one before the fit gives up: the targets are then
+/// beyond these parameters (a saturating property) or within the trials' scatter.
+const STALL: usize = 4;
 
 /// Coordinates of the solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -151,6 +156,10 @@ fn lattice_nu_slope(alpha: f64) -> f64 {
     -4.0 * alpha / (3.0 + alpha).powi(2)
 }
 
+/// Slope of the friction angle against ln mu at the start [rad]: a 2D assembly of discs
+/// saturates near 25-30 deg however rough its grains (rolling takes over), so the prior is small.
+const FRICTION_ANGLE_SLOPE: f64 = 0.07;
+
 fn prior(pr: &Problem, coords: &[Coord], z0: &[f64]) -> Vec<Vec<Entry>> {
     let alpha0 = coords
         .iter()
@@ -171,8 +180,41 @@ fn prior(pr: &Problem, coords: &[Coord], z0: &[f64]) -> Vec<Vec<Entry>> {
             coords
                 .iter()
                 .map(|c| match (t.target, *c) {
+                    // Linear bonds: E scales exactly with Ep. Hertz contacts: nearly (2D Hertz
+                    // is linear in 1/Ep up to a logarithm), so the slope is learnt from 1.
                     (Target::YoungModulus, Coord::LnParam(Param::YoungModulus)) => {
-                        Entry::Fixed(1.0)
+                        if pr.granular {
+                            Entry::Learnt(1.0)
+                        } else {
+                            Entry::Fixed(1.0)
+                        }
+                    }
+                    (Target::FrictionAngle, Coord::LnParam(Param::Friction)) => {
+                        Entry::Learnt(FRICTION_ANGLE_SLOPE)
+                    }
+                    // Cohesion (absolute, in Pa): assumed to grow with what binds and
+                    // interlocks the grains, in proportion to the target.
+                    (Target::Cohesion, Coord::LnParam(Param::Friction)) => {
+                        Entry::Learnt(0.3 * t.value)
+                    }
+                    (
+                        Target::Cohesion,
+                        Coord::LnParam(
+                            Param::BondMaxStress | Param::TensileStrength | Param::ShearStrength,
+                        )
+                        | Coord::StrengthScale,
+                    ) => {
+                        Entry::Learnt(0.5 * t.value)
+                    }
+                    // The peak of a granular assembly is a matter of forces, not stiffness,
+                    // except through the overlaps: learnt from 0.
+                    (Target::FrictionAngle | Target::Cohesion, _) => Entry::Learnt(0.0),
+                    (Target::YoungModulus, Coord::LnParam(Param::Friction)) => Entry::Learnt(0.1),
+                    (Target::PoissonRatio, Coord::LnParam(Param::Friction)) => Entry::Learnt(0.0),
+                    (s, Coord::LnParam(Param::Friction | Param::BondMaxStress))
+                        if is_strength(s) =>
+                    {
+                        Entry::Learnt(0.1)
                     }
                     (Target::YoungModulus, Coord::LnParam(Param::StiffnessRatio)) => {
                         Entry::Learnt(0.2)
@@ -310,16 +352,27 @@ impl Model {
 fn trust_radius(pr: &Problem, history: &[Point]) -> f64 {
     let mut r = 2f64.ln();
     let mut best = f64::INFINITY;
+    let mut best_params: &[f64] = &[];
     for (k, p) in history.iter().enumerate() {
         let s = score(pr, &p.measured);
         if k > 0 {
             r = if s < best {
                 (1.5 * r).min(MAX_STEP)
             } else {
-                (0.5 * r).max(MIN_STEP)
+                // Half the step that failed, not just half the radius: a step shorter than
+                // the radius would otherwise be tried again and again.
+                let step = p
+                    .params
+                    .iter()
+                    .zip(best_params)
+                    .fold(0.0f64, |m, (a, b)| m.max((a / b).ln().abs()));
+                (0.5 * r.min(step)).max(MIN_STEP)
             };
         }
-        best = best.min(s);
+        if s < best {
+            best = s;
+            best_params = &p.params;
+        }
     }
     r
 }
@@ -424,6 +477,15 @@ pub fn next(pr: &Problem, history: &[Point]) -> Next {
     }
     // Step from the best trial so far, within the trust region the trials have earned.
     let base = best(pr, history).unwrap_or(history.len() - 1);
+    if history.len() - 1 - base >= STALL {
+        return Next::Unreachable(format!(
+            "{}; none of the last {STALL} trials improved on trial {} (the targets may be beyond \
+             what these free parameters give, or within the scatter of the trials: more seeds \
+             or a larger specimen scatter less)",
+            missed(pr, history),
+            base + 1
+        ));
+    }
     let last = &history[base];
     let model = Model::build(pr, history, base);
     let radius = trust_radius(pr, history);
@@ -457,7 +519,7 @@ pub fn next(pr: &Problem, history: &[Point]) -> Next {
         for (&j, d) in cols.iter().zip(step) {
             dz[j] = d;
         }
-        limit_step(&model, &mut dz, radius);
+        limit_step(&model, &mut dz, radius, history.len() - 1 > base);
         let wanted: Vec<f64> = z.iter().zip(&dz).map(|(a, b)| a + b).collect();
         let raw = to_params(pr, coords, &wanted, &last.params);
         let mut params = raw.clone();
@@ -528,12 +590,14 @@ pub fn next(pr: &Problem, history: &[Point]) -> Next {
     Next::Try(params)
 }
 
-/// Scale the coordinates with learnt entries so that none moves more than `radius` (the known
-/// scalings are exact and are not held back).
-fn limit_step(model: &Model, dz: &mut [f64], radius: f64) {
+/// Scale the coordinates with learnt entries so that none moves more than `radius`; the known
+/// scalings are exact and are not held back, unless a step from this base has failed already
+/// (`all`): then the model does not behave as they say (a loading too fast for the statics,
+/// scatter), and the step they give would only be tried again.
+fn limit_step(model: &Model, dz: &mut [f64], radius: f64, all: bool) {
     let learnt: Vec<bool> = (0..dz.len())
         .map(|j| {
-            model
+            all || model
                 .jac
                 .iter()
                 .any(|row| matches!(row[j], Entry::Learnt(_)))
@@ -575,6 +639,7 @@ pub fn shown(units: &str, v: f64) -> String {
         "Pa" => format!("{:.4} MPa", v / 1e6),
         "m2" => format!("{:.4} mD", v / 9.869_233e-16),
         "m" => format!("{:.4} um", v * 1e6),
+        "rad" => format!("{:.2} deg", v.to_degrees()),
         _ => format!("{v:.4}"),
     }
 }
@@ -585,7 +650,13 @@ fn moved_by(c: Coord, t: Target) -> bool {
         Coord::LnParam(Param::YoungModulus) => t == Target::YoungModulus,
         Coord::LnParam(Param::StiffnessRatio) => t == Target::PoissonRatio,
         Coord::LnParam(Param::InitialAperture) => t == Target::Permeability,
-        Coord::LnParam(_) | Coord::StrengthScale | Coord::StrengthRatio => is_strength(t),
+        Coord::LnParam(Param::Friction) => {
+            matches!(t, Target::FrictionAngle | Target::Cohesion) || is_strength(t)
+        }
+        Coord::LnParam(Param::BondMaxStress) => t == Target::Cohesion,
+        Coord::LnParam(_) | Coord::StrengthScale | Coord::StrengthRatio => {
+            is_strength(t) || t == Target::Cohesion
+        }
     }
 }
 
@@ -684,7 +755,53 @@ mod tests {
                 free(Param::ShearStrength, 1e6, 1e10),
             ],
             start,
+            granular: false,
         }
+    }
+
+    /// A stand-in sand: E = 0.25 Ep^0.97 mu^0.03 (about 100 MPa at Ep 500 MPa), and a friction
+    /// angle that saturates with the grains' friction, 30 deg (1 - exp(-mu / 0.4)), and drifts
+    /// slightly with Ep.
+    fn sand(p: &[f64]) -> Vec<f64> {
+        let (ep, mu) = (p[0], p[1]);
+        vec![
+            0.25 * ep.powf(0.97) * mu.powf(0.03),
+            30f64.to_radians() * (1.0 - (-mu / 0.4).exp()) + 0.002 * (ep / 5e8).ln(),
+        ]
+    }
+
+    fn sand_problem(phi_deg: f64) -> Problem {
+        Problem {
+            targets: vec![
+                spec(Target::YoungModulus, 108.6e6, 0.1),
+                spec(Target::FrictionAngle, phi_deg.to_radians(), 1f64.to_radians()),
+            ],
+            free: vec![
+                free(Param::YoungModulus, 1e7, 1e10),
+                free(Param::Friction, 0.05, 10.0),
+            ],
+            start: vec![500e6, 0.5],
+            granular: true,
+        }
+    }
+
+    #[test]
+    fn fits_a_sand_friction_angle_on_the_saturating_curve() {
+        let (end, h) = run(&sand_problem(26.0), sand, 30);
+        assert_eq!(end, Next::Converged, "{h:#?}");
+        eprintln!("stand-in sand: {} trials", h.len());
+        assert!(h.len() <= 8, "{} trials", h.len());
+    }
+
+    #[test]
+    fn a_friction_angle_beyond_the_saturation_ends_unreachable_naming_it() {
+        let (end, h) = run(&sand_problem(33.0), sand, 30);
+        let Next::Unreachable(m) = &end else {
+            panic!("{end:?} after {} trials", h.len())
+        };
+        assert!(m.contains("target friction_angle 33.00 deg not reached"), "{m}");
+        assert!(h.len() <= 15, "{} trials: {m}", h.len());
+        eprintln!("{} trials: {m}", h.len());
     }
 
     fn run(pr: &Problem, model: impl Fn(&[f64]) -> Vec<f64>, budget: usize) -> (Next, Vec<Point>) {
@@ -748,6 +865,7 @@ mod tests {
             targets: vec![spec(Target::Permeability, 5e-15, 0.01)],
             free: vec![free(Param::InitialAperture, 1e-7, 1e-3)],
             start: vec![1e-5],
+            granular: false,
         };
         let (end, h) = run(&pr, |p| vec![24.0 * p[0].powi(3)], 5);
         assert_eq!(end, Next::Converged);

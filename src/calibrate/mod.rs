@@ -11,7 +11,11 @@ pub mod fit;
 use crate::archive::calibration::{self, CalibrationFile, FreeRow, RunRow, TargetRow};
 use crate::archive::{h5, Provenance};
 use crate::config::calibrate::Tolerance;
-use crate::config::{self, CalibrateParams, MaterialParams, Param, Pipeline, SceneKind};
+use crate::config::calibrate::Test;
+use crate::config::{
+    self, BondKind, CalibrateParams, MaterialParams, Param, Pipeline, SceneKind, Target,
+};
+use crate::protocol::measure;
 use crate::sweep::run::{self as cells, Layout, Prepared};
 use crate::sweep::yaml::{self, Node};
 use crate::sweep::{format_value, Cell};
@@ -43,9 +47,13 @@ impl Status {
 
 /// A calibration file, loaded.
 pub struct Calibration {
+    /// With the material of `upstream` (its fitted values once it is fresh) when it names one.
     pub pipeline: Pipeline,
     pub params: CalibrateParams,
     tree: Node,
+    /// The calibration this one starts from (`material.calibration`): for example w0 fitted on
+    /// the sand whose mechanics another calibration fitted.
+    upstream: Option<Box<Calibration>>,
 }
 
 pub struct Options {
@@ -64,11 +72,30 @@ pub struct Outcome {
     pub file: CalibrationFile,
     /// False when calibrate.h5 was fresh and nothing ran.
     pub ran: bool,
+    /// The calibration's material with the fitted values: what a pipeline naming it runs with.
+    pub material: MaterialParams,
 }
 
 impl Calibration {
-    /// Load a calibration file; `out` overrides its output root.
+    /// Load a calibration file; `out` overrides its output root. A calibration it starts from
+    /// is loaded too, and its fitted material taken when its calibrate.h5 is fresh (else its
+    /// start material; [`run`] brings it up to date first and loads this one again).
     pub fn load(path: &Path, out: Option<&Path>) -> Result<Calibration> {
+        Calibration::load_chain(path, out, &mut Vec::new())
+    }
+
+    fn load_chain(path: &Path, out: Option<&Path>, chain: &mut Vec<PathBuf>) -> Result<Calibration> {
+        let me = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        if chain.contains(&me) {
+            let names: Vec<String> = chain.iter().map(|p| p.display().to_string()).collect();
+            bail!(
+                "{}: material.calibration: the calibrations name each other in a circle ({} -> {})",
+                path.display(),
+                names.join(" -> "),
+                path.display()
+            );
+        }
+        chain.push(me);
         let mut pipeline = config::load(path).map_err(|errors| {
             let list: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
             anyhow!(
@@ -88,13 +115,68 @@ impl Calibration {
                 path.display()
             );
         };
-        let tree =
+        let mut tree =
             yaml::parse(&pipeline.source_text).map_err(|m| anyhow!("{}: {m}", path.display()))?;
+        let mut params = params;
+        let mut upstream = None;
+        if let Some(up_path) = pipeline.calibration.clone() {
+            let up = Calibration::load_chain(&up_path, Some(&pipeline.output), chain)
+                .with_context(|| format!("{}: material.calibration", path.display()))?;
+            let fitted = if up.is_fresh() {
+                calibration::read_fitted(&up.archive_path())?.0
+            } else {
+                Vec::new()
+            };
+            let (material, node) = up.material_with(&fitted)?;
+            pipeline.material = material;
+            tree.set("material", node).map_err(|m| anyhow!(m))?;
+            params.granular = pipeline.material.bond == BondKind::Sand;
+            for f in &params.free {
+                let v = f.param.get(&pipeline.material, pipeline.fluid.as_ref());
+                if f.param.pipeline_key().starts_with("material.") && !(f.lo..=f.hi).contains(&v)
+                {
+                    bail!(
+                        "{}: calibrate.free.{}: the calibration starts from {} {u} (the material \
+                         of {}), outside the bounds [{}, {}] {u}",
+                        path.display(),
+                        f.param.key(),
+                        format_value(v),
+                        up_path.display(),
+                        format_value(f.lo),
+                        format_value(f.hi),
+                        u = f.param.units()
+                    );
+                }
+            }
+            upstream = Some(Box::new(up));
+        }
+        chain.pop();
         Ok(Calibration {
             pipeline,
             params,
             tree,
+            upstream,
         })
+    }
+
+    /// The material with fitted `values` (pipeline key, SI) laid over it, typed and as YAML.
+    fn material_with(&self, values: &[(String, f64)]) -> Result<(MaterialParams, Node)> {
+        let mut m = self.pipeline.material.clone();
+        let mut node = self
+            .tree
+            .get("material")
+            .cloned()
+            .unwrap_or(Node::Map(Vec::new()));
+        for (key, v) in values {
+            let Some(p) = Param::from_pipeline_key(key) else {
+                bail!("{}: unknown fitted key {key}", self.archive_path().display());
+            };
+            if let Some(k) = key.strip_prefix("material.") {
+                p.set(&mut m, None, *v);
+                node.set(k, Node::Float(*v)).map_err(|e| anyhow!(e))?;
+            }
+        }
+        Ok((m, node))
     }
 
     /// `<output>/<name>/`.
@@ -111,27 +193,16 @@ impl Calibration {
             .params
             .free
             .iter()
-            .map(|f| self.value_of(f.param))
+            .map(|f| {
+                f.param
+                    .get(&self.pipeline.material, self.pipeline.fluid.as_ref())
+            })
             .collect();
         Problem {
             targets: self.params.targets.clone(),
             free: self.params.free.clone(),
             start,
-        }
-    }
-
-    fn value_of(&self, p: Param) -> f64 {
-        let m = &self.pipeline.material;
-        match p {
-            Param::YoungModulus => m.young_modulus,
-            Param::StiffnessRatio => m.stiffness_ratio,
-            Param::TensileStrength => m.tensile_strength,
-            Param::ShearStrength => m.shear_strength,
-            Param::InitialAperture => self
-                .pipeline
-                .fluid
-                .as_ref()
-                .map_or(0.0, |f| f.initial_aperture),
+            granular: self.params.granular,
         }
     }
 
@@ -151,12 +222,19 @@ impl Calibration {
     }
 
     fn provenance(&self) -> Provenance {
-        Provenance::new(
+        let mut p = Provenance::new(
             "dempipe.calibrate",
             &self.pipeline.source_text,
             self.pipeline.seed,
             &self.config_text(),
-        )
+        );
+        if let Some(up) = &self.upstream {
+            if let Ok(sha) = crate::archive::file_sha256(&up.archive_path()) {
+                p.inputs
+                    .insert(format!("{}/calibrate.h5", up.pipeline.name), sha);
+            }
+        }
+        p
     }
 
     /// Whether calibrate.h5 exists and was made from this file as it is now.
@@ -168,13 +246,8 @@ impl Calibration {
     }
 
     /// The pipeline text of one run of a trial.
-    fn trial_text(
-        &self,
-        name: &str,
-        scene: SceneKind,
-        seed: u64,
-        params: &[f64],
-    ) -> Result<String> {
+    fn trial_text(&self, name: &str, test: Test, seed: u64, params: &[f64]) -> Result<String> {
+        let scene = test.scene();
         let mut t = self.tree.clone();
         for key in ["calibrate", "analyse", "scene"] {
             t.remove(key);
@@ -201,6 +274,10 @@ impl Calibration {
             set(&mut t, "specimen.shape", Node::Str("disc".into()))?;
             set(&mut t, "specimen.diameter", Node::Float(width))?;
         }
+        if let Some(p) = self.params.confining_of(test) {
+            set(&mut t, "loading.confining_x", Node::Float(p))?;
+            set(&mut t, "loading.confining_y", Node::Float(p))?;
+        }
         if !scene.has_fluid() {
             t.remove("fluid");
         }
@@ -221,12 +298,12 @@ impl Calibration {
     pub fn check(&self) -> Result<()> {
         let start = self.problem().start;
         let mut problems = Vec::new();
-        for scene in self.params.scenes() {
-            let text = self.trial_text("check", scene, self.params.seeds[0], &start)?;
+        for test in self.params.tests() {
+            let text = self.trial_text("check", test, self.params.seeds[0], &start)?;
             let label = format!(
                 "{} (its {} trial run)",
                 self.pipeline.source_path.display(),
-                scene.name()
+                test.name()
             );
             if let Err(errors) = config::parse(&text, Path::new(&label)) {
                 problems.extend(errors.iter().map(|e| e.to_string()));
@@ -263,14 +340,14 @@ impl Calibration {
         layout: &Layout,
         k: usize,
         params: &[f64],
-    ) -> Result<Vec<(SceneKind, u64, Prepared)>> {
+    ) -> Result<Vec<(Test, u64, Prepared)>> {
         std::fs::create_dir_all(&layout.cells)
             .with_context(|| format!("cannot create {}", layout.cells.display()))?;
         let mut out = Vec::new();
-        for scene in self.params.scenes() {
+        for test in self.params.tests() {
             for &seed in &self.params.seeds {
-                let name = format!("t{k:02}_{}_s{seed}", scene.name());
-                let text = self.trial_text(&name, scene, seed, params)?;
+                let name = format!("t{k:02}_{}_s{seed}", test.name());
+                let text = self.trial_text(&name, test, seed, params)?;
                 let yaml_path = layout.cells.join(format!("{name}.yaml"));
                 if std::fs::read_to_string(&yaml_path).map_or(true, |t| t != text) {
                     std::fs::write(&yaml_path, &text)
@@ -281,14 +358,14 @@ impl Calibration {
                     anyhow!(
                         "{}: trial {k} ({}, seed {seed}) is not a valid pipeline:\n  {}",
                         self.pipeline.source_path.display(),
-                        scene.name(),
+                        test.name(),
                         list.join("\n  ")
                     )
                 })?;
                 pl.output = layout.runs.clone();
-                reuse_packing(layout, &pl, scene, seed);
+                reuse_packing(layout, &pl, test, seed);
                 out.push((
-                    scene,
+                    test,
                     seed,
                     Prepared {
                         cell: Cell {
@@ -307,7 +384,7 @@ impl Calibration {
 
 /// A trial's packing depends on the seed and the specimen only: start from an earlier trial's
 /// pack.h5 (its hash decides whether it is still fresh, so a wrong copy is rebuilt, not used).
-fn reuse_packing(layout: &Layout, pl: &Pipeline, scene: SceneKind, seed: u64) {
+fn reuse_packing(layout: &Layout, pl: &Pipeline, test: Test, seed: u64) {
     let dir = pl.run_dir();
     let target = dir.join("pack.h5");
     if target.exists() {
@@ -315,7 +392,7 @@ fn reuse_packing(layout: &Layout, pl: &Pipeline, scene: SceneKind, seed: u64) {
     }
     let first = layout
         .runs
-        .join(format!("t01_{}_s{seed}", scene.name()))
+        .join(format!("t01_{}_s{seed}", test.name()))
         .join("pack.h5");
     if first.exists() && std::fs::create_dir_all(&dir).is_ok() {
         let _ = std::fs::copy(first, target);
@@ -360,15 +437,30 @@ fn evaluate(
         );
     }
     let targets = &cal.params.targets;
-    let mut rows = Vec::new();
-    for (scene, seed, p) in &runs {
+    let granular = cal.params.granular;
+    let mut results = Vec::new();
+    for (_, _, p) in &runs {
         let file = p.run_dir().join("run.h5");
-        let nums = h5::results_numbers(&file).with_context(|| format!("trial {k}"))?;
+        results.push(h5::results_numbers(&file).with_context(|| format!("trial {k}"))?);
+    }
+    // Each target per seed, from the runs of that seed that measure it.
+    let of_seed = |seed: u64, t: Target| {
+        measure(t, granular, |test, key| {
+            runs.iter()
+                .zip(&results)
+                .find(|((rt, rs, _), _)| *rt == test && *rs == seed)
+                .and_then(|(_, nums)| nums.get(key).copied())
+                .unwrap_or(f64::NAN)
+        })
+    };
+    let mut rows = Vec::new();
+    for ((test, seed, p), nums) in runs.iter().zip(&results) {
+        let file = p.run_dir().join("run.h5");
         let measured = targets
             .iter()
             .map(|t| {
-                if t.target.scene() == *scene {
-                    nums.get(t.target.result()).copied().unwrap_or(f64::NAN)
+                if t.target.tests(granular).contains(test) {
+                    of_seed(*seed, t.target)
                 } else {
                     f64::NAN
                 }
@@ -376,7 +468,7 @@ fn evaluate(
             .collect();
         rows.push(RunRow {
             trial: k as u32,
-            test: scene.name().into(),
+            test: test.name().into(),
             seed: *seed,
             measured,
             stop_kind: h5::results_text(&file, "stop_kind").unwrap_or_default(),
@@ -386,12 +478,12 @@ fn evaluate(
     }
     let measured = targets
         .iter()
-        .enumerate()
-        .map(|(i, t)| {
-            let v: Vec<f64> = rows
+        .map(|t| {
+            let v: Vec<f64> = cal
+                .params
+                .seeds
                 .iter()
-                .filter(|r| r.test == t.target.scene().name())
-                .map(|r| r.measured[i])
+                .map(|s| of_seed(*s, t.target))
                 .collect();
             mean(&v)
         })
@@ -403,6 +495,29 @@ fn evaluate(
         },
         rows,
     ))
+}
+
+/// A target from the `/results` numbers of one seed's runs (`get(test, key)`, NaN if absent):
+/// one number of one run, or for the friction angle and the cohesion the Mohr-Coulomb line
+/// through the peaks of the biaxial pair.
+fn measure(t: Target, granular: bool, get: impl Fn(Test, &str) -> f64) -> f64 {
+    match t.result() {
+        Some(key) => get(t.tests(granular)[0], key),
+        None => {
+            let peak = |test| {
+                (
+                    get(test, "confining_at_peak_pa"),
+                    get(test, "peak_axial_stress_pa"),
+                )
+            };
+            let mc = measure::mohr_coulomb(peak(Test::BiaxialLow), peak(Test::BiaxialHigh));
+            match (t, mc) {
+                (Target::FrictionAngle, Some(m)) => m.friction_angle,
+                (Target::Cohesion, Some(m)) => m.cohesion,
+                _ => f64::NAN,
+            }
+        }
+    }
 }
 
 /// One line per trial: the measured targets and the worst error.
@@ -424,8 +539,34 @@ fn trial_line(cal: &Calibration, pr: &Problem, k: usize, p: &Point) -> String {
     s
 }
 
-/// Run the calibration (or find calibrate.h5 fresh) and write calibrate.h5 and calibrated.yaml.
+/// Run the calibration (or find calibrate.h5 fresh) and write calibrate.h5 and calibrated.yaml,
+/// after the calibration it starts from, when that one is missing or stale.
 pub fn run(cal: &Calibration, opt: &Options) -> Result<Outcome> {
+    if let Some(up) = &cal.upstream {
+        if !up.is_fresh() {
+            if !opt.quiet {
+                eprintln!(
+                    "calibrate: {} starts from {}, which is missing or stale: calibrating it first",
+                    cal.pipeline.source_path.display(),
+                    up.archive_path().display()
+                );
+            }
+            let done = run(
+                up,
+                &Options {
+                    force: false,
+                    ..*opt
+                },
+            )?;
+            warn_unconverged(&done, opt);
+            if !up.is_fresh() {
+                bail!("{}: not fresh after calibrating", up.archive_path().display());
+            }
+            // This one was loaded with the old material: load it again.
+            let again = Calibration::load(&cal.pipeline.source_path, Some(&cal.pipeline.output))?;
+            return run(&again, opt);
+        }
+    }
     let dir = cal.dir();
     let path = cal.archive_path();
     if !opt.force && cal.is_fresh() {
@@ -435,12 +576,14 @@ pub fn run(cal: &Calibration, opt: &Options) -> Result<Outcome> {
             "unreachable" => Status::Unreachable,
             _ => Status::Budget,
         };
+        let material = fitted_material(cal, &file)?;
         return Ok(Outcome {
             status,
             message: file.message.clone(),
             path,
             file,
             ran: false,
+            material,
         });
     }
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
@@ -559,13 +702,32 @@ pub fn run(cal: &Calibration, opt: &Options) -> Result<Outcome> {
     if let Err(e) = draw_convergence(&file, &dir.join("convergence.png")) {
         say(format!("calibrate: no convergence figure: {e}"));
     }
+    let material = fitted_material(cal, &file)?;
     Ok(Outcome {
         status,
         message,
         path,
         file,
         ran: true,
+        material,
     })
+}
+
+/// The calibration's material with the fitted values of `f`.
+fn fitted_material(cal: &Calibration, f: &CalibrationFile) -> Result<MaterialParams> {
+    let values: Vec<(String, f64)> = f.free.iter().map(|r| (r.key.clone(), r.fitted)).collect();
+    Ok(cal.material_with(&values)?.0)
+}
+
+fn warn_unconverged(out: &Outcome, opt: &Options) {
+    if out.status != Status::Converged && !opt.quiet {
+        eprintln!(
+            "calibrate: warning: {} did not converge ({}); its best trial is used: {}",
+            out.path.display(),
+            out.status.name(),
+            out.message
+        );
+    }
 }
 
 /// The calibration file as a runnable pipeline (the UCS test, or the first test the targets
@@ -579,8 +741,13 @@ fn calibrated_yaml(cal: &Calibration, f: &CalibrationFile) -> Result<String> {
         "name",
         Node::Str(format!("{}_calibrated", cal.pipeline.name)),
     )?;
-    let scene = cal.params.scenes()[0];
+    let test = cal.params.tests()[0];
+    let scene = test.scene();
     set(&mut t, "scene", Node::Str(scene.name().into()))?;
+    if let Some(p) = cal.params.confining_of(test) {
+        set(&mut t, "loading.confining_x", Node::Float(p))?;
+        set(&mut t, "loading.confining_y", Node::Float(p))?;
+    }
     if !scene.has_fluid() {
         t.remove("fluid");
     }
@@ -657,30 +824,24 @@ pub fn apply(pl: &mut Pipeline, opt: &Options) -> Result<Option<(String, String)
         );
     }
     let out = run(&cal, opt)?;
-    if out.status != Status::Converged && !opt.quiet {
-        eprintln!(
-            "calibrate: warning: {} did not converge ({}); the run uses its best trial: {}",
-            out.path.display(),
-            out.status.name(),
-            out.message
-        );
-    }
-    let mut material: MaterialParams = cal.pipeline.material.clone();
+    warn_unconverged(&out, opt);
+    pl.material = out.material.clone();
     for r in &out.file.free {
-        match r.key.as_str() {
-            "material.young_modulus" => material.young_modulus = r.fitted,
-            "material.stiffness_ratio" => material.stiffness_ratio = r.fitted,
-            "material.tensile_strength" => material.tensile_strength = r.fitted,
-            "material.shear_strength" => material.shear_strength = r.fitted,
-            "fluid.initial_aperture" => {
-                if let Some(f) = pl.fluid.as_mut() {
-                    f.initial_aperture = r.fitted;
-                }
+        if r.key == Param::InitialAperture.pipeline_key() {
+            let own = yaml::parse(&pl.source_text)
+                .ok()
+                .is_some_and(|t| t.get(&r.key).is_some());
+            if own {
+                bail!(
+                    "{}: {}: the calibration {} fits it; remove it from the pipeline",
+                    pl.source_path.display(),
+                    r.key,
+                    file.display()
+                );
             }
-            other => bail!("{}: unknown fitted key {other}", out.path.display()),
+            Param::InitialAperture.set(&mut pl.material, pl.fluid.as_mut(), r.fitted);
         }
     }
-    pl.material = material;
     let sha = crate::archive::file_sha256(&out.path)
         .with_context(|| format!("cannot read {}", out.path.display()))?;
     Ok(Some((format!("{}/calibrate.h5", cal.pipeline.name), sha)))

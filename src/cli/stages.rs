@@ -97,7 +97,7 @@ pub fn validate_cmd(paths: &[PathBuf]) -> Result<()> {
         match config::load(p) {
             Ok(pl) if pl.calibrate.is_some() => {
                 let c = pl.calibrate.as_ref().expect("checked");
-                let tests: Vec<&str> = c.scenes().iter().map(|s| s.name()).collect();
+                let tests: Vec<&str> = c.tests().iter().map(|t| t.name()).collect();
                 match calibrate::Calibration::load(p, None).and_then(|cal| cal.check()) {
                     Ok(()) => println!(
                         "{}: ok (calibration {}: {} targets, {} free parameters; trials run {})",

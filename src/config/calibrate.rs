@@ -5,7 +5,7 @@
 //! the parameters is `crate::calibrate`'s.
 
 use super::units::Dim;
-use super::{Range, RawSpecimen, Resolver, SceneKind, Q, U};
+use super::{FluidParams, MaterialParams, Range, RawSpecimen, Resolver, SceneKind, Q, U};
 use serde::Deserialize;
 use serde_saphyr::Spanned;
 
@@ -18,6 +18,8 @@ pub struct RawCalibrate {
     pub max_trials: U,
     pub jobs: U,
     pub specimen: Option<RawSpecimen>,
+    /// The biaxial pair's confining stresses [low, high].
+    pub confining: Bounds,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -29,6 +31,8 @@ pub struct RawTargets {
     pub brazilian_strength: Option<Spanned<RawTarget>>,
     pub tensile_strength: Option<Spanned<RawTarget>>,
     pub permeability: Option<Spanned<RawTarget>>,
+    pub friction_angle: Option<Spanned<RawTarget>>,
+    pub cohesion: Option<Spanned<RawTarget>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -48,6 +52,8 @@ pub struct RawFree {
     pub tensile_strength: Bounds,
     pub shear_strength: Bounds,
     pub initial_aperture: Bounds,
+    pub friction: Bounds,
+    pub bond_max_stress: Bounds,
 }
 
 /// A macro-property a calibration can match.
@@ -65,6 +71,43 @@ pub enum Target {
     TensileStrength,
     /// Permeability of the permeameter test (eq 5.12) [m2].
     Permeability,
+    /// Friction angle of the Mohr-Coulomb line through the peaks of the biaxial pair [rad].
+    FrictionAngle,
+    /// Cohesion of that line [Pa].
+    Cohesion,
+}
+
+/// A laboratory test a trial runs (once per seed).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Test {
+    Ucs,
+    Brazilian,
+    Tension,
+    Permeability,
+    /// The biaxial test at the lower confining stress of `calibrate.confining`.
+    BiaxialLow,
+    /// The biaxial test at the higher one.
+    BiaxialHigh,
+}
+
+impl Test {
+    pub fn scene(self) -> SceneKind {
+        match self {
+            Test::Ucs => SceneKind::Ucs,
+            Test::Brazilian => SceneKind::Brazilian,
+            Test::Tension => SceneKind::Tension,
+            Test::Permeability => SceneKind::Permeability,
+            Test::BiaxialLow | Test::BiaxialHigh => SceneKind::Biaxial,
+        }
+    }
+    /// The name of its runs (`t01_<name>_s1`) and of its rows in calibrate.h5.
+    pub fn name(self) -> &'static str {
+        match self {
+            Test::BiaxialLow => "biaxial_low",
+            Test::BiaxialHigh => "biaxial_high",
+            t => t.scene().name(),
+        }
+    }
 }
 
 /// How a target's tolerance is read.
@@ -77,13 +120,15 @@ pub enum Tolerance {
 }
 
 impl Target {
-    pub const ALL: [Target; 6] = [
+    pub const ALL: [Target; 8] = [
         Target::YoungModulus,
         Target::PoissonRatio,
         Target::Ucs,
         Target::BrazilianStrength,
         Target::TensileStrength,
         Target::Permeability,
+        Target::FrictionAngle,
+        Target::Cohesion,
     ];
     /// The key in `calibrate.targets`.
     pub fn key(self) -> &'static str {
@@ -94,32 +139,40 @@ impl Target {
             Target::BrazilianStrength => "brazilian_strength",
             Target::TensileStrength => "tensile_strength",
             Target::Permeability => "permeability",
+            Target::FrictionAngle => "friction_angle",
+            Target::Cohesion => "cohesion",
         }
     }
-    /// The number in a run's `/results` that measures it.
-    pub fn result(self) -> &'static str {
+    /// The number in a run's `/results` that measures it; `None` for the two read from the
+    /// biaxial pair's peaks together (`peak_axial_stress_pa`, `confining_at_peak_pa`).
+    pub fn result(self) -> Option<&'static str> {
         match self {
-            Target::YoungModulus => "young_modulus_pa",
-            Target::PoissonRatio => "poisson_ratio",
-            Target::Ucs => "ucs_pa",
-            Target::BrazilianStrength => "brazilian_strength_pa",
-            Target::TensileStrength => "tensile_strength_pa",
-            Target::Permeability => "permeability_m2",
+            Target::YoungModulus => Some("young_modulus_pa"),
+            Target::PoissonRatio => Some("poisson_ratio"),
+            Target::Ucs => Some("ucs_pa"),
+            Target::BrazilianStrength => Some("brazilian_strength_pa"),
+            Target::TensileStrength => Some("tensile_strength_pa"),
+            Target::Permeability => Some("permeability_m2"),
+            Target::FrictionAngle | Target::Cohesion => None,
         }
     }
-    /// The laboratory test that measures it.
-    pub fn scene(self) -> SceneKind {
+    /// The tests that measure it. A granular material (sand bonds) has no uniaxial strength, so
+    /// its E and nu come from the biaxial test at the lower confining stress (thesis 6.4.1).
+    pub fn tests(self, granular: bool) -> &'static [Test] {
         match self {
-            Target::YoungModulus | Target::PoissonRatio | Target::Ucs => SceneKind::Ucs,
-            Target::BrazilianStrength => SceneKind::Brazilian,
-            Target::TensileStrength => SceneKind::Tension,
-            Target::Permeability => SceneKind::Permeability,
+            Target::YoungModulus | Target::PoissonRatio if granular => &[Test::BiaxialLow],
+            Target::YoungModulus | Target::PoissonRatio | Target::Ucs => &[Test::Ucs],
+            Target::BrazilianStrength => &[Test::Brazilian],
+            Target::TensileStrength => &[Test::Tension],
+            Target::Permeability => &[Test::Permeability],
+            Target::FrictionAngle | Target::Cohesion => &[Test::BiaxialLow, Test::BiaxialHigh],
         }
     }
     pub fn dim(self) -> Dim {
         match self {
             Target::PoissonRatio => Dim::Dimensionless,
             Target::Permeability => Dim::Permeability,
+            Target::FrictionAngle => Dim::Angle,
             _ => Dim::Pressure,
         }
     }
@@ -127,17 +180,24 @@ impl Target {
     pub fn units(self) -> &'static str {
         self.dim().si_name()
     }
-    /// Poisson's ratio is matched to within an absolute difference, the rest to a fraction.
+    /// Poisson's ratio, the friction angle and the cohesion (which may be near zero) are
+    /// matched to within an absolute difference, the rest to a fraction.
     pub fn tolerance_kind(self) -> Tolerance {
         match self {
-            Target::PoissonRatio => Tolerance::Absolute,
+            Target::PoissonRatio | Target::FrictionAngle | Target::Cohesion => {
+                Tolerance::Absolute
+            }
             _ => Tolerance::Relative,
         }
     }
-    /// Default tolerance: 5% (0.02 for nu), the laboratory scatter of these properties.
-    pub fn default_tolerance(self) -> f64 {
+    /// Default tolerance for a target `value`: 5% (0.02 for nu, 1 deg for the friction angle,
+    /// 10% of the value but at least 10 kPa for the cohesion), the laboratory scatter of these
+    /// properties.
+    pub fn default_tolerance(self, value: f64) -> f64 {
         match self {
             Target::PoissonRatio => 0.02,
+            Target::FrictionAngle => 1f64.to_radians(),
+            Target::Cohesion => (0.1 * value.abs()).max(1e4),
             _ => 0.05,
         }
     }
@@ -163,15 +223,21 @@ pub enum Param {
     ShearStrength,
     /// Channel aperture at rest w0 [m].
     InitialAperture,
+    /// Particle friction coefficient mu [1].
+    Friction,
+    /// Sand bond tensile strength sigma_max [Pa].
+    BondMaxStress,
 }
 
 impl Param {
-    pub const ALL: [Param; 5] = [
+    pub const ALL: [Param; 7] = [
         Param::YoungModulus,
         Param::StiffnessRatio,
         Param::TensileStrength,
         Param::ShearStrength,
         Param::InitialAperture,
+        Param::Friction,
+        Param::BondMaxStress,
     ];
     /// The key in `calibrate.free`.
     pub fn key(self) -> &'static str {
@@ -181,6 +247,8 @@ impl Param {
             Param::TensileStrength => "tensile_strength",
             Param::ShearStrength => "shear_strength",
             Param::InitialAperture => "initial_aperture",
+            Param::Friction => "friction",
+            Param::BondMaxStress => "bond_max_stress",
         }
     }
     /// The pipeline key it sets.
@@ -191,11 +259,45 @@ impl Param {
             Param::TensileStrength => "material.tensile_strength",
             Param::ShearStrength => "material.shear_strength",
             Param::InitialAperture => "fluid.initial_aperture",
+            Param::Friction => "material.friction",
+            Param::BondMaxStress => "material.bond_max_stress",
+        }
+    }
+    /// The parameter a pipeline key sets (the inverse of [`Param::pipeline_key`]).
+    pub fn from_pipeline_key(key: &str) -> Option<Param> {
+        Param::ALL.into_iter().find(|p| p.pipeline_key() == key)
+    }
+    /// Its value in a resolved material and fluid (NaN for w0 without a fluid section).
+    pub fn get(self, m: &MaterialParams, fluid: Option<&FluidParams>) -> f64 {
+        match self {
+            Param::YoungModulus => m.young_modulus,
+            Param::StiffnessRatio => m.stiffness_ratio,
+            Param::TensileStrength => m.tensile_strength,
+            Param::ShearStrength => m.shear_strength,
+            Param::Friction => m.friction,
+            Param::BondMaxStress => m.bond_max_stress,
+            Param::InitialAperture => fluid.map_or(f64::NAN, |f| f.initial_aperture),
+        }
+    }
+    /// Set it (w0 only where there is a fluid section).
+    pub fn set(self, m: &mut MaterialParams, fluid: Option<&mut FluidParams>, v: f64) {
+        match self {
+            Param::YoungModulus => m.young_modulus = v,
+            Param::StiffnessRatio => m.stiffness_ratio = v,
+            Param::TensileStrength => m.tensile_strength = v,
+            Param::ShearStrength => m.shear_strength = v,
+            Param::Friction => m.friction = v,
+            Param::BondMaxStress => m.bond_max_stress = v,
+            Param::InitialAperture => {
+                if let Some(f) = fluid {
+                    f.initial_aperture = v;
+                }
+            }
         }
     }
     pub fn dim(self) -> Dim {
         match self {
-            Param::StiffnessRatio => Dim::Dimensionless,
+            Param::StiffnessRatio | Param::Friction => Dim::Dimensionless,
             Param::InitialAperture => Dim::Length,
             _ => Dim::Pressure,
         }
@@ -235,6 +337,11 @@ pub struct CalibrateParams {
     pub max_trials: u64,
     /// Runs at the same time; `None`: one per core.
     pub jobs: Option<usize>,
+    /// Confining stresses of the biaxial pair, low then high [Pa]. Default: 3 and 6 MPa
+    /// (the sand pipelines' pair, thesis 6.4.1).
+    pub confining: [f64; 2],
+    /// The material has sand bonds: E and nu come from the biaxial test (see [`Target::tests`]).
+    pub granular: bool,
 }
 
 impl CalibrateParams {
@@ -245,35 +352,52 @@ impl CalibrateParams {
         self.free.iter().any(|f| f.param == p)
     }
     /// The tests a trial runs, each once per seed, in a fixed order.
-    pub fn scenes(&self) -> Vec<SceneKind> {
-        let mut v: Vec<SceneKind> = Vec::new();
+    pub fn tests(&self) -> Vec<Test> {
+        let mut v: Vec<Test> = Vec::new();
         for t in &self.targets {
-            if !v.contains(&t.target.scene()) {
-                v.push(t.target.scene());
+            for test in t.target.tests(self.granular) {
+                if !v.contains(test) {
+                    v.push(*test);
+                }
             }
         }
         v
+    }
+    /// The confining stress of a biaxial test of the pair [Pa].
+    pub fn confining_of(&self, t: Test) -> Option<f64> {
+        match t {
+            Test::BiaxialLow => Some(self.confining[0]),
+            Test::BiaxialHigh => Some(self.confining[1]),
+            _ => None,
+        }
     }
 }
 
 const POSITIVE: Range = Range::new(0.0, true, f64::INFINITY, true);
 
-/// Resolve and check the section. `scene_given` says whether the file also names a scene (a
-/// calibration file does not: its trials choose theirs).
+/// The keys of `calibrate.targets` or `calibrate.free`, for messages.
+fn keys_of<T: Copy>(all: &[T], key: fn(T) -> &'static str) -> String {
+    let k: Vec<&str> = all.iter().map(|t| key(*t)).collect();
+    k.join(", ")
+}
+
+/// Resolve and check the section. `granular`: the file's material has sand bonds.
 pub(super) fn resolve(
     r: &mut Resolver,
     c: &RawCalibrate,
     seed: u64,
     has_fluid: bool,
+    granular: bool,
 ) -> CalibrateParams {
     let mut targets = Vec::new();
     match &c.targets {
         None => r.err(
             "calibrate.targets",
             None,
-            "is required: at least one of young_modulus, poisson_ratio, ucs, \
-             brazilian_strength, tensile_strength, permeability"
-                .into(),
+            format!(
+                "is required: at least one of {}",
+                keys_of(&Target::ALL, Target::key)
+            ),
         ),
         Some(sp) => {
             let t = &sp.value;
@@ -284,6 +408,8 @@ pub(super) fn resolve(
                 (Target::BrazilianStrength, &t.brazilian_strength),
                 (Target::TensileStrength, &t.tensile_strength),
                 (Target::Permeability, &t.permeability),
+                (Target::FrictionAngle, &t.friction_angle),
+                (Target::Cohesion, &t.cohesion),
             ];
             for (target, raw) in given {
                 let Some(raw) = raw else { continue };
@@ -298,10 +424,13 @@ pub(super) fn resolve(
                         continue;
                     }
                     Some(_) => {
-                        let range = if target == Target::PoissonRatio {
-                            Range::new(-1.0, true, 0.5, true)
-                        } else {
-                            POSITIVE
+                        let range = match target {
+                            Target::PoissonRatio => Range::new(-1.0, true, 0.5, true),
+                            Target::FrictionAngle => {
+                                Range::new(0.0, true, std::f64::consts::FRAC_PI_2, true)
+                            }
+                            Target::Cohesion => Range::new(0.0, false, f64::INFINITY, true),
+                            _ => POSITIVE,
                         };
                         r.q(
                             &raw.value.value,
@@ -320,7 +449,7 @@ pub(super) fn resolve(
                     &raw.value.tolerance,
                     &format!("{path}.tolerance"),
                     tol_dim,
-                    target.default_tolerance(),
+                    target.default_tolerance(value),
                     tol_range,
                 );
                 if value.is_finite() {
@@ -351,6 +480,8 @@ pub(super) fn resolve(
             (Param::TensileStrength, &f.tensile_strength),
             (Param::ShearStrength, &f.shear_strength),
             (Param::InitialAperture, &f.initial_aperture),
+            (Param::Friction, &f.friction),
+            (Param::BondMaxStress, &f.bond_max_stress),
         ];
         for (param, raw) in given {
             let Some(b) = raw else { continue };
@@ -392,9 +523,10 @@ pub(super) fn resolve(
         r.err(
             "calibrate.free",
             free_loc,
-            "no free parameter: give at least one of young_modulus, stiffness_ratio, \
-             tensile_strength, shear_strength, initial_aperture with [lower, upper] bounds"
-                .into(),
+            format!(
+                "no free parameter: give at least one of {} with [lower, upper] bounds",
+                keys_of(&Param::ALL, Param::key)
+            ),
         );
     }
     let is_free = |p: Param| free.iter().any(|f| f.param == p);
@@ -421,6 +553,19 @@ pub(super) fn resolve(
             Target::Permeability,
             "initial_aperture (k grows as w0^3)",
             is_free(Param::InitialAperture),
+        ),
+        (
+            Target::FrictionAngle,
+            "friction (the particles' friction sets the assembly's)",
+            is_free(Param::Friction),
+        ),
+        (
+            Target::Cohesion,
+            "friction, bond_max_stress, tensile_strength or shear_strength",
+            is_free(Param::Friction)
+                || is_free(Param::BondMaxStress)
+                || is_free(Param::TensileStrength)
+                || is_free(Param::ShearStrength),
         ),
     ];
     for t in strength_targets {
@@ -461,8 +606,12 @@ pub(super) fn resolve(
     let steers = |p: Param| match p {
         Param::YoungModulus => has(Target::YoungModulus),
         Param::StiffnessRatio => has(Target::PoissonRatio),
-        Param::TensileStrength | Param::ShearStrength => n_strength > 0,
+        Param::TensileStrength | Param::ShearStrength => n_strength > 0 || has(Target::Cohesion),
         Param::InitialAperture => has(Target::Permeability),
+        Param::Friction => {
+            has(Target::FrictionAngle) || has(Target::Cohesion) || n_strength > 0
+        }
+        Param::BondMaxStress => has(Target::Cohesion),
     };
     for f in &free {
         if !steers(f.param) {
@@ -497,11 +646,47 @@ pub(super) fn resolve(
         .jobs
         .as_ref()
         .map(|_| r.u(&c.jobs, "calibrate.jobs", 1, 1) as usize);
+    let mut confining = [3e6, 6e6];
+    if let Some(b) = &c.confining {
+        let path = "calibrate.confining";
+        if b.value.len() != 2 {
+            r.err(
+                path,
+                Some(b.referenced),
+                format!(
+                    "give the biaxial pair's confining stresses as [low, high], not {} value{}",
+                    b.value.len(),
+                    if b.value.len() == 1 { "" } else { "s" }
+                ),
+            );
+        } else {
+            let q = |i: usize| Some(b.value[i].clone());
+            let lo = r.q(&q(0), path, Dim::Pressure, f64::NAN, POSITIVE);
+            let hi = r.q(&q(1), path, Dim::Pressure, f64::NAN, POSITIVE);
+            if lo.is_finite() && hi.is_finite() {
+                if lo >= hi {
+                    r.err(
+                        path,
+                        Some(b.referenced),
+                        format!(
+                            "the low confining stress {} is not below the high one {}: two \
+                             distinct stresses give the Mohr-Coulomb line",
+                            b.value[0].value.text, b.value[1].value.text
+                        ),
+                    );
+                } else {
+                    confining = [lo, hi];
+                }
+            }
+        }
+    }
     CalibrateParams {
         targets,
         free,
         seeds,
         max_trials,
         jobs,
+        confining,
+        granular,
     }
 }

@@ -998,12 +998,15 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
     let calibrate = raw
         .calibrate
         .as_ref()
-        .map(|c| calibrate::resolve(&mut r, c, seed, raw.fluid.is_some()));
+        .map(|c| {
+            let granular = raw.material.bond.as_ref().is_some_and(|b| b.value == "sand");
+            calibrate::resolve(&mut r, c, seed, raw.fluid.is_some(), granular)
+        });
     let scene = match &raw.scene {
         // A calibration file has no scene of its own: its trials choose theirs.
         None if calibrate.is_some() => calibrate
             .as_ref()
-            .and_then(|c| c.scenes().first().copied())
+            .and_then(|c| c.tests().first().map(|t| t.scene()))
             .unwrap_or(SceneKind::Ucs),
         Some(sp) if calibrate.is_some() => {
             r.err(
@@ -1650,10 +1653,12 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         scene
     };
     let fluid = resolve_fluid(&mut r, raw.fluid.as_ref(), fluid_scene, rmin);
+    let calibration = resolve_calibration_ref(&mut r, m, path);
     if let Some(c) = &calibrate {
-        check_start_values(&mut r, c, &material, fluid.as_ref());
+        // A material from another calibration is known only once that one is read
+        // (`crate::calibrate::Calibration::load` checks it then).
+        check_start_values(&mut r, c, &material, fluid.as_ref(), calibration.is_none());
     }
-    let calibration = resolve_calibration_ref(&mut r, m, calibrate.is_some(), path);
     if matches!(scene, SceneKind::HydrofracSand) && shape != ShapeKind::Casing {
         let loc = sp.shape.as_ref().map(|s| s.referenced);
         r.err(
@@ -1758,19 +1763,14 @@ fn check_start_values(
     c: &CalibrateParams,
     m: &MaterialParams,
     fluid: Option<&FluidParams>,
+    own_material: bool,
 ) {
     for f in &c.free {
-        let v = match f.param {
-            Param::YoungModulus => m.young_modulus,
-            Param::StiffnessRatio => m.stiffness_ratio,
-            Param::TensileStrength => m.tensile_strength,
-            Param::ShearStrength => m.shear_strength,
-            Param::InitialAperture => match fluid {
-                Some(fl) => fl.initial_aperture,
-                None => continue,
-            },
-        };
-        if !(f.lo..=f.hi).contains(&v) {
+        if !own_material && f.param.pipeline_key().starts_with("material.") {
+            continue;
+        }
+        let v = f.param.get(m, fluid);
+        if v.is_finite() && !(f.lo..=f.hi).contains(&v) {
             let u = f.param.units();
             r.err(
                 f.param.pipeline_key(),
@@ -1789,22 +1789,10 @@ fn check_start_values(
 }
 
 /// `material.calibration`: the path of a calibration file, alone in the material section (the
-/// calibration's own material, with its fitted values, is the one the run uses).
-fn resolve_calibration_ref(
-    r: &mut Resolver,
-    m: &RawMaterial,
-    is_calibration: bool,
-    path: &Path,
-) -> Option<PathBuf> {
+/// calibration's own material, with its fitted values, is the one the run uses). A calibration
+/// file may name one too: it then starts from that calibration's fitted material.
+fn resolve_calibration_ref(r: &mut Resolver, m: &RawMaterial, path: &Path) -> Option<PathBuf> {
     let sp = m.calibration.as_ref()?;
-    if is_calibration {
-        r.err(
-            "material.calibration",
-            Some(sp.referenced),
-            "a calibration file cannot itself use a calibration".into(),
-        );
-        return None;
-    }
     let given: [(&str, bool); 11] = [
         ("density", m.density.is_some()),
         ("young_modulus", m.young_modulus.is_some()),

@@ -26,6 +26,8 @@ pub enum Dim {
     LineForce,
     /// Rate of strain [1/s].
     StrainRate,
+    /// An angle [rad].
+    Angle,
 }
 
 impl Dim {
@@ -45,6 +47,7 @@ impl Dim {
             Dim::FlowRate => "m2/s",
             Dim::LineForce => "N/m",
             Dim::StrainRate => "1/s",
+            Dim::Angle => "rad",
         }
     }
 
@@ -64,6 +67,7 @@ impl Dim {
             Dim::FlowRate => "a flow rate per metre of thickness (m2/s, m3/s/m, mm2/s)",
             Dim::LineForce => "a force per metre of thickness (N/m, kN/m, MN/m)",
             Dim::StrainRate => "a strain rate (1/s)",
+            Dim::Angle => "an angle (deg, rad)",
         }
     }
 }
@@ -111,6 +115,8 @@ const UNITS: &[(&str, Dim, f64)] = &[
     ("MN/m", Dim::LineForce, 1e6),
     ("1/s", Dim::StrainRate, 1.0),
     ("%", Dim::Dimensionless, 0.01),
+    ("rad", Dim::Angle, 1.0),
+    ("deg", Dim::Angle, std::f64::consts::PI / 180.0),
 ];
 
 /// A number with an optional unit suffix, as written in the YAML.

@@ -174,3 +174,56 @@ pub fn post_peak_class(axial: &[f64], peak: usize) -> &'static str {
         "Class I"
     }
 }
+
+/// The Mohr-Coulomb line tangent to two Mohr circles at failure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MohrCoulomb {
+    /// phi [rad].
+    pub friction_angle: f64,
+    /// c [Pa].
+    pub cohesion: f64,
+}
+
+/// The line through two failures `(sigma_3, sigma_1)` [Pa] (the confining and the peak axial
+/// stress of two biaxial tests): sigma_1 = N sigma_3 + 2 c sqrt(N) with
+/// N = (1 + sin phi) / (1 - sin phi). `None` unless the stronger confinement gives the higher peak
+/// and the slope N is at least 1 (a friction angle of zero or more).
+pub fn mohr_coulomb(low: (f64, f64), high: (f64, f64)) -> Option<MohrCoulomb> {
+    let ((s3a, s1a), (s3b, s1b)) = (low, high);
+    let n = (s1b - s1a) / (s3b - s3a);
+    if !(n.is_finite() && n >= 1.0 && s3b > s3a) {
+        return None;
+    }
+    Some(MohrCoulomb {
+        friction_angle: ((n - 1.0) / (n + 1.0)).asin(),
+        cohesion: (s1a - n * s3a) / (2.0 * n.sqrt()),
+    })
+}
+
+#[cfg(test)]
+mod mohr_coulomb_tests {
+    use super::*;
+
+    /// Failures made from a known line come back as that line, and the order of the two
+    /// circles' tangent points is that of the analytic solution.
+    #[test]
+    fn recovers_the_line_that_made_two_failures() {
+        let (phi, c) = (28.71f64.to_radians(), 0.087e6);
+        let n = (1.0 + phi.sin()) / (1.0 - phi.sin());
+        let s1 = |s3: f64| n * s3 + 2.0 * c * n.sqrt();
+        let m = mohr_coulomb((3e6, s1(3e6)), (6e6, s1(6e6))).unwrap();
+        assert!((m.friction_angle - phi).abs() < 1e-12, "{m:?}");
+        assert!((m.cohesion - c).abs() < 1e-6, "{m:?}");
+        // Each circle touches the line: its centre's distance to the line equals its radius.
+        for s3 in [3e6, 6e6] {
+            let (centre, radius) = (0.5 * (s1(s3) + s3), 0.5 * (s1(s3) - s3));
+            let dist = (c + centre * phi.tan()) * phi.cos();
+            assert!((dist - radius).abs() < 1e-6 * radius);
+        }
+        // Without cohesion: the line through the origin.
+        let m = mohr_coulomb((3e6, 3e6 * n), (6e6, 6e6 * n)).unwrap();
+        assert!(m.cohesion.abs() < 1e-6);
+        assert!(mohr_coulomb((3e6, 12e6), (6e6, 11e6)).is_none());
+        assert!(mohr_coulomb((6e6, 12e6), (3e6, 11e6)).is_none());
+    }
+}
