@@ -1,12 +1,13 @@
 # Calibration of the sand model's mechanics to thesis table 6.2 (simulation: E 108.6 MPa,
 # friction angle 28.71 deg) with the biaxial pair of pipelines/biaxial_sand.yaml and
 # biaxial_sand_6mpa.yaml (frictionless servo side walls at 3 and 6 MPa, platen 0.2 m/s, run past
-# the peak until the axial stress falls below 90% of it), on their specimen (100 x 200 mm, radii
-# 1-2 mm): on half of it the friction angle scatters by about 2 deg from trial to trial, more
-# than the tolerance (docs/results.md, "Calibration"). E is the secant of the 3 MPa test; the
-# friction angle that of the Mohr-Coulomb line through the two peaks. The cohesion is not a target: our sand's apparent
-# cohesion is the interlocking of its discs, which the sand bonds (broken at 1% strain) do not
-# move (docs/results.md, "Sand: biaxial test"). `dempipe calibrate pipelines/calibrate_sand.yaml`.
+# the peak until the axial stress falls below 90% of it). E is the secant of the 3 MPa test; the
+# friction angle that of the Mohr-Coulomb line through the two peaks. The trials run on half the
+# specimen with two seeds. It ends as unreachable: E is within 10% at table 6.2's Ep, but the
+# friction angle of these discs (which roll freely, as the thesis's do) saturates near 25 deg, and
+# above mu = 4 the 6 MPa test presses the soft grains beyond the contact law's range (the overlap
+# guard); docs/results.md, "Calibration". The cohesion is not a target: the sand bonds (broken at
+# 1% strain, no compression) do not move it. `dempipe calibrate pipelines/calibrate_sand.yaml`.
 name: calibrate_sand
 seed: 1
 specimen:
@@ -39,7 +40,7 @@ calibrate:
     friction_angle: {value: 28.71 deg, tolerance: 1 deg}
   free:
     young_modulus: [50 MPa, 5 GPa]
-    friction: [0.1, 10]
+    friction: [0.1, 4]
   confining: [3 MPa, 6 MPa]
   # Trials on half the specimen, two seeds each (one seed scatters by about 2 deg).
   specimen: {width: 50 mm, height: 100 mm}

@@ -381,6 +381,44 @@ fn w0_for_a_target_permeability_on_the_hexagonal_lattice_is_the_analytic_one() {
     assert!((k1 / k2 - 8.0).abs() < 1e-6 * 8.0, "{k1:e} {k2:e}");
 }
 
+/// A trial run that stops (here on the overlap guard) ends the calibration with exit status 1,
+/// the run's own error and the trial's parameters.
+#[test]
+fn a_trial_run_that_fails_ends_the_calibration_with_its_cause_and_parameters() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(
+        d.join("guard.yaml"),
+        format!(
+            "name: guard\n{FAST}numerics: {{max_overlap: 0.0001}}\n{}calibrate:\n  targets:\n    \
+             young_modulus: {{value: 40 GPa}}\n  free:\n    young_modulus: [10 GPa, 300 GPa]\n  \
+             jobs: 1\n",
+            material(80.0, 0.35, 25.0, 250.0)
+        ),
+    )
+    .unwrap();
+    let out = calibrate_in(d, "guard.yaml");
+    let err = output_text(&out);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("trial 1 (young_modulus = 80.0000 GPa): run t01_ucs_s1 failed: ")
+            && err.contains("overlap")
+            && err.contains("stderr.txt"),
+        "{err}"
+    );
+}
+
+/// `dempipe calibrate` on `file` in `dir`, with its output in `dir/out`.
+fn calibrate_in(dir: &Path, file: &str) -> std::process::Output {
+    Command::new(bin())
+        .args(["--threads", "1", "calibrate"])
+        .arg(dir.join(file))
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap()
+}
+
 /// A calibration may start from another one's fitted material (`material.calibration`): the
 /// upstream one is fitted first, the trials of the second run with its values, its archive lists
 /// the upstream archive among its inputs, and a pipeline naming the second runs with both fits.
@@ -407,13 +445,7 @@ fn a_calibration_starts_from_the_material_another_one_fitted() {
         ),
     )
     .unwrap();
-    let out = Command::new(bin())
-        .args(["--threads", "1", "calibrate"])
-        .arg(d.join("strength.yaml"))
-        .arg("--out")
-        .arg(d.join("out"))
-        .output()
-        .unwrap();
+    let out = calibrate_in(d, "strength.yaml");
     let text = output_text(&out);
     assert!(out.status.success(), "{text}");
     assert!(text.contains("calibrating it first"), "{text}");
@@ -433,13 +465,7 @@ fn a_calibration_starts_from_the_material_another_one_fitted() {
     );
     assert!(check.contains("stiffness/calibrate.h5"), "{check}");
     // Fresh now: a second call runs nothing.
-    let again = Command::new(bin())
-        .args(["--threads", "1", "calibrate"])
-        .arg(d.join("strength.yaml"))
-        .arg("--out")
-        .arg(d.join("out"))
-        .output()
-        .unwrap();
+    let again = calibrate_in(d, "strength.yaml");
     let again = output_text(&again);
     assert!(again.contains("is up to date") && !again.contains("trial 1:"), "{again}");
     assert!(strengths["material.tensile_strength"] > 0.0);
@@ -461,13 +487,7 @@ fn a_calibration_starts_from_the_material_another_one_fitted() {
         ),
     )
     .unwrap();
-    let out = Command::new(bin())
-        .args(["--threads", "1", "calibrate"])
-        .arg(d.join("a.yaml"))
-        .arg("--out")
-        .arg(d.join("out"))
-        .output()
-        .unwrap();
+    let out = calibrate_in(d, "a.yaml");
     let err = output_text(&out);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("name each other in a circle"), "{err}");

@@ -539,11 +539,14 @@ pub fn next(pr: &Problem, history: &[Point]) -> Next {
                 if let Some(j) = hold_for(coords, f.param, &held) {
                     held[j] = true;
                     newly = true;
+                    let units = match f.param.units() {
+                        "1" => String::new(),
+                        u => format!(" {u}"),
+                    };
                     let what = format!(
-                        "{} at its {name} bound {} {}",
+                        "{} at its {name} bound {}{units}",
                         f.param.key(),
                         format_value(bound),
-                        f.param.units()
                     );
                     // The target this coordinate moves cannot be met if it still misses.
                     let missing: Vec<usize> = (0..pr.targets.len())

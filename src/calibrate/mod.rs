@@ -431,9 +431,24 @@ fn evaluate(
         },
     );
     if let Some(name) = outcome.failed.first() {
+        let log = layout.runs.join(name).join("stderr.txt");
+        // The run's own error (a guard, a bad value) says why; the parameters say where.
+        let cause = std::fs::read_to_string(&log)
+            .ok()
+            .and_then(|t| t.lines().rev().find(|l| !l.trim().is_empty()).map(str::to_owned))
+            .unwrap_or_default();
+        let at: Vec<String> = cal
+            .params
+            .free
+            .iter()
+            .zip(params)
+            .map(|(f, v)| format!("{} = {}", f.param.key(), fit::shown(f.param.units(), *v)))
+            .collect();
         bail!(
-            "trial {k}: run {name} failed; see {}",
-            layout.runs.join(name).join("stderr.txt").display()
+            "trial {k} ({}): run {name} failed: {cause}; the free parameters' bounds may \
+             reach beyond what the model can run; see {}",
+            at.join(", "),
+            log.display()
         );
     }
     let targets = &cal.params.targets;

@@ -57,7 +57,9 @@ pub fn calibrate_cmd(
                 shown(&t.units, f.measured[k][i]),
                 shown(&t.units, t.value),
                 if t.tolerance_kind == "absolute" {
-                    format!("{:+.4}", f.error[k][i])
+                    let e = f.error[k][i];
+                    let sign = if e < 0.0 { "-" } else { "+" };
+                    format!("{sign}{}", shown(&t.units, e.abs()))
                 } else {
                     format!("{:+.1}%", 100.0 * f.error[k][i])
                 }
