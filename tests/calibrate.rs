@@ -238,6 +238,26 @@ fn a_calibration_recovers_known_micro_parameters_and_resumes_after_a_kill() {
     let chosen = h5::results_numbers(&d.join(format!("a/cal/trials/runs/t{n:02}_ucs_s1/run.h5")))
         .unwrap()["ucs_pa"];
     assert_eq!(used.to_bits(), chosen.to_bits(), "{used} vs {chosen}");
+    // Its archive alone re-runs and re-analyses it: the stored pipeline has the calibration
+    // resolved to the fitted values, so the calibration file need not be there.
+    std::fs::rename(&file, d.join("cal.yaml.away")).unwrap();
+    let stored = h5::root_attr(&d.join("a/use/run.h5"), "pipeline_yaml").unwrap();
+    let pl = dempipe::config::parse(&stored, Path::new("stored.yaml")).unwrap();
+    assert_eq!(
+        pl.material.young_modulus.to_bits(),
+        fa["material.young_modulus"].to_bits(),
+        "{stored}"
+    );
+    let analysed = Command::new(bin())
+        .arg("analyse")
+        .arg(d.join("a/use"))
+        .output()
+        .unwrap();
+    let log = output_text(&analysed);
+    assert!(
+        analysed.status.success() && !log.contains("does not parse"),
+        "{log}"
+    );
 }
 
 /// The trial parameters of a calibrate.h5 as h5py reads them (repr round-trips a float exactly).

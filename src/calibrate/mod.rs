@@ -840,7 +840,22 @@ pub fn apply(pl: &mut Pipeline, opt: &Options) -> Result<Option<(String, String)
     }
     let out = run(&cal, opt)?;
     warn_unconverged(&out, opt);
-    pl.material = out.material.clone();
+    let values: Vec<(String, f64)> = out
+        .file
+        .free
+        .iter()
+        .map(|r| (r.key.clone(), r.fitted))
+        .collect();
+    let (material, node) = cal.material_with(&values)?;
+    pl.material = material;
+    // The run stores its pipeline with the calibration resolved, so that its archive alone
+    // re-runs and re-analyses it (without the calibration file beside it).
+    let mut tree = yaml::parse(&pl.source_text).map_err(|m| anyhow!(m))?;
+    let named = match tree.get("material.calibration") {
+        Some(Node::Str(s)) => s.clone(),
+        _ => file.display().to_string(),
+    };
+    tree.set("material", node).map_err(|m| anyhow!(m))?;
     for r in &out.file.free {
         if r.key == Param::InitialAperture.pipeline_key() {
             let own = yaml::parse(&pl.source_text)
@@ -855,8 +870,20 @@ pub fn apply(pl: &mut Pipeline, opt: &Options) -> Result<Option<(String, String)
                 );
             }
             Param::InitialAperture.set(&mut pl.material, pl.fluid.as_mut(), r.fitted);
+            tree.set(&r.key, Node::Float(r.fitted))
+                .map_err(|m| anyhow!(m))?;
         }
     }
+    pl.source_text = format!(
+        "# {} with its material.calibration ({named}, calibration {}) resolved to the fitted \
+         values\n{}",
+        pl.source_path
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+        cal.pipeline.name,
+        yaml::to_text(&tree).map_err(|m| anyhow!(m))?
+    );
+    pl.calibration = None;
     let sha = crate::archive::file_sha256(&out.path)
         .with_context(|| format!("cannot read {}", out.path.display()))?;
     Ok(Some((format!("{}/calibrate.h5", cal.pipeline.name), sha)))
