@@ -3,11 +3,13 @@
 # q = 10 MPa per 1e7 steps (table 6.5: linear fracture, LF).
 #
 # Coarser than the thesis's model (radii 1-2 mm, about 4,650 particles, instead of 0.5-1 mm and
-# 17,846) so that it finishes in minutes; w0 is calibrated for this packing to 5 mD with the
-# permeability scene (pipelines/permeability_sand.yaml). Physical time is compressed by 20
-# (DESIGN section 6): injection rate x 20, viscosity / 20; with 10 the pattern is the same (docs/results.md). The pores start saturated (table 6.2
-# has 10%; see the README, "Sand": at 10% the unsaturated pores at the slit's mouth soak up the
-# fluid at zero pressure and no cell fractures at our time scale).
+# 17,846) so that it finishes in minutes. The sand and w0 come from
+# pipelines/calibrate_sand_5md.yaml: table 6.2's sand as the thesis gives it (our biaxial pair
+# of it: docs/results.md) and w0 fitted to 5 mD on the permeameter with these grains; `run`
+# fits w0 first when its calibration is missing. Physical time is compressed by 20 (DESIGN section 6):
+# injection rate x 20, viscosity / 20; with 10 the pattern is the same (docs/results.md). The
+# pores start saturated (table 6.2 has 10%; see the README, "Sand": at 10% the unsaturated pores
+# at the slit's mouth soak up the fluid at zero pressure and no cell fractures at our time scale).
 name: hydrofrac_sand
 seed: 1
 scene: hydrofrac_sand
@@ -20,13 +22,7 @@ specimen:
   casing_thickness: 2 mm
   slit_width: 0.5 mm
 material:
-  bond: sand
-  density: 2660 kg/m3
-  young_modulus: 500 MPa
-  poisson_ratio: 0.2
-  friction: 2.5
-  bond_max_stress: 0.3 MPa
-  bond_max_strain: 0.01
+  calibration: calibrate_sand_5md.yaml
 platen:
   young_modulus: 200 GPa
   poisson_ratio: 0.3
@@ -41,7 +37,6 @@ loading:
 fluid:
   viscosity: 100 mPa.s
   bulk_modulus: 0.02 GPa
-  initial_aperture: 4.75 um
   gap_max: 0.1 mm
   assumed_porosity: 0.35
   initial_saturation: 1.0
