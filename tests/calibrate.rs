@@ -147,7 +147,10 @@ fn a_calibration_recovers_known_micro_parameters_and_resumes_after_a_kill() {
     );
     let got = fitted(&d.join("a/cal"), &text);
     let rel = |k: &str, t: f64| (got[k] / t - 1.0).abs();
-    assert!(rel("material.young_modulus", 70e9) < 0.15, "{got:?}\n{text}");
+    assert!(
+        rel("material.young_modulus", 70e9) < 0.15,
+        "{got:?}\n{text}"
+    );
     assert!(
         rel("material.tensile_strength", 25e6) < 0.1,
         "{got:?}\n{text}"
@@ -487,26 +490,24 @@ fn a_calibration_starts_from_the_material_another_one_fitted() {
     // Fresh now: a second call runs nothing.
     let again = calibrate_in(d, "strength.yaml");
     let again = output_text(&again);
-    assert!(again.contains("is up to date") && !again.contains("trial 1:"), "{again}");
+    assert!(
+        again.contains("is up to date") && !again.contains("trial 1:"),
+        "{again}"
+    );
     assert!(strengths["material.tensile_strength"] > 0.0);
 
     // A circle.
-    std::fs::write(
-        d.join("a.yaml"),
-        format!(
-            "name: a\n{FAST}material: {{calibration: b.yaml}}\ncalibrate:\n  targets:\n    \
-             ucs: {{value: 150 MPa}}\n  free:\n    tensile_strength: [2 MPa, 200 MPa]\n"
-        ),
-    )
-    .unwrap();
-    std::fs::write(
-        d.join("b.yaml"),
-        format!(
-            "name: b\n{FAST}material: {{calibration: a.yaml}}\ncalibrate:\n  targets:\n    \
-             ucs: {{value: 150 MPa}}\n  free:\n    tensile_strength: [2 MPa, 200 MPa]\n"
-        ),
-    )
-    .unwrap();
+    for (name, other) in [("a", "b"), ("b", "a")] {
+        std::fs::write(
+            d.join(format!("{name}.yaml")),
+            format!(
+                "name: {name}\n{FAST}material: {{calibration: {other}.yaml}}\ncalibrate:\n  \
+                 targets:\n    ucs: {{value: 150 MPa}}\n  free:\n    \
+                 tensile_strength: [2 MPa, 200 MPa]\n"
+            ),
+        )
+        .unwrap();
+    }
     let out = calibrate_in(d, "a.yaml");
     let err = output_text(&out);
     assert_eq!(out.status.code(), Some(1), "{err}");

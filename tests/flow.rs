@@ -226,19 +226,19 @@ fn an_unsaturated_domain_keeps_zero_pressure_until_full() {
     for step in 0..3000u64 {
         f.step(&p, None, &contacts, 0, 1e-4, step, 1, 0)
             .expect("flow step");
-        for d in 0..f.domains() {
+        for (d, dry) in was_dry.iter_mut().enumerate() {
             if d == src {
                 continue;
             }
             let s = f.fluid[d] / f.capacity[d];
             if s < 1.0 - 1e-12 {
                 assert_eq!(f.pressure[d], 0.0, "domain {d} at S = {s} has pressure");
-                was_dry[d] = true;
+                *dry = true;
             } else if s > 1.0 + 1e-9 {
                 assert!(f.pressure[d] > 0.0, "domain {d} at S = {s} has no pressure");
-                if was_dry[d] {
+                if *dry {
                     filled += 1;
-                    was_dry[d] = false;
+                    *dry = false;
                 }
             }
         }

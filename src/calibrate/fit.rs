@@ -203,9 +203,7 @@ fn prior(pr: &Problem, coords: &[Coord], z0: &[f64]) -> Vec<Vec<Entry>> {
                             Param::BondMaxStress | Param::TensileStrength | Param::ShearStrength,
                         )
                         | Coord::StrengthScale,
-                    ) => {
-                        Entry::Learnt(0.5 * t.value)
-                    }
+                    ) => Entry::Learnt(0.5 * t.value),
                     // The peak of a granular assembly is a matter of forces, not stiffness,
                     // except through the overlaps: learnt from 0.
                     (Target::FrictionAngle | Target::Cohesion, _) => Entry::Learnt(0.0),
@@ -777,7 +775,11 @@ mod tests {
         Problem {
             targets: vec![
                 spec(Target::YoungModulus, 108.6e6, 0.1),
-                spec(Target::FrictionAngle, phi_deg.to_radians(), 1f64.to_radians()),
+                spec(
+                    Target::FrictionAngle,
+                    phi_deg.to_radians(),
+                    1f64.to_radians(),
+                ),
             ],
             free: vec![
                 free(Param::YoungModulus, 1e7, 1e10),
@@ -802,7 +804,10 @@ mod tests {
         let Next::Unreachable(m) = &end else {
             panic!("{end:?} after {} trials", h.len())
         };
-        assert!(m.contains("target friction_angle 33.00 deg not reached"), "{m}");
+        assert!(
+            m.contains("target friction_angle 33.00 deg not reached"),
+            "{m}"
+        );
         assert!(h.len() <= 15, "{} trials: {m}", h.len());
         eprintln!("{} trials: {m}", h.len());
     }

@@ -10,8 +10,8 @@ pub mod fit;
 
 use crate::archive::calibration::{self, CalibrationFile, FreeRow, RunRow, TargetRow};
 use crate::archive::{h5, Provenance};
-use crate::config::calibrate::Tolerance;
 use crate::config::calibrate::Test;
+use crate::config::calibrate::Tolerance;
 use crate::config::{
     self, BondKind, CalibrateParams, MaterialParams, Param, Pipeline, SceneKind, Target,
 };
@@ -84,7 +84,11 @@ impl Calibration {
         Calibration::load_chain(path, out, &mut Vec::new())
     }
 
-    fn load_chain(path: &Path, out: Option<&Path>, chain: &mut Vec<PathBuf>) -> Result<Calibration> {
+    fn load_chain(
+        path: &Path,
+        out: Option<&Path>,
+        chain: &mut Vec<PathBuf>,
+    ) -> Result<Calibration> {
         let me = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
         if chain.contains(&me) {
             let names: Vec<String> = chain.iter().map(|p| p.display().to_string()).collect();
@@ -133,8 +137,7 @@ impl Calibration {
             params.granular = pipeline.material.bond == BondKind::Sand;
             for f in &params.free {
                 let v = f.param.get(&pipeline.material, pipeline.fluid.as_ref());
-                if f.param.pipeline_key().starts_with("material.") && !(f.lo..=f.hi).contains(&v)
-                {
+                if f.param.pipeline_key().starts_with("material.") && !(f.lo..=f.hi).contains(&v) {
                     bail!(
                         "{}: calibrate.free.{}: the calibration starts from {} {u} (the material \
                          of {}), outside the bounds [{}, {}] {u}",
@@ -169,7 +172,10 @@ impl Calibration {
             .unwrap_or(Node::Map(Vec::new()));
         for (key, v) in values {
             let Some(p) = Param::from_pipeline_key(key) else {
-                bail!("{}: unknown fitted key {key}", self.archive_path().display());
+                bail!(
+                    "{}: unknown fitted key {key}",
+                    self.archive_path().display()
+                );
             };
             if let Some(k) = key.strip_prefix("material.") {
                 p.set(&mut m, None, *v);
@@ -435,7 +441,12 @@ fn evaluate(
         // The run's own error (a guard, a bad value) says why; the parameters say where.
         let cause = std::fs::read_to_string(&log)
             .ok()
-            .and_then(|t| t.lines().rev().find(|l| !l.trim().is_empty()).map(str::to_owned))
+            .and_then(|t| {
+                t.lines()
+                    .rev()
+                    .find(|l| !l.trim().is_empty())
+                    .map(str::to_owned)
+            })
             .unwrap_or_default();
         let at: Vec<String> = cal
             .params
@@ -575,7 +586,10 @@ pub fn run(cal: &Calibration, opt: &Options) -> Result<Outcome> {
             )?;
             warn_unconverged(&done, opt);
             if !up.is_fresh() {
-                bail!("{}: not fresh after calibrating", up.archive_path().display());
+                bail!(
+                    "{}: not fresh after calibrating",
+                    up.archive_path().display()
+                );
             }
             // This one was loaded with the old material: load it again.
             let again = Calibration::load(&cal.pipeline.source_path, Some(&cal.pipeline.output))?;

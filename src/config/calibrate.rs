@@ -184,9 +184,7 @@ impl Target {
     /// matched to within an absolute difference, the rest to a fraction.
     pub fn tolerance_kind(self) -> Tolerance {
         match self {
-            Target::PoissonRatio | Target::FrictionAngle | Target::Cohesion => {
-                Tolerance::Absolute
-            }
+            Target::PoissonRatio | Target::FrictionAngle | Target::Cohesion => Tolerance::Absolute,
             _ => Tolerance::Relative,
         }
     }
@@ -608,9 +606,7 @@ pub(super) fn resolve(
         Param::StiffnessRatio => has(Target::PoissonRatio),
         Param::TensileStrength | Param::ShearStrength => n_strength > 0 || has(Target::Cohesion),
         Param::InitialAperture => has(Target::Permeability),
-        Param::Friction => {
-            has(Target::FrictionAngle) || has(Target::Cohesion) || n_strength > 0
-        }
+        Param::Friction => has(Target::FrictionAngle) || has(Target::Cohesion) || n_strength > 0,
         Param::BondMaxStress => has(Target::Cohesion),
     };
     for f in &free {

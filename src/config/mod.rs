@@ -995,13 +995,14 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             .unwrap_or("out".into()),
     );
 
-    let calibrate = raw
-        .calibrate
-        .as_ref()
-        .map(|c| {
-            let granular = raw.material.bond.as_ref().is_some_and(|b| b.value == "sand");
-            calibrate::resolve(&mut r, c, seed, raw.fluid.is_some(), granular)
-        });
+    let calibrate = raw.calibrate.as_ref().map(|c| {
+        let granular = raw
+            .material
+            .bond
+            .as_ref()
+            .is_some_and(|b| b.value == "sand");
+        calibrate::resolve(&mut r, c, seed, raw.fluid.is_some(), granular)
+    });
     let scene = match &raw.scene {
         // A calibration file has no scene of its own: its trials choose theirs.
         None if calibrate.is_some() => calibrate
