@@ -5,8 +5,8 @@
 # friction angle that of the Mohr-Coulomb line through the two peaks. The trials run on half the
 # specimen with two seeds. It ends as unreachable: E is within 10% at table 6.2's Ep, but the
 # friction angle of these discs (which roll freely, as the thesis's do) saturates near 25 deg, and
-# above mu = 4 the 6 MPa test presses the soft grains beyond the contact law's range (the overlap
-# guard); docs/results.md, "Calibration". The cohesion is not a target: the sand bonds (broken at
+# from mu = 4 (full size) or 5 (half) the 6 MPa test presses the soft grains beyond the contact
+# law's range (the overlap guard); docs/results.md, "Calibration". The cohesion is not a target: the sand bonds (broken at
 # 1% strain, no compression) do not move it. `dempipe calibrate pipelines/calibrate_sand.yaml`.
 name: calibrate_sand
 seed: 1

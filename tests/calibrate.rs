@@ -426,6 +426,7 @@ fn a_trial_run_that_fails_ends_the_calibration_with_its_cause_and_parameters() {
     assert!(
         err.contains("trial 1 (young_modulus = 80.0000 GPa): run t01_ucs_s1 failed: ")
             && err.contains("overlap")
+            && !err.contains("failed: error:")
             && err.contains("stderr.txt"),
         "{err}"
     );

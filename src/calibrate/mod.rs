@@ -442,10 +442,8 @@ fn evaluate(
         let cause = std::fs::read_to_string(&log)
             .ok()
             .and_then(|t| {
-                t.lines()
-                    .rev()
-                    .find(|l| !l.trim().is_empty())
-                    .map(str::to_owned)
+                let line = t.lines().rev().find(|l| !l.trim().is_empty())?;
+                Some(line.strip_prefix("error: ").unwrap_or(line).to_owned())
             })
             .unwrap_or_default();
         let at: Vec<String> = cal
