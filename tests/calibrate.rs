@@ -445,7 +445,7 @@ fn calibrate_in(dir: &Path, file: &str) -> std::process::Output {
 
 /// A calibration may start from another one's fitted material (`material.calibration`): the
 /// upstream one is fitted first, the trials of the second run with its values, its archive lists
-/// the upstream archive among its inputs, and a pipeline naming the second runs with both fits.
+/// the upstream archive among its inputs, and a second call finds both up to date.
 /// Calibrations that name each other in a circle are refused.
 #[test]
 fn a_calibration_starts_from_the_material_another_one_fitted() {

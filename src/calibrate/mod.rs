@@ -870,10 +870,7 @@ pub fn apply(pl: &mut Pipeline, opt: &Options) -> Result<Option<(String, String)
     tree.set("material", node).map_err(|m| anyhow!(m))?;
     for r in &out.file.free {
         if r.key == Param::InitialAperture.pipeline_key() {
-            let own = yaml::parse(&pl.source_text)
-                .ok()
-                .is_some_and(|t| t.get(&r.key).is_some());
-            if own {
+            if tree.get(&r.key).is_some() {
                 bail!(
                     "{}: {}: the calibration {} fits it; remove it from the pipeline",
                     pl.source_path.display(),
