@@ -293,3 +293,43 @@ fn a_run_file_with_damaged_text_is_refused_naming_it() {
         );
     }
 }
+
+/// HDF5 2.2.0 loops for ever on a global heap collection holding an empty free-space object
+/// (h5py hangs on such a file too); every reader refuses it at once instead, naming the file.
+#[test]
+fn a_run_file_on_which_hdf5_would_loop_is_refused_naming_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("tiny.yaml");
+    std::fs::write(&p, TINY).unwrap();
+    let o = run(&p, &tmp.path().join("out"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let h5 = tmp.path().join("out/tiny/run.h5");
+    let mut bytes = std::fs::read(&h5).unwrap();
+    let at = memchr::memmem::find(&bytes, b"GCOL").expect("a global heap collection") + 16;
+    // The first object becomes index 0 (free space) of size 0.
+    bytes[at..at + 2].fill(0);
+    bytes[at + 8..at + 16].fill(0);
+    std::fs::write(&h5, &bytes).unwrap();
+    for args in [vec!["analyse"], vec!["inspect"], vec!["inspect", "--json"], vec!["export"]] {
+        let mut child = Command::new(bin())
+            .args(&args)
+            .arg(&h5)
+            .stderr(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let start = std::time::Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            if start.elapsed().as_secs() > 60 {
+                child.kill().unwrap();
+                panic!("{args:?} still reading the damaged file after 60 s");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let o = child.wait_with_output().unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("run.h5") && err.contains("loop for ever"), "{args:?}: {err}");
+        assert_eq!(err.matches("run.h5").count(), 1, "{args:?} names the file once: {err}");
+    }
+}

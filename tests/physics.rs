@@ -426,3 +426,35 @@ fn of_two_extreme_overlaps_the_lowest_pair_is_named() {
     };
     assert!(msg.contains("between particles 0 and 1 exceeds"), "{msg}");
 }
+
+/// Two unbonded discs driven into each other: the guard stops the step at which their overlap
+/// passes `numerics.max_overlap` of the radius, naming the pair, the overlap and the step.
+#[test]
+fn an_overlap_beyond_the_guard_stops_the_run_naming_the_pair() {
+    let r = 1e-3;
+    let mut pack = two_discs(r);
+    pack.bonds.clear();
+    let mut s = scene("scene: relax\n", &pack);
+    s.particles.kinematic = vec![true, true];
+    s.particles.vel[0] = [1.0, 0.0];
+    s.particles.vel[1] = [-1.0, 0.0];
+    for _ in 0..1_000_000 {
+        match integrate::step(&mut s) {
+            Ok(_) => continue,
+            Err(integrate::Blowup::Overlap { step, detail }) => {
+                let dempipe::physics::ContactFault::PairOverlap { a, b, overlap, limit } = detail.clone() else {
+                    panic!("{detail}");
+                };
+                assert_eq!((a, b, limit), (0, 1, 0.25));
+                // The step before was within the guard: the overlap grows by 2 v dt a step.
+                assert!(overlap > 0.25 * r && overlap <= 0.25 * r + 2.0 * s.dt * 1.0001, "{overlap:e}");
+                let text = integrate::Blowup::Overlap { step, detail }.to_string();
+                assert!(text.starts_with(&format!("step {step}: overlap")), "{text}");
+                assert!(text.contains("between particles 0 and 1 exceeds 0.25 of the smaller radius"), "{text}");
+                return;
+            }
+            Err(e) => panic!("{e}"),
+        }
+    }
+    panic!("the guard never stopped the run");
+}

@@ -9,7 +9,9 @@
 # files of a tiny run made here (run.h5, events.parquet, series.parquet and a checkpoint.h5
 # taken while it ran); the pipeline target's are the shipped and the bad test pipelines plus
 # the inputs in corpus/pipeline. New inputs go to corpus/*/generated (not kept in git), found
-# crashes to benches/fuzz/artifacts/. Set SKIP_PIPELINE=1 to fuzz the archive readers alone.
+# crashes to benches/fuzz/artifacts/. Set SKIP_PIPELINE=1 to fuzz the archive readers alone, and
+# ARCHIVE_FLAGS to pass libFuzzer more flags for them, such as fork mode that goes on past a
+# finding: ARCHIVE_FLAGS="-fork=1 -ignore_timeouts=1 -ignore_crashes=1 -timeout=10".
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 PIPELINE_RUNS=${1:-1000000}
@@ -54,4 +56,4 @@ max=$(( $(wc -c < "$seed/out/tiny/run.h5") + 4096 ))
 cd $FUZZ
 [ -n "${SKIP_PIPELINE:-}" ] || env -u CARGO_TARGET_DIR cargo fuzz run --fuzz-dir . --sanitizer none pipeline corpus/pipeline/generated corpus/pipeline -- -runs="$PIPELINE_RUNS" -max_len=8192 2>&1 | grep -v '^ *at \|^ *[0-9]*: ' | tail -n 12
 DEMPIPE_FUZZ_RUN="$seed/out/tiny" env -u CARGO_TARGET_DIR cargo fuzz run --fuzz-dir . --sanitizer none archive corpus/archive/generated corpus/archive -- \
-  -runs="$ARCHIVE_RUNS" -max_len="$max" 2>&1 | grep -v '^ *at \|^ *[0-9]*: ' | tail -n 12
+  -runs="$ARCHIVE_RUNS" -max_len="$max" ${ARCHIVE_FLAGS:-} 2>&1 | grep -v '^ *at \|^ *[0-9]*: ' | tail -n 12

@@ -6,7 +6,6 @@
 use super::input::{self, Archive, FlowFrame};
 use super::pattern::{self, Casing, Curve, Features, Invaded, Network, Rule};
 use super::AnalyseError;
-use crate::archive::ArchiveError;
 use crate::config::analyse::PatternParams;
 
 /// Group code of the casing ring particles.
@@ -164,8 +163,7 @@ fn flow_frames(a: &Archive) -> Result<usize, AnalyseError> {
         return Ok(0);
     }
     let path = a.run_h5();
-    let e = ArchiveError::h5(&path);
-    let f = hdf5::File::open(&path).map_err(&e)?;
+    let f = crate::archive::h5::open_read(&path)?;
     let n = f
         .dataset("flow/frame_domain_offset")
         .map(|d| d.size())

@@ -380,7 +380,7 @@ pub fn open(dir: &Path) -> H5R<Archive> {
 fn porosity(a: &Archive) -> H5R<f64> {
     let pack = a.dir.join("pack.h5");
     if pack.exists() {
-        if let Ok(f) = hdf5::File::open(&pack) {
+        if let Ok(f) = crate::archive::h5::open_read(&pack) {
             if let Ok(v) = f
                 .group("specimen")
                 .and_then(|s| s.attr("porosity"))
@@ -414,7 +414,7 @@ fn porosity(a: &Archive) -> H5R<f64> {
 pub fn read_positions(a: &Archive, k: usize) -> H5R<Vec<[f64; 2]>> {
     let path = a.run_h5();
     let e = ArchiveError::h5(&path);
-    let f = hdf5::File::open(&path).map_err(&e)?;
+    let f = crate::archive::h5::open_read(&path)?;
     let ds = f.dataset("frames/position").map_err(&e)?;
     let arr: ndarray::Array3<f64> = ds.read_slice((k..k + 1, .., ..)).map_err(&e)?;
     Ok(arr
@@ -445,7 +445,7 @@ pub struct FlowFrame {
 pub fn read_flow(a: &Archive, k: usize, pos: &[[f64; 2]]) -> H5R<FlowFrame> {
     let path = a.run_h5();
     let e = ArchiveError::h5(&path);
-    let f = hdf5::File::open(&path).map_err(&e)?;
+    let f = crate::archive::h5::open_read(&path)?;
     let g = f.group("flow").map_err(&e)?;
     let off = |name: &str| -> Result<(usize, usize), AnalyseError> {
         let v: Vec<u64> = g.dataset(name).and_then(|d| d.read_raw()).map_err(&e)?;

@@ -149,10 +149,17 @@ pub fn write_pack(path: &Path, pack: &Packing, spec: &SpecimenInfo, prov: &Prove
     })
 }
 
+/// Open an HDF5 file for reading, after checking that the HDF5 library can read it without
+/// looping for ever (`heap_check`). Every reader of an existing file opens it here.
+pub fn open_read(path: &Path) -> R<File> {
+    super::heap_check::check(path)?;
+    File::open(path).map_err(ArchiveError::h5(path))
+}
+
 /// Open an archive file and check its schema and version.
 pub fn open_checked(path: &Path, schema: &str) -> R<File> {
     let e = ArchiveError::h5(path);
-    let f = File::open(path).map_err(&e)?;
+    let f = open_read(path)?;
     let found = read_str_attr(&f, "schema").map_err(&e)?;
     if found != schema {
         return Err(ArchiveError::Format {
@@ -207,13 +214,13 @@ pub fn read_pack(path: &Path) -> R<(Packing, String)> {
 
 /// Read one string attribute of a file's root (for staleness checks and inspect).
 pub fn root_attr(path: &Path, name: &str) -> R<String> {
-    let f = File::open(path).map_err(ArchiveError::h5(path))?;
+    let f = open_read(path)?;
     read_str_attr(&f, name).map_err(ArchiveError::h5(path))
 }
 
 /// One string attribute of a run file's `/results` (present once the run has finished).
 pub fn results_text(path: &Path, name: &str) -> R<String> {
-    let f = File::open(path).map_err(ArchiveError::h5(path))?;
+    let f = open_read(path)?;
     let g = f.group("results").map_err(ArchiveError::h5(path))?;
     read_str_attr(&g, name).map_err(ArchiveError::h5(path))
 }
@@ -221,7 +228,7 @@ pub fn results_text(path: &Path, name: &str) -> R<String> {
 /// The numeric attributes of a run file's `/results`, by name.
 pub fn results_numbers(path: &Path) -> R<std::collections::BTreeMap<String, f64>> {
     let e = ArchiveError::h5(path);
-    let f = File::open(path).map_err(&e)?;
+    let f = open_read(path)?;
     let g = f.group("results").map_err(&e)?;
     let mut out = std::collections::BTreeMap::new();
     for name in g.attr_names().map_err(&e)? {
@@ -357,7 +364,7 @@ impl RunFile {
         let mut new = RunFile::create(&tmp, prov, p, frames, velocities)?;
         if frames && !frame_steps.is_empty() {
             let e = ArchiveError::h5(path);
-            let old = File::open(path).map_err(&e)?;
+            let old = open_read(path)?;
             let fr = old.group("frames").map_err(&e)?;
             let damaged = |k: usize, err: hdf5::Error| {
                 ArchiveError::Format {
@@ -411,8 +418,7 @@ impl RunFile {
         if flow && frames {
             new.create_flow()?;
             if !frame_steps.is_empty() {
-                let e = ArchiveError::h5(path);
-                let old = File::open(path).map_err(&e)?;
+                let old = open_read(path)?;
                 new.copy_flow(&old, frame_steps.len())
                     .map_err(|x| ArchiveError::Format {
                         path: path.into(),
@@ -1130,7 +1136,7 @@ pub struct FrameInteractions {
 /// Read the interactions of frame `k` from `run.h5`.
 pub fn read_interactions(path: &Path, k: usize) -> R<FrameInteractions> {
     let e = ArchiveError::h5(path);
-    let f = File::open(path).map_err(&e)?;
+    let f = open_read(path)?;
     let g = f.group("frames/interactions").map_err(&e)?;
     let count: Vec<u64> = g.dataset("count").and_then(|d| d.read_raw()).map_err(&e)?;
     if k >= count.len() {

@@ -4,6 +4,7 @@
 
 pub mod calibration;
 pub mod h5;
+pub mod heap_check;
 pub mod mcap_stream;
 pub mod tables;
 pub mod xdmf;
@@ -55,6 +56,19 @@ impl ArchiveError {
             path: path.to_path_buf(),
             error,
         }
+    }
+    /// The message without the leading path, for callers that name the file themselves.
+    pub fn detail(&self) -> String {
+        let text = self.to_string();
+        let path = match self {
+            ArchiveError::Hdf5 { path, .. }
+            | ArchiveError::Io { path, .. }
+            | ArchiveError::Format { path, .. }
+            | ArchiveError::Full { path, .. }
+            | ArchiveError::Version { path, .. } => path,
+        };
+        let prefix = format!("{}: ", path.display());
+        text.strip_prefix(&prefix).map(str::to_string).unwrap_or(text)
     }
 }
 

@@ -104,7 +104,7 @@ fn attrs(loc: &hdf5::Location) -> Result<Map<String, Value>> {
 }
 
 fn describe_h5(path: &Path) -> Result<Value> {
-    let f = hdf5::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let f = crate::archive::h5::open_read(path).map_err(|e| anyhow::anyhow!(e.detail()))?;
     let mut items = Vec::new();
     fn walk(g: &hdf5::Group, prefix: &str, items: &mut Vec<Value>) -> Result<()> {
         for name in g.member_names()? {

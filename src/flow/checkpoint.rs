@@ -8,7 +8,7 @@
 //! in `tests/flow.rs`).
 
 use super::{network, Flow};
-use crate::state::{Bonds, Contacts, Particles};
+use crate::state::{Bonds, Contacts, Particles, NO_INDEX};
 
 /// Per-edge flag bits of [`FlowState::edge_flags`].
 const FORCED: u8 = 1;
@@ -191,7 +191,7 @@ impl Flow {
         self.live = vec![false; nd];
         self.live_list.clear();
         self.active = vec![false; nd];
-        self.row_of = vec![u32::MAX; nd];
+        self.row_of = vec![NO_INDEX; nd];
         for (x, v) in self.scalars_mut().into_iter().zip(st.scalars) {
             *x = v;
         }

@@ -17,7 +17,7 @@ pub mod solve;
 pub use checkpoint::FlowState;
 
 use crate::config::{FluidSolver, Injection};
-use crate::state::{Bonds, Contacts, Particles};
+use crate::state::{Bonds, Contacts, Particles, NO_INDEX};
 use crate::team::{self, Pieces, Scatter};
 use network::{group_domains, signed_area, Locator, Topology, INTERIOR, OUTSIDE, SLIVER_AREA};
 use solve::System;
@@ -127,7 +127,7 @@ pub struct Flow {
     locate: Locator,
     /// Positions at the last triangulation [m].
     tri_ref: Vec<[f64; 2]>,
-    /// Per edge: contact slot and bond of the pair (u32::MAX if none).
+    /// Per edge: contact slot and bond of the pair (`NO_INDEX` if none).
     edge_contact: Vec<u32>,
     edge_bond: Vec<u32>,
     /// Per edge: a sliver's neighbour is merged across it whatever the channel rule says.
@@ -385,10 +385,10 @@ impl Flow {
             let (i, j) = (e[0], e[1]);
             let c = bsearch_pair(&contacts.i, &contacts.j, i, j);
             let b = match c {
-                Some(c) if contacts.bond[c] != u32::MAX => contacts.bond[c],
-                _ => bonds.map_or(u32::MAX, |b| find_bond(b, i, j)),
+                Some(c) if contacts.bond[c] != NO_INDEX => contacts.bond[c],
+                _ => bonds.map_or(NO_INDEX, |b| find_bond(b, i, j)),
             };
-            self.edge_contact.push(c.map_or(u32::MAX, |c| c as u32));
+            self.edge_contact.push(c.map_or(NO_INDEX, |c| c as u32));
             self.edge_bond.push(b);
         }
         debug_assert_eq!(self.edge_contact.len(), ne);
@@ -543,7 +543,7 @@ impl Flow {
                     gr[o] = gap(p, i, j).max(0.0);
                 }
                 let b = edge_bond[e];
-                let bonded = b != u32::MAX && bonds.is_some_and(|bs| bs.intact(b as usize));
+                let bonded = b != NO_INDEX && bonds.is_some_and(|bs| bs.intact(b as usize));
                 let channel = match kind[e] {
                     EDGE_SEALED => false,
                     EDGE_SLIT => true,
@@ -651,12 +651,12 @@ impl Flow {
                 let (i, j) = (i as usize, j as usize);
                 let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
                 let b = edge_bond[e];
-                let bonded = b != u32::MAX && bonds.is_some_and(|bs| bs.intact(b as usize));
+                let bonded = b != NO_INDEX && bonds.is_some_and(|bs| bs.intact(b as usize));
                 let link = Link {
                     gap: (d[0] * d[0] + d[1] * d[1]).sqrt() - p.radius[i] - p.radius[j],
                     gap_ref: gref[e],
                     channel: channel[e],
-                    bond: if bonded { b } else { u32::MAX },
+                    bond: if bonded { b } else { NO_INDEX },
                     contact: edge_contact[e],
                     kind: kind[e],
                 };
@@ -1153,7 +1153,7 @@ impl Flow {
         // Candidates: the live free domains that are saturated or pressurized (ascending). The
         // rest stay at zero pressure this step.
         self.active.resize(n, false);
-        self.row_of.resize(n, u32::MAX);
+        self.row_of.resize(n, NO_INDEX);
         let mut cand = std::mem::take(&mut self.cand);
         cand.clear();
         for &d in &self.live_list {
@@ -1179,7 +1179,7 @@ impl Flow {
                     rows += 1;
                     rows - 1
                 } else {
-                    u32::MAX
+                    NO_INDEX
                 };
             }
             self.sys.clear(rows as usize);
@@ -1489,7 +1489,7 @@ struct Link {
     gap: f64,
     gap_ref: f64,
     channel: bool,
-    /// Intact bond of the pair, else its contact slot (u32::MAX if none).
+    /// Intact bond of the pair, else its contact slot (`NO_INDEX` if none).
     bond: u32,
     contact: u32,
     kind: u8,
@@ -1508,9 +1508,9 @@ impl Link {
         bonds: Option<&Bonds>,
         contacts: &Contacts,
     ) -> (f64, f64) {
-        let force = if self.bond != u32::MAX {
+        let force = if self.bond != NO_INDEX {
             bonds.map_or(0.0, |bs| bs.state[self.bond as usize].fn_)
-        } else if self.contact != u32::MAX {
+        } else if self.contact != NO_INDEX {
             contacts.hist[self.contact as usize].fn_
         } else {
             0.0
@@ -1571,7 +1571,7 @@ fn bsearch_pair(ci: &[u32], cj: &[u32], i: u32, j: u32) -> Option<usize> {
 
 /// The bond of pair (i, j), if any (bonds are sorted by (i, j)).
 fn find_bond(b: &Bonds, i: u32, j: u32) -> u32 {
-    bsearch_pair(&b.i, &b.j, i, j).map_or(u32::MAX, |k| k as u32)
+    bsearch_pair(&b.i, &b.j, i, j).map_or(NO_INDEX, |k| k as u32)
 }
 
 /// Casing rules per edge: ring neighbours (but the slit pair) and casing-to-sand edges off the

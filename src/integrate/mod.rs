@@ -28,7 +28,10 @@ pub enum Blowup {
         what: &'static str,
     },
     #[error("step {step}: {detail}; the time step or the load is too large for the contact law")]
-    Overlap { step: u64, detail: String },
+    Overlap {
+        step: u64,
+        detail: crate::physics::ContactFault,
+    },
     #[error("step {step}: kinetic plus elastic energy {energy:.4e} J/m grew beyond the energy put in ({input:.4e} J/m, initial energy plus work of walls and grips): numerical instability; the time step {dt:.4e} s is too large (critical {crit:.4e} s)")]
     EnergyGrowth {
         step: u64,

@@ -3,7 +3,7 @@
 //! last build exceeds half the skin. Contact history is carried across rebuilds by a sorted merge.
 //! Sits between state (which it reads) and physics (which consumes the pair list).
 
-use crate::state::{ContactHistory, Contacts, Particles, Walls};
+use crate::state::{ContactHistory, Contacts, Particles, Walls, NO_INDEX};
 use rayon::prelude::*;
 
 /// Cell list and rebuild bookkeeping.
@@ -54,7 +54,7 @@ impl NeighborList {
         self.builds = builds;
     }
 
-    /// Bond index of the pair (i < j), or u32::MAX.
+    /// Bond index of the pair (i < j), or `NO_INDEX`.
     pub fn bond_of(&self, i: u32, j: u32) -> u32 {
         let (a, b) = (
             self.bond_first[i as usize] as usize,
@@ -62,7 +62,7 @@ impl NeighborList {
         );
         match self.bond_j[a..b].binary_search(&j) {
             Ok(k) => (a + k) as u32,
-            Err(_) => u32::MAX,
+            Err(_) => NO_INDEX,
         }
     }
 

@@ -10,7 +10,7 @@ pub mod bond;
 pub mod contact;
 
 use crate::state::group::CASING;
-use crate::state::{Bonds, ContactHistory, Contacts, Particles, Walls};
+use crate::state::{Bonds, ContactHistory, Contacts, Particles, Walls, NO_INDEX};
 use crate::team::{self, Pieces};
 use bond::{BondOutcome, BondParams, CrackMode};
 use contact::{coulomb, Hertz, NormalLaw};
@@ -161,7 +161,7 @@ pub struct Forces {
     pub events: Vec<Event>,
     /// Fatal problem of the step (extreme overlap): of the contact pairs the one lowest in id
     /// order, else a wall's.
-    pub fault: Option<String>,
+    pub fault: Option<ContactFault>,
     chunk_events: Vec<Vec<Event>>,
     chunk_faults: Vec<Option<PairFault>>,
     /// Wall contact forces of the step (particle, [fx, fy, torque]), reused.
@@ -222,7 +222,7 @@ impl Forces {
             let end = (start + CHUNK).min(contacts.len());
             let class = |k: usize| {
                 let h = &contacts.hist[k];
-                if contacts.bond[k] != u32::MAX {
+                if contacts.bond[k] != NO_INDEX {
                     2
                 } else if h.fn_ > 0.0 || h.cohesive || h.slip_start >= 0 {
                     0
@@ -403,7 +403,7 @@ impl Forces {
                 let (out, h) = (&mut buf[o], &mut hist[o]);
                 let k = c * CHUNK + o;
                 let bk = cbond[k];
-                if bk != u32::MAX {
+                if bk != NO_INDEX {
                     if let Some(b) = bonds {
                         if b.intact(bk as usize) {
                             *out = [0.0; 4];
@@ -431,7 +431,7 @@ impl Forces {
                 .iter()
                 .flatten()
                 .min_by_key(|f| f.pair)
-                .map(|f| f.detail.clone());
+                .map(|f| f.fault.clone());
         }
     }
 }
@@ -442,17 +442,33 @@ impl Forces {
 #[derive(Debug, Clone)]
 struct PairFault {
     pair: (u32, u32),
-    detail: String,
+    fault: ContactFault,
+}
+
+/// A contact the law cannot give a force for; the run stops on it (`integrate::Blowup::Overlap`).
+/// Particles are named by id, walls by name; overlaps in m.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ContactFault {
+    #[error("overlap {overlap:.3e} m between particles {a} and {b} exceeds {limit} of the smaller radius")]
+    PairOverlap { a: u32, b: u32, overlap: f64, limit: f64 },
+    #[error("overlap {overlap:.3e} m between particles {a} and {b} is beyond the Hertz law's range")]
+    PairBeyondHertz { a: u32, b: u32, overlap: f64 },
+    #[error("overlap {overlap:.3e} m of particle {particle} with wall '{wall}' exceeds {limit} of its radius")]
+    WallOverlap {
+        particle: u32,
+        wall: &'static str,
+        overlap: f64,
+        limit: f64,
+    },
+    #[error("overlap of particle {particle} with wall '{wall}' is beyond the Hertz law's range")]
+    WallBeyondHertz { particle: u32, wall: &'static str },
 }
 
 #[cold]
-fn note_fault(fault: &mut Option<PairFault>, (a, b): (u32, u32), detail: impl FnOnce() -> String) {
+fn note_fault(fault: &mut Option<PairFault>, (a, b): (u32, u32), what: impl FnOnce() -> ContactFault) {
     let pair = (a.min(b), a.max(b));
     if fault.as_ref().is_none_or(|f| pair < f.pair) {
-        *fault = Some(PairFault {
-            pair,
-            detail: detail(),
-        });
+        *fault = Some(PairFault { pair, fault: what() });
     }
 }
 
@@ -551,21 +567,20 @@ fn pair_contact(
     let t = [-n[1], n[0]];
     let (law, s_ratio) = cp.pair_law(ri, rj);
     if overlap > cp.max_overlap * ri.min(rj) {
-        note_fault(fault, (kin.id[i].0, kin.id[j].0), || {
-            format!(
-                "overlap {overlap:.3e} m between particles {} and {} exceeds {} of the smaller radius",
-                kin.id[i].0, kin.id[j].0, cp.max_overlap
-            )
+        note_fault(fault, (kin.id[i].0, kin.id[j].0), || ContactFault::PairOverlap {
+            a: kin.id[i].0,
+            b: kin.id[j].0,
+            overlap,
+            limit: cp.max_overlap,
         });
     }
     let fe = match law.force(overlap, h.fn_) {
         Some(f) => f,
         None => {
-            note_fault(fault, (kin.id[i].0, kin.id[j].0), || {
-                format!(
-                    "overlap {overlap:.3e} m between particles {} and {} is beyond the Hertz law's range",
-                    kin.id[i].0, kin.id[j].0
-                )
+            note_fault(fault, (kin.id[i].0, kin.id[j].0), || ContactFault::PairBeyondHertz {
+                a: kin.id[i].0,
+                b: kin.id[j].0,
+                overlap,
             });
             0.0
         }
@@ -670,7 +685,7 @@ fn wall_pass(
     dt: f64,
     step: u64,
     events: &mut Vec<Event>,
-    fault: &mut Option<String>,
+    fault: &mut Option<ContactFault>,
     out: &mut Vec<(usize, [f64; 3])>,
 ) {
     let compliance = walls.compliance;
@@ -695,20 +710,18 @@ fn wall_pass(
                 continue;
             }
             if overlap > cp.max_overlap * r {
-                fault.get_or_insert_with(|| {
-                    format!(
-                        "overlap {overlap:.3e} m of particle {} with wall '{}' exceeds {} of its radius",
-                        kin.id[p].0, w.name, cp.max_overlap
-                    )
+                fault.get_or_insert(ContactFault::WallOverlap {
+                    particle: kin.id[p].0,
+                    wall: w.name,
+                    overlap,
+                    limit: cp.max_overlap,
                 });
             }
             let (law, s_ratio) = cp.wall_law(compliance, r);
             let fe = law.force(overlap, h.fn_).unwrap_or_else(|| {
-                fault.get_or_insert_with(|| {
-                    format!(
-                        "overlap of particle {} with wall '{}' is beyond the Hertz law's range",
-                        kin.id[p].0, w.name
-                    )
+                fault.get_or_insert(ContactFault::WallBeyondHertz {
+                    particle: kin.id[p].0,
+                    wall: w.name,
                 });
                 0.0
             });

@@ -212,12 +212,16 @@ impl ContactHistory {
 }
 
 /// Candidate particle pairs within the neighbour cutoff, sorted by (i, j), i < j, with history.
+/// "No index" in the u32 index arrays (a pair's bond, an edge's contact slot, a domain's solver
+/// row): an `Option<u32>` would double these hot arrays.
+pub const NO_INDEX: u32 = u32::MAX;
+
 /// Pairs that carry an intact bond are skipped by the contact law.
 #[derive(Debug, Clone, Default)]
 pub struct Contacts {
     pub i: Vec<u32>,
     pub j: Vec<u32>,
-    /// Bond of this pair, or u32::MAX.
+    /// Bond of this pair, or `NO_INDEX`.
     pub bond: Vec<u32>,
     pub hist: Vec<ContactHistory>,
 }

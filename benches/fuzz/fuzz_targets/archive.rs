@@ -35,6 +35,8 @@ fuzz_target!(|data: &[u8]| {
     let path = dir.join(name);
     let whole = std::fs::read(&path).unwrap();
     std::fs::write(&path, rest).unwrap();
+    // Same path, maybe the same length and modification time as the last input.
+    dempipe::archive::heap_check::forget();
     let names_it = |m: String| {
         assert!(m.contains(name) || m.contains(&dir.display().to_string()), "error without the file: {m}");
     };
