@@ -2,9 +2,9 @@
 //!
 //! Modules in the order data flows through them:
 //! cli -> config -> pack -> scene (asking scenes, one module per laboratory test) -> state /
-//! neighbor / physics -> protocol -> integrate -> record
-//! -> archive -> analyse and export (which read archives only); sweep runs many pipelines as child
-//! processes.
+//! neighbor / physics -> protocol -> integrate -> run (the loop, and which stages are stale) ->
+//! record (the recorders) -> archive -> analyse and export (which read archives only); sweep and
+//! calibrate run many pipelines as child processes.
 
 pub mod analyse;
 pub mod archive;
@@ -20,6 +20,7 @@ pub mod physics;
 pub mod progress;
 pub mod protocol;
 pub mod record;
+pub mod run;
 pub mod scene;
 pub mod scenes;
 pub mod state;

@@ -310,7 +310,12 @@ fn a_run_file_on_which_hdf5_would_loop_is_refused_naming_it() {
     bytes[at..at + 2].fill(0);
     bytes[at + 8..at + 16].fill(0);
     std::fs::write(&h5, &bytes).unwrap();
-    for args in [vec!["analyse"], vec!["inspect"], vec!["inspect", "--json"], vec!["export"]] {
+    for args in [
+        vec!["analyse"],
+        vec!["inspect"],
+        vec!["inspect", "--json"],
+        vec!["export"],
+    ] {
         let mut child = Command::new(bin())
             .args(&args)
             .arg(&h5)
@@ -329,7 +334,14 @@ fn a_run_file_on_which_hdf5_would_loop_is_refused_naming_it() {
         let o = child.wait_with_output().unwrap();
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
-        assert!(err.contains("run.h5") && err.contains("loop for ever"), "{args:?}: {err}");
-        assert_eq!(err.matches("run.h5").count(), 1, "{args:?} names the file once: {err}");
+        assert!(
+            err.contains("run.h5") && err.contains("loop for ever"),
+            "{args:?}: {err}"
+        );
+        assert_eq!(
+            err.matches("run.h5").count(),
+            1,
+            "{args:?} names the file once: {err}"
+        );
     }
 }

@@ -442,15 +442,27 @@ fn an_overlap_beyond_the_guard_stops_the_run_naming_the_pair() {
         match integrate::step(&mut s) {
             Ok(_) => continue,
             Err(integrate::Blowup::Overlap { step, detail }) => {
-                let dempipe::physics::ContactFault::PairOverlap { a, b, overlap, limit } = detail.clone() else {
+                let dempipe::physics::ContactFault::PairOverlap {
+                    a,
+                    b,
+                    overlap,
+                    limit,
+                } = detail.clone()
+                else {
                     panic!("{detail}");
                 };
                 assert_eq!((a, b, limit), (0, 1, 0.25));
                 // The step before was within the guard: the overlap grows by 2 v dt a step.
-                assert!(overlap > 0.25 * r && overlap <= 0.25 * r + 2.0 * s.dt * 1.0001, "{overlap:e}");
+                assert!(
+                    overlap > 0.25 * r && overlap <= 0.25 * r + 2.0 * s.dt * 1.0001,
+                    "{overlap:e}"
+                );
                 let text = integrate::Blowup::Overlap { step, detail }.to_string();
                 assert!(text.starts_with(&format!("step {step}: overlap")), "{text}");
-                assert!(text.contains("between particles 0 and 1 exceeds 0.25 of the smaller radius"), "{text}");
+                assert!(
+                    text.contains("between particles 0 and 1 exceeds 0.25 of the smaller radius"),
+                    "{text}"
+                );
                 return;
             }
             Err(e) => panic!("{e}"),

@@ -37,8 +37,15 @@ pub fn check(path: &Path) -> Result<(), ArchiveError> {
     let io = ArchiveError::io(path);
     let mut file = File::open(path).map_err(&io)?;
     let meta = file.metadata().map_err(&io)?;
-    let key = (path.to_path_buf(), meta.len(), meta.modified().map_err(&io)?);
-    if CHECKED.lock().map_or(false, |s| s.as_ref().is_some_and(|s| s.contains(&key))) {
+    let key = (
+        path.to_path_buf(),
+        meta.len(),
+        meta.modified().map_err(&io)?,
+    );
+    if CHECKED
+        .lock()
+        .map_or(false, |s| s.as_ref().is_some_and(|s| s.contains(&key)))
+    {
         return Ok(());
     }
     let len = meta.len();
@@ -167,7 +174,10 @@ mod tests {
         let damaged = dir.path().join("damaged.h5");
         std::fs::write(&damaged, &bytes).unwrap();
         let message = check(&damaged).unwrap_err().to_string();
-        assert!(message.contains("damaged.h5") && message.contains("loop"), "{message}");
+        assert!(
+            message.contains("damaged.h5") && message.contains("loop"),
+            "{message}"
+        );
         assert!(message.contains(&format!("byte {}", first)), "{message}");
     }
 

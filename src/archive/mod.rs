@@ -68,7 +68,9 @@ impl ArchiveError {
             | ArchiveError::Version { path, .. } => path,
         };
         let prefix = format!("{}: ", path.display());
-        text.strip_prefix(&prefix).map(str::to_string).unwrap_or(text)
+        text.strip_prefix(&prefix)
+            .map(str::to_string)
+            .unwrap_or(text)
     }
 }
 

@@ -1,15 +1,15 @@
 //! The staged commands: `pack`, `run` (which builds a missing or stale pack first, and analyses at
-//! its end when the pipeline has an `analyse` section), `analyse`, `validate`.
-//! Staleness: a stage is fresh when its archive records the SHA-256 of the config it depends on
-//! (plus the schema version) and that equals the current pipeline's.
+//! its end when the pipeline has an `analyse` section), `analyse`, `validate`, `export`. Which
+//! stage is stale is `crate::run::stages`'s to say.
 
 use crate::analyse;
-use crate::archive::h5::{self, SpecimenInfo};
+use crate::archive::h5;
 use crate::archive::{self, Provenance};
 use crate::calibrate;
-use crate::config::{self, AnalyseParams, FillOrder, Pipeline, ShapeKind};
-use crate::pack::{self, PackParams};
-use crate::record::{self, RunOptions, RunPaths};
+use crate::config::{self, AnalyseParams, Pipeline};
+use crate::record::RunPaths;
+use crate::run::stages::{ensure_pack, run_is_fresh};
+use crate::run::{self, RunOptions};
 use crate::scene::Scene;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -133,103 +133,6 @@ pub fn validate_cmd(paths: &[PathBuf]) -> Result<()> {
     Ok(())
 }
 
-fn pack_provenance(pl: &Pipeline) -> Provenance {
-    Provenance::new(
-        "dempipe.pack",
-        &pl.source_text,
-        pl.seed,
-        &pl.pack_config_text(),
-    )
-}
-
-/// Build pack.h5 unless it is fresh; returns its path.
-fn ensure_pack(pl: &Pipeline, force: bool, quiet: bool) -> Result<PathBuf> {
-    let dir = pl.run_dir();
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let path = dir.join("pack.h5");
-    let prov = pack_provenance(pl);
-    if !force && path.exists() {
-        match h5::root_attr(&path, "config_sha256") {
-            Ok(h) if h == prov.config_sha256 => {
-                if !quiet {
-                    eprintln!("pack: {} is up to date", path.display());
-                }
-                return Ok(path);
-            }
-            _ => {
-                if !quiet {
-                    eprintln!("pack: {} is stale, rebuilding", path.display());
-                }
-            }
-        }
-    }
-    let t = std::time::Instant::now();
-    // A bar for packings that take more than a few seconds (shown on a terminal only).
-    let estimate = pl.specimen.estimated_particles();
-    let bar = crate::progress::bar(
-        !quiet && pl.specimen.estimated_pack_seconds() >= 2.0,
-        estimate as u64,
-        "pack: {elapsed_precise} [{bar:30}] about {pos}/{len} particles ETA {eta}",
-    );
-    let packing = pack::pack_reporting(&PackParams::of(pl), &|n| bar.set_position(n as u64))
-        .with_context(|| format!("{}: specimen", pl.source_path.display()))?;
-    bar.finish_and_clear();
-    let s = &pl.specimen;
-    let (w, h) = if s.shape == ShapeKind::Disc {
-        (s.diameter, s.diameter)
-    } else {
-        (s.width, s.height)
-    };
-    let shape = match s.shape {
-        ShapeKind::Rectangle => "rectangle",
-        ShapeKind::Disc => "disc",
-        ShapeKind::Borehole => "borehole",
-        ShapeKind::Casing => "casing",
-    };
-    let info = SpecimenInfo {
-        shape: shape.into(),
-        width: w,
-        height: h,
-        rmin: s.rmin,
-        rmax: s.rmax,
-        fill: match s.fill {
-            FillOrder::Random => "random",
-            FillOrder::Deposition => "deposition",
-            FillOrder::Radial => "radial",
-        }
-        .into(),
-    };
-    // Positions, radii, groups and bonds, with room to spare.
-    let need = 64 * packing.radius.len() as u64 + 16 * packing.bonds.len() as u64;
-    if let Some(dir) = path.parent() {
-        archive::ensure_room(dir, need + archive::HEADROOM)?;
-    }
-    h5::write_pack(&path, &packing, &info, &prov)?;
-    if !quiet {
-        eprintln!(
-            "pack: {} particles, {} bonds, porosity {:.2}%, coordination {:.2} (min {}) in {:.2} s -> {}",
-            packing.radius.len(),
-            packing.bonds.len(),
-            100.0 * packing.porosity,
-            packing.mean_coordination,
-            packing.min_coordination,
-            t.elapsed().as_secs_f64(),
-            path.display()
-        );
-        let f = &packing.fabric;
-        let rose: Vec<String> = f.rose.iter().map(|r| format!("{r:.2}")).collect();
-        eprintln!(
-            "pack: fabric of the bonds ({} fill): phi_xx {:.3}, phi_yy {:.3}, phi_xy {:+.3}; rose per 15 deg from +x: {}",
-            info.fill,
-            f.phi[0],
-            f.phi[1],
-            f.phi[2],
-            rose.join(" ")
-        );
-    }
-    Ok(path)
-}
-
 pub fn pack_cmd(pipeline: &Path, out: Option<&Path>, force: bool, quiet: bool) -> Result<()> {
     let pl = load(pipeline, out)?;
     ensure_pack(&pl, force, quiet)?;
@@ -290,7 +193,7 @@ pub fn run_cmd(
             scene.dt / scene.dt_critical
         );
     }
-    let summary = record::run(
+    let summary = run::run(
         &pl,
         &mut scene,
         &prov,
@@ -442,25 +345,4 @@ pub fn export_cmd(
         }
     }
     Ok(())
-}
-
-/// Whether `run.h5` of this pipeline was made from its current run config (same SHA-256).
-pub(crate) fn run_is_fresh(pl: &Pipeline) -> bool {
-    let prov = Provenance::new(
-        "dempipe.run",
-        &pl.source_text,
-        pl.seed,
-        &pl.run_config_text(),
-    );
-    let run = pl.run_dir().join("run.h5");
-    matches!(h5::root_attr(&run, "config_sha256"), Ok(h) if h == prov.config_sha256)
-}
-
-/// Whether the run is fresh and finished: its `/results` record why it stopped, and no error (a
-/// run stopped by the stability guard is not finished).
-pub(crate) fn run_is_finished(pl: &Pipeline) -> bool {
-    let run = pl.run_dir().join("run.h5");
-    run_is_fresh(pl)
-        && h5::results_text(&run, "stop_reason").is_ok_and(|s| !s.is_empty())
-        && h5::results_text(&run, "error").is_err()
 }

@@ -187,6 +187,8 @@ fn shear_energy(fs: f64, ks: f64) -> f64 {
 
 /// What one step produced.
 pub struct StepOutcome<'a> {
+    /// The step just taken (the scene's step count after it).
+    pub step: u64,
     pub events: &'a [Event],
 }
 
@@ -199,6 +201,7 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
         s.step += 1;
         s.time = s.step as f64 * s.dt;
         return Ok(StepOutcome {
+            step: s.step,
             events: &s.forces.events,
         });
     }
@@ -304,6 +307,7 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     s.step += 1;
     s.time = s.step as f64 * dt;
     Ok(StepOutcome {
+        step: s.step,
         events: &s.forces.events,
     })
 }

@@ -450,8 +450,15 @@ struct PairFault {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ContactFault {
     #[error("overlap {overlap:.3e} m between particles {a} and {b} exceeds {limit} of the smaller radius")]
-    PairOverlap { a: u32, b: u32, overlap: f64, limit: f64 },
-    #[error("overlap {overlap:.3e} m between particles {a} and {b} is beyond the Hertz law's range")]
+    PairOverlap {
+        a: u32,
+        b: u32,
+        overlap: f64,
+        limit: f64,
+    },
+    #[error(
+        "overlap {overlap:.3e} m between particles {a} and {b} is beyond the Hertz law's range"
+    )]
     PairBeyondHertz { a: u32, b: u32, overlap: f64 },
     #[error("overlap {overlap:.3e} m of particle {particle} with wall '{wall}' exceeds {limit} of its radius")]
     WallOverlap {
@@ -465,10 +472,17 @@ pub enum ContactFault {
 }
 
 #[cold]
-fn note_fault(fault: &mut Option<PairFault>, (a, b): (u32, u32), what: impl FnOnce() -> ContactFault) {
+fn note_fault(
+    fault: &mut Option<PairFault>,
+    (a, b): (u32, u32),
+    what: impl FnOnce() -> ContactFault,
+) {
     let pair = (a.min(b), a.max(b));
     if fault.as_ref().is_none_or(|f| pair < f.pair) {
-        *fault = Some(PairFault { pair, fault: what() });
+        *fault = Some(PairFault {
+            pair,
+            fault: what(),
+        });
     }
 }
 
@@ -567,20 +581,24 @@ fn pair_contact(
     let t = [-n[1], n[0]];
     let (law, s_ratio) = cp.pair_law(ri, rj);
     if overlap > cp.max_overlap * ri.min(rj) {
-        note_fault(fault, (kin.id[i].0, kin.id[j].0), || ContactFault::PairOverlap {
-            a: kin.id[i].0,
-            b: kin.id[j].0,
-            overlap,
-            limit: cp.max_overlap,
+        note_fault(fault, (kin.id[i].0, kin.id[j].0), || {
+            ContactFault::PairOverlap {
+                a: kin.id[i].0,
+                b: kin.id[j].0,
+                overlap,
+                limit: cp.max_overlap,
+            }
         });
     }
     let fe = match law.force(overlap, h.fn_) {
         Some(f) => f,
         None => {
-            note_fault(fault, (kin.id[i].0, kin.id[j].0), || ContactFault::PairBeyondHertz {
-                a: kin.id[i].0,
-                b: kin.id[j].0,
-                overlap,
+            note_fault(fault, (kin.id[i].0, kin.id[j].0), || {
+                ContactFault::PairBeyondHertz {
+                    a: kin.id[i].0,
+                    b: kin.id[j].0,
+                    overlap,
+                }
             });
             0.0
         }

@@ -156,7 +156,7 @@ pub fn run_cells(
     let mut outcome = Outcome::default();
     let mut todo: VecDeque<&Prepared> = VecDeque::new();
     for p in cells {
-        if crate::cli::stages::run_is_finished(&p.pipeline) {
+        if crate::run::stages::run_is_finished(&p.pipeline) {
             outcome.skipped.push(p.cell.name.clone());
         } else {
             todo.push_back(p);

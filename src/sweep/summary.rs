@@ -55,7 +55,7 @@ pub fn collect(cells: &[Prepared]) -> (Vec<Row>, Vec<String>) {
                 status: "missing",
                 ..Row::default()
             };
-            if crate::cli::stages::run_is_finished(&p.pipeline) {
+            if crate::run::stages::run_is_finished(&p.pipeline) {
                 row.status = "finished";
                 row.results = h5::results_numbers(&dir.join("run.h5")).unwrap_or_default();
                 let path = dir.join("analysis/pattern.parquet");
