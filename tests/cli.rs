@@ -156,7 +156,7 @@ fn pack_run_inspect_and_archives_match_the_schema() {
     assert!(insp.status.success());
     for needle in [
         "/frames/position",
-        "schema_version = 1.5.0",
+        "schema_version = 1.6.0",
         "/results/",
         "ucs_pa",
         "elastic_method",

@@ -888,9 +888,8 @@ pub struct Checkpoint {
     pub ref_pos: Vec<[f64; 2]>,
     pub ref_wall: Vec<[f64; 2]>,
     pub neighbor_builds: u64,
-    /// Scalars: energy initial, wall work, grip work, peak, peak step, counts.
-    pub scalars: Vec<f64>,
-    pub counts: Vec<u64>,
+    /// Energies, the peak, the time, the crack counts.
+    pub run: RunScalars,
     /// Recorded series (row-major, `series_cols` wide) and events so far.
     pub series: Vec<f64>,
     pub series_cols: usize,
@@ -905,6 +904,59 @@ pub struct Checkpoint {
     /// SHA-256 of the settings (but the step cap) and packing the checkpoint continues (empty
     /// before 1.2.0).
     pub resume_key: String,
+}
+
+/// The checkpoint layout this build writes and reads (`/checkpoint@format`): 2 since schema
+/// 1.6.0, every value by name (attributes) and every table's columns named (`columns`).
+/// A checkpoint of another layout is refused, never read by position.
+pub const CHECKPOINT_FORMAT: u64 = 2;
+
+super::named_scalars! {
+    /// The run's scalars in a checkpoint.
+    pub struct RunScalars {
+        energy_initial: "energy_initial_j_per_m",
+        wall_work: "wall_work_j_per_m",
+        grip_work: "grip_work_j_per_m",
+        peak_stress: "peak_stress_pa",
+        peak_step: "peak_step",
+        time: "time_s",
+        cracks_at_peak: "cracks_at_peak",
+        fluid_work: "fluid_work_j_per_m",
+        max_kinetic_share: "max_kinetic_share",
+        cracks_tensile: "cracks_tensile",
+        cracks_shear: "cracks_shear",
+        slips: "slips",
+    }
+}
+
+/// Column names of the checkpoint's tables (the `columns` attribute of each).
+pub mod columns {
+    pub const XY: [&str; 2] = ["x_m", "y_m"];
+    pub const VELOCITY: [&str; 2] = ["vx_m_per_s", "vy_m_per_s"];
+    pub const BOND: [&str; 3] = ["normal_force_n_per_m", "shear_force_n_per_m", "moment_n"];
+    /// A contact's history (`state::ContactHistory`), its slip start apart.
+    pub const HISTORY: [&str; 7] = [
+        "normal_force_n_per_m",
+        "shear_force_n_per_m",
+        "normal_stiffness_n_per_m2",
+        "slip_energy_j_per_m",
+        "slip_x_m",
+        "slip_y_m",
+        "cohesive",
+    ];
+    /// An event (`physics::Event`): kind 0 tensile, 1 shear, 2 slip; j -1 for a wall.
+    pub const EVENT: [&str; 10] = [
+        "step",
+        "kind",
+        "x_m",
+        "y_m",
+        "energy_j_per_m",
+        "i",
+        "j",
+        "sigma_pa",
+        "tau_pa",
+        "angle_rad",
+    ];
 }
 
 /// Append to an extendable 1-D dataset; returns its new length.
@@ -949,6 +1001,73 @@ fn put_rows<const K: usize>(g: &Group, name: &str, rows: &[[f64; K]]) -> hdf5::R
         .map(|_| ())
 }
 
+/// A table whose columns are named in its `columns` attribute.
+fn put_named<const K: usize>(
+    g: &Group,
+    name: &str,
+    rows: &[[f64; K]],
+    cols: &[&str; K],
+) -> hdf5::Result<()> {
+    put_rows(g, name, rows)?;
+    let ds = g.dataset(name)?;
+    str_attr(&ds, "columns", &cols.join(","))
+}
+
+/// A 1-D dataset whose entries are named in its `columns` attribute.
+fn put_named_list<T: H5Type>(
+    g: &Group,
+    name: &str,
+    values: &[T],
+    cols: &[&str],
+) -> hdf5::Result<()> {
+    put(g, name, values)?;
+    let ds = g.dataset(name)?;
+    str_attr(&ds, "columns", &cols.join(","))
+}
+
+/// The columns a table was written with must be those this build reads.
+fn check_columns(g: &Group, name: &str, cols: &[&str]) -> hdf5::Result<()> {
+    let ds = g.dataset(name)?;
+    let found = read_str_attr(&ds, "columns")?;
+    if found != cols.join(",") {
+        return Err(hdf5::Error::from(
+            format!(
+                "checkpoint table {name} has columns '{found}', this dempipe reads '{}'",
+                cols.join(",")
+            )
+            .as_str(),
+        ));
+    }
+    Ok(())
+}
+
+fn get_named<const K: usize>(
+    g: &Group,
+    name: &str,
+    cols: &[&str; K],
+) -> hdf5::Result<Vec<[f64; K]>> {
+    check_columns(g, name, cols)?;
+    get_rows(g, name)
+}
+
+fn get_named_list<T: H5Type>(g: &Group, name: &str, cols: &[&str]) -> hdf5::Result<Vec<T>> {
+    check_columns(g, name, cols)?;
+    get(g, name)
+}
+
+fn put_scalars(g: &Group, named: &[(&'static str, f64)]) -> hdf5::Result<()> {
+    for &(k, v) in named {
+        num_attr(g, k, v)?;
+    }
+    Ok(())
+}
+
+fn get_scalar(g: &Group, name: &str) -> hdf5::Result<f64> {
+    g.attr(name)
+        .and_then(|a| a.read_scalar())
+        .map_err(|e| hdf5::Error::from(format!("checkpoint value {name}: {e}").as_str()))
+}
+
 fn get<T: H5Type>(g: &Group, name: &str) -> hdf5::Result<Vec<T>> {
     g.dataset(name)?.read_raw()
 }
@@ -963,73 +1082,80 @@ fn get_rows<const K: usize>(g: &Group, name: &str) -> hdf5::Result<Vec<[f64; K]>
 
 impl Checkpoint {
     fn write(&self, g: &Group) -> hdf5::Result<()> {
+        use crate::flow::checkpoint as fc;
+        use crate::protocol::checkpoint as pc;
+        num_attr(g, "format", CHECKPOINT_FORMAT)?;
         num_attr(g, "step", self.step)?;
         num_attr(g, "dt", self.dt)?;
         num_attr(g, "neighbor_builds", self.neighbor_builds)?;
         num_attr(g, "series_cols", self.series_cols as u64)?;
         num_attr(g, "frames", self.frames)?;
         str_attr(g, "resume_key", &self.resume_key)?;
-        put_rows(
-            g,
-            "pos",
-            &self.pos.iter().map(|x| [x[0], x[1]]).collect::<Vec<_>>(),
-        )?;
-        put_rows(
-            g,
-            "vel",
-            &self.vel.iter().map(|x| [x[0], x[1]]).collect::<Vec<_>>(),
-        )?;
+        put_scalars(g, &self.run.named())?;
+        put_named(g, "pos", &self.pos, &columns::XY)?;
+        put_named(g, "vel", &self.vel, &columns::VELOCITY)?;
         put(g, "rot", &self.rot)?;
         put(g, "omega", &self.omega)?;
-        put_rows(g, "bond_f", &self.bond_f)?;
+        put_named(g, "bond_f", &self.bond_f, &columns::BOND)?;
         put(g, "bond_broken", &self.bond_broken)?;
         let ij: Vec<u32> = self.contact_ij.iter().flat_map(|p| [p[0], p[1]]).collect();
         put(g, "contact_ij", &ij)?;
-        put_rows(g, "contact_h", &self.contact_h)?;
+        put_named(g, "contact_h", &self.contact_h, &columns::HISTORY)?;
         put(g, "contact_slip", &self.contact_slip)?;
-        put_rows(g, "wall_point", &self.wall_point)?;
+        put_named(g, "wall_point", &self.wall_point, &columns::XY)?;
         put(g, "wall_work", &self.wall_work)?;
         for (w, cand) in self.wall_cand.iter().enumerate() {
             put(g, &format!("wall{w}_cand"), cand)?;
-            put_rows(g, &format!("wall{w}_h"), &self.wall_h[w])?;
+            put_named(g, &format!("wall{w}_h"), &self.wall_h[w], &columns::HISTORY)?;
             put(g, &format!("wall{w}_slip"), &self.wall_slip[w])?;
         }
-        put_rows(g, "ref_pos", &self.ref_pos)?;
-        put_rows(g, "ref_wall", &self.ref_wall)?;
-        put(g, "scalars", &self.scalars)?;
-        put(g, "counts", &self.counts)?;
+        put_named(g, "ref_pos", &self.ref_pos, &columns::XY)?;
+        put_named(g, "ref_wall", &self.ref_wall, &columns::XY)?;
         put(g, "series", &self.series)?;
-        put_rows(g, "events", &self.events)?;
+        put_named(g, "events", &self.events, &columns::EVENT)?;
         put(g, "frame_steps", &self.frame_steps)?;
         let pr = g.create_group("protocol")?;
         let ps = &self.protocol;
-        put(&pr, "scalars", &ps.scalars)?;
-        put_rows(&pr, "walls", &ps.walls)?;
-        put_rows(&pr, "servo", &ps.servo)?;
-        put_rows(&pr, "gauges", &ps.gauges)?;
-        put_rows(&pr, "plateau", &ps.plateau)?;
-        put(&pr, "casing", &ps.casing)?;
+        put_scalars(&pr, &ps.scalars.named())?;
+        put_named(&pr, "walls", &ps.walls, &pc::WALL)?;
+        put_named(&pr, "servo", &ps.servo, &pc::SERVO)?;
+        put_named(&pr, "gauges", &ps.gauges, &pc::GAUGE)?;
+        put_named(&pr, "plateau", &ps.plateau, &pc::PLATEAU)?;
+        put_named_list(&pr, "casing", &ps.casing, &pc::CASING)?;
         if !ps.control.is_empty() {
-            put(&pr, "control", &ps.control)?;
+            put_named_list(&pr, "control", &ps.control, &pc::CONTROL)?;
         }
         if let Some(fs) = &self.flow {
             let fl = g.create_group("flow")?;
-            put_rows(&fl, "tri_ref", &fs.tri_ref)?;
-            put_rows(&fl, "edge_values", &fs.edge_values)?;
+            put_named(&fl, "tri_ref", &fs.tri_ref, &columns::XY)?;
+            put_named(&fl, "edge_values", &fs.edge_values, &fc::EDGE)?;
             put(&fl, "edge_flags", &fs.edge_flags)?;
             put(&fl, "edge_kind", &fs.edge_kind)?;
             put(&fl, "moved", &fs.moved)?;
             put(&fl, "tri_domain", &fs.tri_domain)?;
-            put_rows(&fl, "domain_values", &fs.domain_values)?;
+            put_named(&fl, "domain_values", &fs.domain_values, &fc::DOMAIN)?;
             put(&fl, "flux_p", &fs.flux_p)?;
             put(&fl, "flux_set", &fs.flux_set)?;
-            put(&fl, "scalars", &fs.scalars)?;
-            put(&fl, "counts", &fs.counts)?;
+            put_named_list(&fl, "scalars", &fs.scalars, &fc::SCALARS)?;
+            put_named_list(&fl, "counts", &fs.counts, &fc::COUNTS)?;
         }
         Ok(())
     }
 
     fn read(g: &Group) -> hdf5::Result<Checkpoint> {
+        use crate::flow::checkpoint as fc;
+        use crate::protocol::checkpoint as pc;
+        // Layouts before 2 stored their scalars by position; they are refused, not misread.
+        let format: u64 = g.attr("format").and_then(|a| a.read_scalar()).unwrap_or(1);
+        if format != CHECKPOINT_FORMAT {
+            return Err(hdf5::Error::from(
+                format!(
+                    "checkpoint layout {format} (written by a dempipe before archive schema 1.6.0); \
+                     this dempipe continues layout {CHECKPOINT_FORMAT} only: run again without --resume"
+                )
+                .as_str(),
+            ));
+        }
         let nwalls = g.dataset("wall_work")?.size();
         let ij: Vec<u32> = get(g, "contact_ij")?;
         let mut cp = Checkpoint {
@@ -1038,65 +1164,65 @@ impl Checkpoint {
             neighbor_builds: g.attr("neighbor_builds")?.read_scalar()?,
             series_cols: g.attr("series_cols")?.read_scalar::<u64>()? as usize,
             frames: g.attr("frames")?.read_scalar()?,
-            pos: get_rows::<2>(g, "pos")?,
-            vel: get_rows::<2>(g, "vel")?,
+            run: RunScalars::from_named(|k| get_scalar(g, k))?,
+            pos: get_named(g, "pos", &columns::XY)?,
+            vel: get_named(g, "vel", &columns::VELOCITY)?,
             rot: get(g, "rot")?,
             omega: get(g, "omega")?,
-            bond_f: get_rows(g, "bond_f")?,
+            bond_f: get_named(g, "bond_f", &columns::BOND)?,
             bond_broken: get(g, "bond_broken")?,
             contact_ij: ij.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
-            contact_h: get_rows(g, "contact_h")?,
+            contact_h: get_named(g, "contact_h", &columns::HISTORY)?,
             contact_slip: get(g, "contact_slip")?,
-            wall_point: get_rows(g, "wall_point")?,
+            wall_point: get_named(g, "wall_point", &columns::XY)?,
             wall_work: get(g, "wall_work")?,
-            ref_pos: get_rows(g, "ref_pos")?,
-            ref_wall: get_rows(g, "ref_wall")?,
-            scalars: get(g, "scalars")?,
-            counts: get(g, "counts")?,
+            ref_pos: get_named(g, "ref_pos", &columns::XY)?,
+            ref_wall: get_named(g, "ref_wall", &columns::XY)?,
             series: get(g, "series")?,
-            events: get_rows(g, "events")?,
+            events: get_named(g, "events", &columns::EVENT)?,
             frame_steps: get(g, "frame_steps")?,
-            resume_key: read_str_attr(g, "resume_key").unwrap_or_default(),
+            resume_key: read_str_attr(g, "resume_key")?,
             ..Default::default()
         };
         for w in 0..nwalls {
             cp.wall_cand.push(get(g, &format!("wall{w}_cand"))?);
-            cp.wall_h.push(get_rows(g, &format!("wall{w}_h"))?);
+            cp.wall_h
+                .push(get_named(g, &format!("wall{w}_h"), &columns::HISTORY)?);
             cp.wall_slip.push(get(g, &format!("wall{w}_slip"))?);
         }
-        // Checkpoints of 1.1.0 have neither (restore refuses what they cannot continue).
-        if let Ok(pr) = g.group("protocol") {
-            cp.protocol = crate::protocol::ProtocolState {
-                scalars: get(&pr, "scalars")?,
-                walls: get_rows(&pr, "walls")?,
-                servo: get_rows(&pr, "servo")?,
-                gauges: get_rows(&pr, "gauges")?,
-                plateau: get_rows(&pr, "plateau")?,
-                casing: get(&pr, "casing")?,
-                // Written by radial control only (schema 1.5.0).
-                control: get(&pr, "control").unwrap_or_default(),
-            };
-        }
+        let pr = g.group("protocol")?;
+        cp.protocol = crate::protocol::ProtocolState {
+            scalars: pc::ProtocolScalars::from_named(|k| get_scalar(&pr, k))?,
+            walls: get_named(&pr, "walls", &pc::WALL)?,
+            servo: get_named(&pr, "servo", &pc::SERVO)?,
+            gauges: get_named(&pr, "gauges", &pc::GAUGE)?,
+            plateau: get_named(&pr, "plateau", &pc::PLATEAU)?,
+            casing: get_named_list(&pr, "casing", &pc::CASING)?,
+            // Written by radial control only.
+            control: if pr.link_exists("control") {
+                get_named_list(&pr, "control", &pc::CONTROL)?
+            } else {
+                Vec::new()
+            },
+        };
         if let Ok(fl) = g.group("flow") {
-            let fixed = |v: Vec<f64>| -> hdf5::Result<[f64; 6]> {
-                v.try_into()
-                    .map_err(|_| hdf5::Error::from("checkpoint/flow/scalars: 6 values expected"))
+            let scalars: Vec<f64> = get_named_list(&fl, "scalars", &fc::SCALARS)?;
+            let counts: Vec<u64> = get_named_list(&fl, "counts", &fc::COUNTS)?;
+            let wrong = |what: &str| {
+                hdf5::Error::from(format!("checkpoint/flow/{what}: wrong length").as_str())
             };
-            let counts: Vec<u64> = get(&fl, "counts")?;
             cp.flow = Some(crate::flow::FlowState {
-                tri_ref: get_rows(&fl, "tri_ref")?,
-                edge_values: get_rows(&fl, "edge_values")?,
+                tri_ref: get_named(&fl, "tri_ref", &columns::XY)?,
+                edge_values: get_named(&fl, "edge_values", &fc::EDGE)?,
                 edge_flags: get(&fl, "edge_flags")?,
                 edge_kind: get(&fl, "edge_kind")?,
                 moved: get(&fl, "moved")?,
                 tri_domain: get(&fl, "tri_domain")?,
-                domain_values: get_rows(&fl, "domain_values")?,
+                domain_values: get_named(&fl, "domain_values", &fc::DOMAIN)?,
                 flux_p: get(&fl, "flux_p")?,
                 flux_set: get(&fl, "flux_set")?,
-                scalars: fixed(get(&fl, "scalars")?)?,
-                counts: counts
-                    .try_into()
-                    .map_err(|_| hdf5::Error::from("checkpoint/flow/counts: 8 values expected"))?,
+                scalars: scalars.try_into().map_err(|_| wrong("scalars"))?,
+                counts: counts.try_into().map_err(|_| wrong("counts"))?,
             });
         }
         Ok(cp)
@@ -1192,4 +1318,80 @@ pub fn read_interactions(path: &Path, k: usize) -> R<FrameInteractions> {
         bonded,
         force,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn provenance() -> Provenance {
+        Provenance::new("dempipe.run", "name: t\n", 1, "t")
+    }
+
+    #[test]
+    fn a_checkpoint_reads_back_by_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("checkpoint.h5");
+        let cp = Checkpoint {
+            step: 7,
+            dt: 1e-9,
+            pos: vec![[1.0, 2.0]],
+            vel: vec![[3.0, 4.0]],
+            rot: vec![0.5],
+            omega: vec![0.25],
+            run: RunScalars {
+                energy_initial: 1.5,
+                peak_step: 5.0,
+                slips: 3.0,
+                ..Default::default()
+            },
+            events: vec![[7.0, 1.0, 0.1, 0.2, 1e-3, 0.0, -1.0, 1e6, 2e6, 0.3]],
+            resume_key: "k".into(),
+            ..Default::default()
+        };
+        write_checkpoint_file(&path, &cp, &provenance()).unwrap();
+        let back = read_checkpoint(&path, "dempipe.run").unwrap();
+        assert_eq!(back.run, cp.run);
+        assert_eq!(
+            (back.step, back.pos.clone(), back.events.clone()),
+            (7, cp.pos.clone(), cp.events.clone())
+        );
+        assert_eq!(back.protocol.scalars, cp.protocol.scalars);
+    }
+
+    #[test]
+    fn a_checkpoint_of_the_positional_layout_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("checkpoint.h5");
+        // As a dempipe before schema 1.6.0 wrote it: no format, scalars by position.
+        let f = File::create(&path).unwrap();
+        write_provenance(&f, &provenance()).unwrap();
+        let g = f.create_group("checkpoint").unwrap();
+        num_attr(&g, "step", 7u64).unwrap();
+        put(&g, "scalars", &[1.0f64; 9]).unwrap();
+        drop(g);
+        drop(f);
+        let message = read_checkpoint(&path, "dempipe.run")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.contains("checkpoint.h5") && message.contains("layout 1"),
+            "{message}"
+        );
+        assert!(message.contains("run again without --resume"), "{message}");
+    }
+
+    #[test]
+    fn a_table_with_other_columns_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = File::create(dir.path().join("t.h5")).unwrap();
+        let g = f.create_group("g").unwrap();
+        put_named(&g, "rows", &[[1.0, 2.0]], &["y_m", "x_m"]).unwrap();
+        let e = get_named(&g, "rows", &columns::XY).unwrap_err().to_string();
+        assert!(e.contains("columns 'y_m,x_m'"), "{e}");
+        assert_eq!(
+            get_named(&g, "rows", &["y_m", "x_m"]).unwrap(),
+            vec![[1.0, 2.0]]
+        );
+    }
 }

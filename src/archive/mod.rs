@@ -2,6 +2,30 @@
 //! atomic file replacement, and the HDF5, Parquet and MCAP writers and readers. Sits at the end of
 //! the flow (record -> **archive**); analyses read only what is here.
 
+/// A struct of named values kept in an archive as one attribute each (units in the name), so
+/// that a reader takes every value by its name, never by its position. Steps and counts are
+/// stored as f64 too: exact below 2^53.
+macro_rules! named_scalars {
+    ($(#[$m:meta])* $v:vis struct $name:ident { $($(#[$fm:meta])* $f:ident: $key:literal),+ $(,)? }) => {
+        $(#[$m])*
+        #[derive(Debug, Clone, Copy, Default, PartialEq)]
+        $v struct $name { $($(#[$fm])* pub $f: f64),+ }
+        impl $name {
+            /// (attribute name, value) of every field.
+            pub fn named(&self) -> Vec<(&'static str, f64)> {
+                vec![$(($key, self.$f)),+]
+            }
+            /// Every field from `get(attribute name)`.
+            pub fn from_named<E>(
+                mut get: impl FnMut(&'static str) -> Result<f64, E>,
+            ) -> Result<Self, E> {
+                Ok($name { $($f: get($key)?),+ })
+            }
+        }
+    };
+}
+pub(crate) use named_scalars;
+
 pub mod calibration;
 pub mod h5;
 pub mod heap_check;
@@ -14,7 +38,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Archive schema version written by this build.
-pub const SCHEMA_VERSION: &str = "1.5.0";
+pub const SCHEMA_VERSION: &str = "1.6.0";
 pub const SCHEMA_MAJOR: u64 = 1;
 pub const DEMPIPE_VERSION: &str = env!("CARGO_PKG_VERSION");
 

@@ -15,6 +15,39 @@ const FORCED: u8 = 1;
 const OPEN: u8 = 2;
 const CHANNEL: u8 = 4;
 
+/// Column names of the network's checkpoint tables and lists (the order of `FlowState`'s).
+pub const EDGE: [&str; 4] = [
+    "gap_ref_m",
+    "aperture_m",
+    "conductance_m2_per_pa_s",
+    "flow_rate_m2_per_s",
+];
+pub const DOMAIN: [&str; 5] = [
+    "volume_m2",
+    "capacity_m2",
+    "fluid_m2",
+    "pressure_pa",
+    "held_pressure_pa",
+];
+pub const SCALARS: [&str; 6] = [
+    "injected_m2",
+    "drained_m2",
+    "boundary_in_m2_per_s",
+    "boundary_out_m2_per_s",
+    "injection_rate_m2_per_s",
+    "borehole_volume_m2",
+];
+pub const COUNTS: [&str; 8] = [
+    "source_triangle",
+    "injecting",
+    "neighbor_builds_seen",
+    "domain_rebuilds",
+    "retriangulations",
+    "solver_iterations",
+    "substeps",
+    "flux_stale",
+];
+
 /// The network's state between two steps.
 #[derive(Debug, Clone, Default)]
 pub struct FlowState {

@@ -10,7 +10,7 @@
 //! so fluid volume is conserved exactly by construction and rebuilding the network only moves
 //! fluid between domains. Sits beside physics: reads particles, bonds and contacts, adds forces.
 
-mod checkpoint;
+pub mod checkpoint;
 pub mod network;
 pub mod solve;
 

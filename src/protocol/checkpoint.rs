@@ -5,12 +5,52 @@
 use super::{Gauges, Protocol};
 use crate::state::Walls;
 
-/// Optional steps are stored as -1 when absent.
+crate::archive::named_scalars! {
+    /// The protocol's scalars; a step that has not come yet is -1.
+    pub struct ProtocolScalars {
+        injection_step: "injection_step",
+        initiation_step: "initiation_step",
+        initiation_pressure: "initiation_pressure_pa",
+        confined_step: "confined_step",
+        axial_start_step: "axial_start_step",
+        axial_start_top: "axial_start_top_y_m",
+        axial_start_height: "axial_start_height_m",
+        width: "width_m",
+        height: "height_m",
+    }
+}
+
+/// Column names of the protocol's checkpoint tables.
+pub const WALL: [&str; 6] = [
+    "force_x_n_per_m",
+    "force_y_n_per_m",
+    "elastic_force_x_n_per_m",
+    "elastic_force_y_n_per_m",
+    "velocity_x_m_per_s",
+    "velocity_y_m_per_s",
+];
+pub const SERVO: [&str; 3] = ["wall", "hold_x_m", "hold_y_m"];
+pub const GAUGE: [&str; 3] = ["particle", "start_x_m", "start_y_m"];
+pub const PLATEAU: [&str; 3] = ["step", "time_s", "borehole_pressure_pa"];
+pub const CASING: [&str; 6] = [
+    "centre_x_m",
+    "centre_y_m",
+    "angle_rad",
+    "velocity_x_m_per_s",
+    "velocity_y_m_per_s",
+    "angular_velocity_rad_per_s",
+];
+pub const CONTROL: [&str; 5] = [
+    "platen_speed_m_per_s",
+    "lag",
+    "error",
+    "rollbacks",
+    "misses",
+];
+
 #[derive(Debug, Clone, Default)]
 pub struct ProtocolState {
-    /// Injection step, initiation step and borehole pressure [Pa], confinement step, axial start
-    /// step, top platen y [m] and height [m] then, specimen width and height [m].
-    pub scalars: Vec<f64>,
+    pub scalars: ProtocolScalars,
     /// Per wall: force and elastic force [N/m], velocity [m/s].
     pub walls: Vec<[f64; 6]>,
     /// Servo-held walls: wall index and the spring's hold point [m] (NaN before the hand-over).
@@ -25,8 +65,6 @@ pub struct ProtocolState {
     /// intervals repeated, intervals missed (empty without radial control).
     pub control: Vec<f64>,
 }
-
-const SCALARS: usize = 9;
 
 fn opt(s: Option<u64>) -> f64 {
     s.map_or(-1.0, |v| v as f64)
@@ -43,17 +81,17 @@ impl Protocol {
             None => (-1.0, 0.0, 0.0),
         };
         ProtocolState {
-            scalars: vec![
-                opt(self.injection_step),
-                opt(self.initiation.map(|i| i.0)),
-                self.initiation.map_or(0.0, |i| i.1),
-                opt(self.confined_step),
-                ax_step,
-                ax_y,
-                ax_h,
-                self.width,
-                self.height,
-            ],
+            scalars: ProtocolScalars {
+                injection_step: opt(self.injection_step),
+                initiation_step: opt(self.initiation.map(|i| i.0)),
+                initiation_pressure: self.initiation.map_or(0.0, |i| i.1),
+                confined_step: opt(self.confined_step),
+                axial_start_step: ax_step,
+                axial_start_top: ax_y,
+                axial_start_height: ax_h,
+                width: self.width,
+                height: self.height,
+            },
             walls: walls
                 .list
                 .iter()
@@ -104,14 +142,12 @@ impl Protocol {
 
     /// Continue from a captured state (the scene as built, before its first step).
     pub fn restore(&mut self, st: &ProtocolState, walls: &mut Walls) -> Result<(), String> {
-        if st.scalars.len() != SCALARS
-            || st.walls.len() != walls.list.len()
+        if st.walls.len() != walls.list.len()
             || (st.gauges.len() != 4 && !st.gauges.is_empty())
             || st.casing.len() != if self.casing.is_some() { 6 } else { 0 }
         {
             return Err(format!(
-                "protocol state of {} values, {} walls, {} gauges, {} casing values does not fit the scene's {SCALARS}, {}, 4, {}",
-                st.scalars.len(),
+                "protocol state of {} walls, {} gauges, {} casing values does not fit the scene's {}, 4, {}",
                 st.walls.len(),
                 st.gauges.len(),
                 st.casing.len(),
@@ -120,12 +156,13 @@ impl Protocol {
             ));
         }
         let s = &st.scalars;
-        self.injection_step = step_of(s[0]);
-        self.initiation = step_of(s[1]).map(|k| (k, s[2]));
-        self.confined_step = step_of(s[3]);
-        self.axial_start = step_of(s[4]).map(|k| (k, s[5], s[6]));
-        self.width = s[7];
-        self.height = s[8];
+        self.injection_step = step_of(s.injection_step);
+        self.initiation = step_of(s.initiation_step).map(|k| (k, s.initiation_pressure));
+        self.confined_step = step_of(s.confined_step);
+        self.axial_start =
+            step_of(s.axial_start_step).map(|k| (k, s.axial_start_top, s.axial_start_height));
+        self.width = s.width;
+        self.height = s.height;
         for (w, v) in walls.list.iter_mut().zip(&st.walls) {
             w.force = [v[0], v[1]];
             w.elastic_force = [v[2], v[3]];

@@ -3,7 +3,7 @@
 //! it prescribes boundary motion and reads the state, never computes forces.
 
 pub mod casing;
-mod checkpoint;
+pub mod checkpoint;
 pub mod measure;
 pub mod radial;
 mod stop;

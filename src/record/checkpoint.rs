@@ -1,7 +1,7 @@
 //! The checkpoint recorder: the whole state a resume continues from, and its restoring.
 
 use super::{Log, RecordError};
-use crate::archive::h5::Checkpoint;
+use crate::archive::h5::{Checkpoint, RunScalars};
 use crate::physics::{Event, EventKind};
 use crate::scene::Scene;
 use crate::state::ContactHistory;
@@ -127,18 +127,20 @@ pub(super) fn capture(
         ref_pos: ref_pos.to_vec(),
         ref_wall: ref_wall.to_vec(),
         neighbor_builds: s.neighbors.builds,
-        scalars: vec![
-            s.energy.initial,
-            s.energy.wall_work,
-            s.protocol.grip_work,
-            s.protocol.peak,
-            s.protocol.peak_step as f64,
-            s.time,
-            s.protocol.cracks_at_peak as f64,
-            s.energy.fluid_work,
-            log.max_kinetic_share,
-        ],
-        counts: vec![s.cracks_tensile, s.cracks_shear, s.slips],
+        run: RunScalars {
+            energy_initial: s.energy.initial,
+            wall_work: s.energy.wall_work,
+            grip_work: s.protocol.grip_work,
+            peak_stress: s.protocol.peak,
+            peak_step: s.protocol.peak_step as f64,
+            time: s.time,
+            cracks_at_peak: s.protocol.cracks_at_peak as f64,
+            fluid_work: s.energy.fluid_work,
+            max_kinetic_share: log.max_kinetic_share,
+            cracks_tensile: s.cracks_tensile as f64,
+            cracks_shear: s.cracks_shear as f64,
+            slips: s.slips as f64,
+        },
         series,
         series_cols: ncols + 1,
         events: log.events.iter().map(event_row).collect(),
@@ -213,43 +215,28 @@ pub(super) fn restore(
     s.neighbors
         .set_reference(&cp.ref_pos, &cp.ref_wall, cp.neighbor_builds);
     s.forces.set_contacts(n, &s.contacts);
-    s.energy.initial = cp.scalars[0];
-    s.energy.wall_work = cp.scalars[1];
-    s.protocol.grip_work = cp.scalars[2];
-    s.protocol.peak = cp.scalars[3];
-    s.protocol.peak_step = cp.scalars[4] as u64;
+    let r = &cp.run;
+    s.energy.initial = r.energy_initial;
+    s.energy.wall_work = r.wall_work;
+    s.energy.fluid_work = r.fluid_work;
+    s.protocol.grip_work = r.grip_work;
+    s.protocol.peak = r.peak_stress;
+    s.protocol.peak_step = r.peak_step as u64;
+    s.protocol.cracks_at_peak = r.cracks_at_peak as u64;
     s.step = cp.step;
-    s.time = cp.scalars[5];
-    s.protocol.cracks_at_peak = cp.scalars[6] as u64;
-    s.cracks_tensile = cp.counts[0];
-    s.cracks_shear = cp.counts[1];
-    s.slips = cp.counts[2];
+    s.time = r.time;
+    s.cracks_tensile = r.cracks_tensile as u64;
+    s.cracks_shear = r.cracks_shear as u64;
+    s.slips = r.slips as u64;
+    log.max_kinetic_share = r.max_kinetic_share;
     for row in cp.series.chunks_exact(cp.series_cols) {
         log.steps.push(row[0] as u64);
         log.rows.push(row[1..].to_vec());
     }
     log.events = cp.events.iter().map(event_from).collect();
-    // Checkpoints before 1.2.0 hold no protocol or fluid state: enough for the platen tests only.
-    let old = cp.protocol.scalars.is_empty();
-    if old && (s.flow.is_some() || !s.protocol.servo.is_empty() || s.protocol.casing.is_some()) {
-        return Err(RecordError::Resume(
-            "the checkpoint holds no protocol or fluid state (written before archive schema 1.2.0); run again without --resume".into(),
-        ));
-    }
-    if !old {
-        s.protocol
-            .restore(&cp.protocol, &mut s.walls)
-            .map_err(|e| RecordError::Resume(format!("checkpoint: {e}")))?;
-        let [fluid_work, kinetic] = [7, 8].map(|k| cp.scalars.get(k).copied());
-        let (Some(fluid_work), Some(kinetic)) = (fluid_work, kinetic) else {
-            return Err(RecordError::Resume(format!(
-                "checkpoint holds {} scalars, 9 expected",
-                cp.scalars.len()
-            )));
-        };
-        s.energy.fluid_work = fluid_work;
-        log.max_kinetic_share = kinetic;
-    }
+    s.protocol
+        .restore(&cp.protocol, &mut s.walls)
+        .map_err(|e| RecordError::Resume(format!("checkpoint: {e}")))?;
     if let Some(f) = &mut s.flow {
         let Some(st) = &cp.flow else {
             return Err(RecordError::Resume(
