@@ -44,7 +44,7 @@ pub fn check(path: &Path) -> Result<(), ArchiveError> {
     );
     if CHECKED
         .lock()
-        .map_or(false, |s| s.as_ref().is_some_and(|s| s.contains(&key)))
+        .is_ok_and(|s| s.as_ref().is_some_and(|s| s.contains(&key)))
     {
         return Ok(());
     }
