@@ -2,6 +2,7 @@
 //! flushed as they are recorded, bonds with `broken_step`, results, final checkpoint), plus the
 //! checkpoint file that `run --resume` continues from.
 
+use super::checkpoint::{columns, Checkpoint, RunScalars, CHECKPOINT_FORMAT};
 use super::{check_version, ArchiveError, Provenance, SCHEMA_VERSION};
 use crate::pack::Packing;
 use hdf5::types::VarLenUnicode;
@@ -657,7 +658,7 @@ impl RunFile {
     }
 
     /// Append one network state and flush it.
-    pub fn append_flow(&mut self, step: u64, fr: &crate::flow::FlowFrame) -> R<()> {
+    pub fn append_flow(&mut self, step: u64, fr: &super::frames::FlowFrame) -> R<()> {
         let e = ArchiveError::h5(&self.path);
         let g = self.file.group("flow").map_err(&e)?;
         let run = || -> hdf5::Result<()> {
@@ -862,103 +863,6 @@ impl RunFile {
     }
 }
 
-/// Everything needed to continue a run bit for bit: the state at the start of `step`.
-#[derive(Debug, Clone, Default)]
-pub struct Checkpoint {
-    pub step: u64,
-    pub dt: f64,
-    pub pos: Vec<[f64; 2]>,
-    pub vel: Vec<[f64; 2]>,
-    pub rot: Vec<f64>,
-    pub omega: Vec<f64>,
-    /// Bond fn, fs, moment, broken_step.
-    pub bond_f: Vec<[f64; 3]>,
-    pub bond_broken: Vec<i64>,
-    /// Contact pairs and history (fn, fs, kn, slip energy, slip x, slip y) and slip start.
-    pub contact_ij: Vec<[u32; 2]>,
-    pub contact_h: Vec<[f64; 7]>,
-    pub contact_slip: Vec<i64>,
-    /// Per wall: point, velocity, work, candidates with history.
-    pub wall_point: Vec<[f64; 2]>,
-    pub wall_work: Vec<f64>,
-    pub wall_cand: Vec<Vec<u32>>,
-    pub wall_h: Vec<Vec<[f64; 7]>>,
-    pub wall_slip: Vec<Vec<i64>>,
-    /// Neighbour list reference state.
-    pub ref_pos: Vec<[f64; 2]>,
-    pub ref_wall: Vec<[f64; 2]>,
-    pub neighbor_builds: u64,
-    /// Energies, the peak, the time, the crack counts.
-    pub run: RunScalars,
-    /// Recorded series (row-major, `series_cols` wide) and events so far.
-    pub series: Vec<f64>,
-    pub series_cols: usize,
-    pub events: Vec<[f64; 10]>,
-    pub frames: u64,
-    /// Steps of the frames recorded so far.
-    pub frame_steps: Vec<u64>,
-    /// Servo, injection, axial phase, casing and wall forces.
-    pub protocol: crate::protocol::ProtocolState,
-    /// The pore network, in fluid scenes.
-    pub flow: Option<crate::flow::FlowState>,
-    /// SHA-256 of the settings (but the step cap) and packing the checkpoint continues (empty
-    /// before 1.2.0).
-    pub resume_key: String,
-}
-
-/// The checkpoint layout this build writes and reads (`/checkpoint@format`): 2 since schema
-/// 1.6.0, every value by name (attributes) and every table's columns named (`columns`).
-/// A checkpoint of another layout is refused, never read by position.
-pub const CHECKPOINT_FORMAT: u64 = 2;
-
-super::named_scalars! {
-    /// The run's scalars in a checkpoint.
-    pub struct RunScalars {
-        energy_initial: "energy_initial_j_per_m",
-        wall_work: "wall_work_j_per_m",
-        grip_work: "grip_work_j_per_m",
-        peak_stress: "peak_stress_pa",
-        peak_step: "peak_step",
-        time: "time_s",
-        cracks_at_peak: "cracks_at_peak",
-        fluid_work: "fluid_work_j_per_m",
-        max_kinetic_share: "max_kinetic_share",
-        cracks_tensile: "cracks_tensile",
-        cracks_shear: "cracks_shear",
-        slips: "slips",
-    }
-}
-
-/// Column names of the checkpoint's tables (the `columns` attribute of each).
-pub mod columns {
-    pub const XY: [&str; 2] = ["x_m", "y_m"];
-    pub const VELOCITY: [&str; 2] = ["vx_m_per_s", "vy_m_per_s"];
-    pub const BOND: [&str; 3] = ["normal_force_n_per_m", "shear_force_n_per_m", "moment_n"];
-    /// A contact's history (`state::ContactHistory`), its slip start apart.
-    pub const HISTORY: [&str; 7] = [
-        "normal_force_n_per_m",
-        "shear_force_n_per_m",
-        "normal_stiffness_n_per_m2",
-        "slip_energy_j_per_m",
-        "slip_x_m",
-        "slip_y_m",
-        "cohesive",
-    ];
-    /// An event (`physics::Event`): kind 0 tensile, 1 shear, 2 slip; j -1 for a wall.
-    pub const EVENT: [&str; 10] = [
-        "step",
-        "kind",
-        "x_m",
-        "y_m",
-        "energy_j_per_m",
-        "i",
-        "j",
-        "sigma_pa",
-        "tau_pa",
-        "angle_rad",
-    ];
-}
-
 /// Append to an extendable 1-D dataset; returns its new length.
 fn push<T: H5Type + Copy>(g: &Group, name: &str, data: &[T]) -> hdf5::Result<u64> {
     let ds = g.dataset(name)?;
@@ -1082,8 +986,7 @@ fn get_rows<const K: usize>(g: &Group, name: &str) -> hdf5::Result<Vec<[f64; K]>
 
 impl Checkpoint {
     fn write(&self, g: &Group) -> hdf5::Result<()> {
-        use crate::flow::checkpoint as fc;
-        use crate::protocol::checkpoint as pc;
+        use super::checkpoint::{flow as fc, protocol as pc};
         num_attr(g, "format", CHECKPOINT_FORMAT)?;
         num_attr(g, "step", self.step)?;
         num_attr(g, "dt", self.dt)?;
@@ -1143,8 +1046,7 @@ impl Checkpoint {
     }
 
     fn read(g: &Group) -> hdf5::Result<Checkpoint> {
-        use crate::flow::checkpoint as fc;
-        use crate::protocol::checkpoint as pc;
+        use super::checkpoint::{flow as fc, protocol as pc};
         // Layouts before 2 stored their scalars by position; they are refused, not misread.
         let format: u64 = g.attr("format").and_then(|a| a.read_scalar()).unwrap_or(1);
         if format != CHECKPOINT_FORMAT {
@@ -1191,8 +1093,8 @@ impl Checkpoint {
             cp.wall_slip.push(get(g, &format!("wall{w}_slip"))?);
         }
         let pr = g.group("protocol")?;
-        cp.protocol = crate::protocol::ProtocolState {
-            scalars: pc::ProtocolScalars::from_named(|k| get_scalar(&pr, k))?,
+        cp.protocol = super::checkpoint::ProtocolState {
+            scalars: super::checkpoint::ProtocolScalars::from_named(|k| get_scalar(&pr, k))?,
             walls: get_named(&pr, "walls", &pc::WALL)?,
             servo: get_named(&pr, "servo", &pc::SERVO)?,
             gauges: get_named(&pr, "gauges", &pc::GAUGE)?,
@@ -1211,7 +1113,7 @@ impl Checkpoint {
             let wrong = |what: &str| {
                 hdf5::Error::from(format!("checkpoint/flow/{what}: wrong length").as_str())
             };
-            cp.flow = Some(crate::flow::FlowState {
+            cp.flow = Some(super::checkpoint::FlowState {
                 tri_ref: get_named(&fl, "tri_ref", &columns::XY)?,
                 edge_values: get_named(&fl, "edge_values", &fc::EDGE)?,
                 edge_flags: get(&fl, "edge_flags")?,

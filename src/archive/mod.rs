@@ -27,6 +27,8 @@ macro_rules! named_scalars {
 pub(crate) use named_scalars;
 
 pub mod calibration;
+pub mod checkpoint;
+pub mod frames;
 pub mod h5;
 pub mod heap_check;
 pub mod mcap_stream;

@@ -8,73 +8,13 @@
 //! in `tests/flow.rs`).
 
 use super::{network, Flow};
+pub use crate::archive::checkpoint::FlowState;
 use crate::state::{Bonds, Contacts, Particles, NO_INDEX};
 
 /// Per-edge flag bits of [`FlowState::edge_flags`].
 const FORCED: u8 = 1;
 const OPEN: u8 = 2;
 const CHANNEL: u8 = 4;
-
-/// Column names of the network's checkpoint tables and lists (the order of `FlowState`'s).
-pub const EDGE: [&str; 4] = [
-    "gap_ref_m",
-    "aperture_m",
-    "conductance_m2_per_pa_s",
-    "flow_rate_m2_per_s",
-];
-pub const DOMAIN: [&str; 5] = [
-    "volume_m2",
-    "capacity_m2",
-    "fluid_m2",
-    "pressure_pa",
-    "held_pressure_pa",
-];
-pub const SCALARS: [&str; 6] = [
-    "injected_m2",
-    "drained_m2",
-    "boundary_in_m2_per_s",
-    "boundary_out_m2_per_s",
-    "injection_rate_m2_per_s",
-    "borehole_volume_m2",
-];
-pub const COUNTS: [&str; 8] = [
-    "source_triangle",
-    "injecting",
-    "neighbor_builds_seen",
-    "domain_rebuilds",
-    "retriangulations",
-    "solver_iterations",
-    "substeps",
-    "flux_stale",
-];
-
-/// The network's state between two steps.
-#[derive(Debug, Clone, Default)]
-pub struct FlowState {
-    /// Positions of the last triangulation [m].
-    pub tri_ref: Vec<[f64; 2]>,
-    /// Per edge: reference gap, aperture [m], conductance [m^2/(Pa s)], flow rate [m^2/s].
-    pub edge_values: Vec<[f64; 4]>,
-    /// Per edge: forced-open, open and channel bits, and the casing kind.
-    pub edge_flags: Vec<u8>,
-    pub edge_kind: Vec<u8>,
-    /// Edges whose flow rate the last fluid step wrote (they carry drag until the next one).
-    pub moved: Vec<u32>,
-    /// Domain of each triangle.
-    pub tri_domain: Vec<u32>,
-    /// Per domain: volume [m^2], capacity [m^2], fluid [m^2], pressure [Pa], held pressure [Pa]
-    /// (NaN when free).
-    pub domain_values: Vec<[f64; 5]>,
-    /// Flow pressures of the last step [Pa] and the domains its solve set.
-    pub flux_p: Vec<f64>,
-    pub flux_set: Vec<u32>,
-    /// Injected, drained [m^2], boundary in, out [m^2/s], injection rate [m^2/s], borehole volume
-    /// [m^2].
-    pub scalars: [f64; 6],
-    /// Source triangle, injecting (0/1), neighbour builds seen, domain rebuilds,
-    /// retriangulations, solver iterations, sub-steps, flow pressures stale (0/1).
-    pub counts: [u64; 8],
-}
 
 /// One list of the fields behind each packed checkpoint array, read by `capture` and written by
 /// `restore`, so that the two cannot fall out of step.

@@ -14,6 +14,7 @@ pub mod checkpoint;
 pub mod network;
 pub mod solve;
 
+pub use crate::archive::frames::FlowFrame;
 pub use checkpoint::FlowState;
 
 use crate::config::{FluidSolver, Injection};
@@ -101,23 +102,6 @@ pub struct FlowError {
     pub solver: &'static str,
     pub substep: f64,
     pub stable: f64,
-}
-
-/// One recorded state of the network, particle ids in place of storage indices.
-#[derive(Debug, Clone, Default)]
-pub struct FlowFrame {
-    pub pressure: Vec<f64>,
-    pub saturation: Vec<f64>,
-    pub volume: Vec<f64>,
-    /// Mean centre of each domain's bounding particles [m].
-    pub centroid: Vec<[f64; 2]>,
-    /// Number of bounding particles of each domain, then the particles themselves.
-    pub vertex_count: Vec<u32>,
-    pub vertices: Vec<u32>,
-    pub channel_i: Vec<u32>,
-    pub channel_j: Vec<u32>,
-    pub aperture: Vec<f64>,
-    pub flow_rate: Vec<f64>,
 }
 
 /// The pore network and its fluid.

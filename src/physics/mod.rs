@@ -8,6 +8,7 @@
 
 pub mod bond;
 pub mod contact;
+pub mod stability;
 
 use crate::state::group::CASING;
 use crate::state::{Bonds, ContactHistory, Contacts, Particles, Walls, NO_INDEX};

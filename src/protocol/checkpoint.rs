@@ -3,68 +3,8 @@
 //! next force computation).
 
 use super::{Gauges, Protocol};
+pub use crate::archive::checkpoint::{ProtocolScalars, ProtocolState};
 use crate::state::Walls;
-
-crate::archive::named_scalars! {
-    /// The protocol's scalars; a step that has not come yet is -1.
-    pub struct ProtocolScalars {
-        injection_step: "injection_step",
-        initiation_step: "initiation_step",
-        initiation_pressure: "initiation_pressure_pa",
-        confined_step: "confined_step",
-        axial_start_step: "axial_start_step",
-        axial_start_top: "axial_start_top_y_m",
-        axial_start_height: "axial_start_height_m",
-        width: "width_m",
-        height: "height_m",
-    }
-}
-
-/// Column names of the protocol's checkpoint tables.
-pub const WALL: [&str; 6] = [
-    "force_x_n_per_m",
-    "force_y_n_per_m",
-    "elastic_force_x_n_per_m",
-    "elastic_force_y_n_per_m",
-    "velocity_x_m_per_s",
-    "velocity_y_m_per_s",
-];
-pub const SERVO: [&str; 3] = ["wall", "hold_x_m", "hold_y_m"];
-pub const GAUGE: [&str; 3] = ["particle", "start_x_m", "start_y_m"];
-pub const PLATEAU: [&str; 3] = ["step", "time_s", "borehole_pressure_pa"];
-pub const CASING: [&str; 6] = [
-    "centre_x_m",
-    "centre_y_m",
-    "angle_rad",
-    "velocity_x_m_per_s",
-    "velocity_y_m_per_s",
-    "angular_velocity_rad_per_s",
-];
-pub const CONTROL: [&str; 5] = [
-    "platen_speed_m_per_s",
-    "lag",
-    "error",
-    "rollbacks",
-    "misses",
-];
-
-#[derive(Debug, Clone, Default)]
-pub struct ProtocolState {
-    pub scalars: ProtocolScalars,
-    /// Per wall: force and elastic force [N/m], velocity [m/s].
-    pub walls: Vec<[f64; 6]>,
-    /// Servo-held walls: wall index and the spring's hold point [m] (NaN before the hand-over).
-    pub servo: Vec<[f64; 3]>,
-    /// Strain gauges: particle (storage index) and start position [m].
-    pub gauges: Vec<[f64; 3]>,
-    /// Plateau window samples: step, time [s], borehole pressure [Pa].
-    pub plateau: Vec<[f64; 3]>,
-    /// Rigid casing: centre [m], angle [rad], velocity [m/s], angular velocity [rad/s].
-    pub casing: Vec<f64>,
-    /// Radial control: platen speed [m/s], lag and relative error at the last adjustment,
-    /// intervals repeated, intervals missed (empty without radial control).
-    pub control: Vec<f64>,
-}
 
 fn opt(s: Option<u64>) -> f64 {
     s.map_or(-1.0, |v| v as f64)

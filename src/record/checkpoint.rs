@@ -1,7 +1,7 @@
 //! The checkpoint recorder: the whole state a resume continues from, and its restoring.
 
 use super::{Log, RecordError};
-use crate::archive::h5::{Checkpoint, RunScalars};
+use crate::archive::checkpoint::{Checkpoint, RunScalars};
 use crate::physics::{Event, EventKind};
 use crate::scene::Scene;
 use crate::state::ContactHistory;

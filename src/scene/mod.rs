@@ -6,10 +6,10 @@ use crate::config::{
     BondBreakForce, BondKind, ContactLaw, FluidBoundary, FluidSolver, Pipeline, SceneKind,
 };
 use crate::flow::{CasingSeal, Flow, FlowParams};
-use crate::integrate::{self, Energy};
 use crate::neighbor::NeighborList;
 use crate::pack::Packing;
 use crate::physics::bond::BondParams;
+use crate::physics::stability::{self, Energy};
 use crate::physics::{Cohesion, ContactModel, ContactParams, Forces};
 use crate::protocol::Protocol;
 use crate::state::{Bonds, Contacts, Particles, Walls};
@@ -224,7 +224,7 @@ impl Scene {
             )
         });
         let fluid_k = flow.as_ref().map(|f| f.stiffness(&particles));
-        let (crit, worst) = integrate::critical_dt(
+        let (crit, worst) = stability::critical_dt(
             &particles,
             bonds.as_ref(),
             &contacts,
@@ -400,6 +400,11 @@ impl Scene {
         if let Some(b) = &self.bonds {
             e += b.strain_energy();
         }
-        e + integrate::contact_energy(self)
+        e + stability::contact_energy(
+            &self.particles,
+            &self.contacts,
+            &self.walls,
+            &self.contact_params,
+        )
     }
 }
