@@ -262,17 +262,22 @@ fn extreme_inputs_run_stable_or_stop_with_a_clear_message() {
     assert!(!out.contains("CRASHED"), "{out}");
 }
 
+/// The run.h5 of the tiny UCS run in `dir`.
+fn tiny_run(dir: &Path) -> std::path::PathBuf {
+    let p = dir.join("tiny.yaml");
+    std::fs::write(&p, TINY).unwrap();
+    let o = run(&p, &dir.join("out"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    dir.join("out/tiny/run.h5")
+}
+
 /// Found by fuzzing: a damaged `run.h5` whose pipeline text is not UTF-8 (the HDF5 binding
 /// trusted it, handing the YAML parser an invalid string) is refused with the file named; the
 /// other readers do not fall over either.
 #[test]
 fn a_run_file_with_damaged_text_is_refused_naming_it() {
     let tmp = tempfile::tempdir().unwrap();
-    let p = tmp.path().join("tiny.yaml");
-    std::fs::write(&p, TINY).unwrap();
-    let o = run(&p, &tmp.path().join("out"));
-    assert!(o.status.success(), "{}", stderr(&o));
-    let h5 = tmp.path().join("out/tiny/run.h5");
+    let h5 = tiny_run(tmp.path());
     let damage = "import sys, h5py, numpy as np\nwith h5py.File(sys.argv[1], 'r+') as f:\n    del f.attrs['pipeline_yaml']\n    f.attrs.create('pipeline_yaml', np.array(b'name: \\xff\\xfe tiny', dtype=h5py.string_dtype('utf-8')))\n";
     run_ok(Command::new(python()).arg("-c").arg(damage).arg(&h5));
     let an = Command::new(bin())
@@ -299,11 +304,7 @@ fn a_run_file_with_damaged_text_is_refused_naming_it() {
 #[test]
 fn a_run_file_on_which_hdf5_would_loop_is_refused_naming_it() {
     let tmp = tempfile::tempdir().unwrap();
-    let p = tmp.path().join("tiny.yaml");
-    std::fs::write(&p, TINY).unwrap();
-    let o = run(&p, &tmp.path().join("out"));
-    assert!(o.status.success(), "{}", stderr(&o));
-    let h5 = tmp.path().join("out/tiny/run.h5");
+    let h5 = tiny_run(tmp.path());
     let mut bytes = std::fs::read(&h5).unwrap();
     let at = memchr::memmem::find(&bytes, b"GCOL").expect("a global heap collection") + 16;
     // The first object becomes index 0 (free space) of size 0.

@@ -12,6 +12,7 @@ mod series;
 pub use results::Summary;
 pub use series::SeriesTable;
 
+use crate::archive::checkpoint as checkpoint_data;
 use crate::archive::h5::{self, RunFile};
 use crate::archive::mcap_stream::McapStream;
 use crate::archive::tables::{self, Column};
@@ -300,19 +301,24 @@ impl<'a> Recorders<'a> {
         Ok(())
     }
 
+    /// The run's state now, for a checkpoint.
+    fn capture(&self, scene: &Scene) -> checkpoint_data::Checkpoint {
+        checkpoint::capture(
+            scene,
+            &self.log,
+            self.cols.len(),
+            &self.frame_steps,
+            &self.key,
+        )
+    }
+
     /// A checkpoint now, with the tables it counts.
     pub fn checkpoint(&mut self, scene: &Scene) -> Result<(), RecordError> {
         // The frames the checkpoint counts must be on disk before it is: a kill after this point
         // must not leave them only in HDF5's chunk cache.
         self.file.flush()?;
         self.room.check(self.paths)?;
-        let cp = checkpoint::capture(
-            scene,
-            &self.log,
-            self.cols.len(),
-            &self.frame_steps,
-            &self.key,
-        );
+        let cp = self.capture(scene);
         h5::write_checkpoint_file(&self.paths.checkpoint, &cp, self.prov)?;
         self.room.checkpoint_written(self.paths);
         Ok(write_tables(
@@ -346,13 +352,7 @@ impl<'a> Recorders<'a> {
             m.finish()?;
         }
         if finished {
-            let cp = checkpoint::capture(
-                scene,
-                &self.log,
-                self.cols.len(),
-                &self.frame_steps,
-                &self.key,
-            );
+            let cp = self.capture(scene);
             self.file.write_checkpoint(&cp)?;
         }
         self.file.flush()?;
