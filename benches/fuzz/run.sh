@@ -12,6 +12,8 @@
 # crashes to benches/fuzz/artifacts/. Set SKIP_PIPELINE=1 to fuzz the archive readers alone, and
 # ARCHIVE_FLAGS to pass libFuzzer more flags for them, such as fork mode that goes on past a
 # finding: ARCHIVE_FLAGS="-fork=1 -ignore_timeouts=1 -ignore_crashes=1 -timeout=10".
+# DEMPIPE_FUZZ_FILE=run.h5 (or events.parquet, series.parquet, checkpoint.h5) fuzzes that file
+# alone, so that each reader's count is known; without it the input's first byte picks the file.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 PIPELINE_RUNS=${1:-1000000}

@@ -28,10 +28,23 @@ fn base() -> &'static (tempfile::TempDir, PathBuf) {
     })
 }
 
+/// The file named by DEMPIPE_FUZZ_FILE, if set (one of `FILES`).
+fn pinned() -> Option<usize> {
+    static PIN: OnceLock<Option<usize>> = OnceLock::new();
+    *PIN.get_or_init(|| {
+        let name = std::env::var("DEMPIPE_FUZZ_FILE").ok()?;
+        Some(FILES.iter().position(|f| *f == name).unwrap_or_else(|| panic!("DEMPIPE_FUZZ_FILE={name}: one of {FILES:?}")))
+    })
+}
+
 fuzz_target!(|data: &[u8]| {
     let Some((&pick, rest)) = data.split_first() else { return };
     let (_, dir) = base();
-    let name = FILES[pick as usize % FILES.len()];
+    // DEMPIPE_FUZZ_FILE pins the file (a campaign per reader); else the first byte picks it.
+    let name = match pinned() {
+        Some(k) => FILES[k],
+        None => FILES[pick as usize % FILES.len()],
+    };
     let path = dir.join(name);
     let whole = std::fs::read(&path).unwrap();
     std::fs::write(&path, rest).unwrap();
