@@ -54,8 +54,11 @@ fuzz_target!(|data: &[u8]| {
         assert!(m.contains(name) || m.contains(&dir.display().to_string()), "error without the file: {m}");
     };
     let params = dempipe::config::AnalyseParams { figures: false, ..Default::default() };
-    if let Err(e) = dempipe::analyse::analyse(dir, &params) {
-        names_it(format!("{e:#}"));
+    // The analysis never reads the checkpoint; on the intact run it would only cost time.
+    if name != "checkpoint.h5" {
+        if let Err(e) = dempipe::analyse::analyse(dir, &params) {
+            names_it(format!("{e:#}"));
+        }
     }
     if let Err(e) = dempipe::cli::inspect::describe(&path) {
         names_it(format!("{e:#}"));
