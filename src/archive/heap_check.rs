@@ -2,7 +2,8 @@
 //!
 //! Variable-length strings (every text attribute of our archives) live in global heap
 //! collections. HDF5 2.2.0 decodes a collection object by object and moves on by the object's
-//! stored size; an object of index 0 (free space) whose size is 0 leaves it where it was, so the
+//! stored size; an object of index 0 (free space) whose size is 0 leaves it where it was, and so
+//! does an object whose size rounds, in HDF5's wrapping size_t arithmetic, to a step of 0: the
 //! decoder loops for ever (`H5HG__cache_heap_deserialize` in `H5HGcache.c`). h5py and h5dump hang
 //! on such a file as well. Fuzzing the archive readers found it in damaged `run.h5` and
 //! `checkpoint.h5` files; this check walks every collection the same way HDF5 will and refuses
@@ -61,13 +62,13 @@ pub fn check(path: &Path) -> Result<(), ArchiveError> {
         let filled = keep + n;
         for at in memchr::memmem::find_iter(&buf[..filled], MAGIC) {
             let offset = start + at as u64;
-            if let Some(object) = looping_object(&file, offset, len).map_err(&io)? {
+            if let Some((object, size)) = looping_object(&file, offset, len).map_err(&io)? {
                 return Err(ArchiveError::Format {
                     path: path.into(),
                     message: format!(
-                        "damaged: the global heap collection at byte {offset} holds an empty free-space \
-                         object at byte {object}, on which the HDF5 library would loop for ever; the file \
-                         cannot be read"
+                        "damaged: the global heap collection at byte {offset} holds an object at byte \
+                         {object} whose stored size ({size} bytes) the HDF5 library would never move \
+                         past: it would loop for ever; the file cannot be read"
                     ),
                 });
             }
@@ -102,10 +103,10 @@ fn read_full(file: &mut File, buf: &mut [u8]) -> std::io::Result<usize> {
     Ok(n)
 }
 
-/// Walk the collection whose signature is at `offset` as HDF5 decodes it: the offset of an object
-/// on which the walk would stand still, or `None` when the walk ends (or HDF5 would refuse the
+/// Walk the collection whose signature is at `offset` as HDF5 decodes it: the offset and stored
+/// size of an object on which the walk would stand still, or `None` when the walk ends (or HDF5 would refuse the
 /// collection before walking it, or stop with an error on the way).
-fn looping_object(file: &File, offset: u64, len: u64) -> std::io::Result<Option<u64>> {
+fn looping_object(file: &File, offset: u64, len: u64) -> std::io::Result<Option<(u64, u64)>> {
     let mut head = [0u8; HEADER as usize];
     if offset + HEADER > len {
         return Ok(None);
@@ -126,22 +127,21 @@ fn looping_object(file: &File, offset: u64, len: u64) -> std::io::Result<Option<
         let at = p as usize;
         let index = u16::from_le_bytes([heap[at], heap[at + 1]]);
         let object = u64::from_le_bytes(heap[at + 8..at + 16].try_into().expect("8 bytes"));
+        // As HDF5 computes it, in size_t arithmetic that wraps: the header plus the object
+        // rounded up to 8 bytes; a free-space object counts its header itself.
         let need = if index > 0 {
-            object
-                .checked_add(7)
-                .map(|s| OBJECT_HEADER + (s & !7))
-                .unwrap_or(u64::MAX)
+            OBJECT_HEADER.wrapping_add(object.wrapping_add(7) / 8 * 8)
         } else {
             object
         };
         if need == 0 {
-            return Ok(Some(offset + p));
+            return Ok(Some((offset + p, object)));
         }
-        match p.checked_add(need) {
-            Some(next) if next <= size => p = next,
+        if need > size - p {
             // HDF5 stops here with "ran off end of input buffer".
-            _ => return Ok(None),
+            return Ok(None);
         }
+        p += need;
     }
     Ok(None)
 }
@@ -179,6 +179,28 @@ mod tests {
             "{message}"
         );
         assert!(message.contains(&format!("byte {}", first)), "{message}");
+    }
+
+    /// An object size whose rounded length wraps to zero in HDF5's arithmetic stalls its walk
+    /// too; a size that wraps to a small step does not, and neither overflows here (found by
+    /// fuzzing: an overflow panic in this check).
+    #[test]
+    fn object_sizes_that_wrap_are_walked_as_hdf5_walks_them() {
+        let dir = tempfile::tempdir().unwrap();
+        let (path, at) = file_with_text(dir.path());
+        let first = (at + HEADER) as usize;
+        for (size, loops) in [
+            (u64::MAX - 15, true),
+            (u64::MAX, false),
+            (u64::MAX - 7, false),
+        ] {
+            let mut bytes = std::fs::read(&path).unwrap();
+            bytes[first..first + 2].copy_from_slice(&1u16.to_le_bytes());
+            bytes[first + 8..first + 16].copy_from_slice(&size.to_le_bytes());
+            let p = dir.path().join(format!("wrap{size}.h5"));
+            std::fs::write(&p, &bytes).unwrap();
+            assert_eq!(check(&p).is_err(), loops, "object size {size}");
+        }
     }
 
     #[test]
