@@ -10,6 +10,10 @@
 //!   bonded discs, servo walls, borehole) with the pore network injecting, and the same scene with
 //!   the fluid removed: the cost of the fluid; `B1/N`: B1 with the network advancing every N-th
 //!   step (`numerics.fluid_every: N`).
+//! - `sand`, `sanddry`, `sandfull`: the main job (`pipelines/hydrofrac_sand.yaml`, about 4,650
+//!   grains) stepped through its protocol until the injection has begun, then timed while it
+//!   injects; `sanddry` the same state with the pore network removed (the dry sand step, no
+//!   rotational springs), `sandfull` the thesis-size model (`hydrofrac_sand_full.yaml`).
 //!
 //! Prints one line: case, threads, particles, steps, wall seconds, particle-steps/s, and the heap
 //! the scene holds while it steps (bytes live at the start of the timed loop and the most live
@@ -187,7 +191,29 @@ fn peers_scene(data: &Path, bonded: bool) -> Scene {
 }
 
 fn pipeline_scene(path: &str) -> Scene {
-    let pl = config::load(Path::new(path)).expect("pipeline");
+    let mut pl = config::load(Path::new(path)).expect("pipeline");
+    // A pipeline that names a calibration takes its fitted material. A calibration runs its trials
+    // as `dempipe` processes, which this binary is not: it must be fitted beforehand.
+    if let Some(file) = &pl.calibration {
+        let cal =
+            dempipe::calibrate::Calibration::load(file, Some(&pl.output)).expect("calibration");
+        assert!(
+            cal.is_fresh(),
+            "{}: calibrate it first (`dempipe calibrate {}`)",
+            file.display(),
+            file.display()
+        );
+    }
+    dempipe::calibrate::apply(
+        &mut pl,
+        &dempipe::calibrate::Options {
+            jobs: None,
+            quiet: true,
+            progress: false,
+            force: false,
+        },
+    )
+    .expect("calibration");
     let s = &pl.specimen;
     let shape = match s.shape {
         config::ShapeKind::Borehole => dempipe::pack::Shape::RectangleWithBorehole {
@@ -253,6 +279,24 @@ fn main() {
                     s.flow = None;
                 } else if let Some(f) = &mut s.flow {
                     f.injecting = true;
+                }
+                s
+            }
+            "sand" | "sanddry" | "sandfull" => {
+                let file = if case == "sandfull" {
+                    "pipelines/hydrofrac_sand_full.yaml"
+                } else {
+                    "pipelines/hydrofrac_sand.yaml"
+                };
+                let mut s = pipeline_scene(file);
+                // Relax and confine as the run does, until the injection has begun.
+                while s.protocol.injection_step.is_none() {
+                    s.prepare_step();
+                    dempipe::integrate::step(&mut s).expect("stable");
+                }
+                eprintln!("injection from step {}", s.step);
+                if case == "sanddry" {
+                    s.flow = None;
                 }
                 s
             }

@@ -1,12 +1,15 @@
-//! A team of spinning worker threads for the step's short parallel loops.
+//! A team of worker threads for the step's short parallel loops.
 //!
 //! A step of a 10,000-particle specimen has five parallel loops of about 0.1 ms each. Rayon's
 //! workers park between them, and waking a parked worker takes about 40 us here (median; 70-100
 //! us at the 90th percentile), so the second thread starts late and does less than its half.
-//! The team's workers instead wait for the next loop by spinning (yielding the core to any other
-//! runnable thread), and park only after `PARK_AFTER` without work. Each loop is cut into
-//! pieces that go to the threads in a fixed order, so every thread keeps its particles and
-//! bonds step after step, and results do not depend on timing: a piece's output goes to the
+//! The team's workers instead wait for the next loop by spinning for `SPIN_FOR` (a pause
+//! instruction, no system call), and park after that. Nobody waits for a worker that is parked
+//! or has lost its core to another process: each loop is cut into pieces, every member first
+//! claims the pieces of its own contiguous range (the same every time for the same count, so a
+//! thread keeps its particles and bonds step after step) and then those still unclaimed in the
+//! others' ranges, and the caller returns once every piece is claimed and the members that
+//! joined are done. Results do not depend on who ran a piece: a piece's output goes to the
 //! piece's own slot.
 
 use std::cell::UnsafeCell;
@@ -16,27 +19,69 @@ use std::sync::{Arc, Mutex, OnceLock};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-/// How long an idle worker spins before it parks.
-const PARK_AFTER: Duration = Duration::from_millis(2);
+/// How long an idle worker spins before it parks: longer than the serial stretches between the
+/// loops of a step, short enough that a run between steps (a frame, a checkpoint) or a process
+/// idle between runs leaves the core alone.
+const SPIN_FOR: Duration = Duration::from_micros(200);
+
+/// A range that nobody can claim from any more (far below overflow of the claims after it).
+const EXHAUSTED: usize = usize::MAX / 2;
 
 type Job = *const (dyn Fn(usize) + Sync);
 
+/// A counter on a cache line of its own: the members claim from each other's ranges.
+#[repr(align(128))]
+struct Padded(AtomicUsize);
+
 struct Shared {
-    /// The job of the current generation (valid while `pending` > 0).
+    /// The piece function of the open job. Written by the leader only while no worker is
+    /// checked in (`active` is zero after the previous job closed); read by a worker only
+    /// after it checked in and saw the job open under the generation it came for.
     job: UnsafeCell<Option<Job>>,
+    /// Member t's range of pieces: the next unclaimed one, and its end.
+    next: Box<[Padded]>,
+    end: Box<[AtomicUsize]>,
     generation: AtomicU64,
-    /// Workers that have not finished the current job.
-    pending: AtomicUsize,
-    /// A worker's job panicked (the leader panics in turn).
+    /// The job of the current generation may be joined.
+    open: AtomicBool,
+    /// Workers checked in to a job (between their check-in and check-out).
+    active: AtomicUsize,
+    /// A worker's piece panicked (the leader panics in turn).
     panicked: AtomicBool,
     stop: AtomicBool,
     threads: usize,
 }
 
-// The job pointer is written by the leader before the generation is bumped (Release) and read by
-// workers after they see it (Acquire); the leader waits for all workers before it returns.
+// `job` is guarded by the check-in protocol described at the field; everything else is atomic.
 unsafe impl Sync for Shared {}
 unsafe impl Send for Shared {}
+
+impl Shared {
+    /// The next unclaimed piece for member t: from its own range, else from the others'.
+    fn claim(&self, t: usize) -> Option<usize> {
+        let n = self.threads;
+        for k in 0..n {
+            let m = (t + k) % n;
+            let end = self.end[m].load(Ordering::Relaxed);
+            // Look before the read-modify-write, so that exhausted ranges stay shared in cache.
+            if self.next[m].0.load(Ordering::Relaxed) >= end {
+                continue;
+            }
+            let p = self.next[m].0.fetch_add(1, Ordering::Relaxed);
+            if p < end {
+                return Some(p);
+            }
+        }
+        None
+    }
+
+    /// Nobody claims another piece of the open job (after a panic).
+    fn exhaust(&self) {
+        for c in self.next.iter() {
+            c.0.store(EXHAUSTED, Ordering::Relaxed);
+        }
+    }
+}
 
 /// A leader (the calling thread) and `threads - 1` workers.
 pub struct Team {
@@ -50,8 +95,11 @@ impl Team {
     fn new(threads: usize) -> Team {
         let shared = Arc::new(Shared {
             job: UnsafeCell::new(None),
+            next: (0..threads).map(|_| Padded(AtomicUsize::new(0))).collect(),
+            end: (0..threads).map(|_| AtomicUsize::new(0)).collect(),
             generation: AtomicU64::new(0),
-            pending: AtomicUsize::new(0),
+            open: AtomicBool::new(false),
+            active: AtomicUsize::new(0),
             panicked: AtomicBool::new(false),
             stop: AtomicBool::new(false),
             threads,
@@ -72,26 +120,37 @@ impl Team {
         }
     }
 
-    /// Call `f(t)` on every member t in 0..threads (the caller is member 0) and return when all
-    /// are done, also when a member's piece panics (the panic is then passed on to the caller).
-    pub fn run(&self, f: &(dyn Fn(usize) + Sync)) {
+    /// Call `f(p)` once for every piece p in 0..pieces on the members that are at hand (the
+    /// caller always among them) and return when all are done, also when a piece panics (the
+    /// panic is then passed on to the caller).
+    pub fn run(&self, pieces: usize, f: &(dyn Fn(usize) + Sync)) {
         let _one = self.lock.lock().unwrap_or_else(|e| e.into_inner());
         let s = &*self.shared;
-        // Erase the lifetime. Invariant: the workers call the job only while `pending` > 0, and
-        // `Finish` below waits for `pending` to reach zero before this frame (which owns what `f`
-        // borrows) can be left, by a return or by unwinding.
+        let n = s.threads;
+        // Erase the lifetime. Invariant: a worker calls the job only while checked in under its
+        // generation, and `Close` below waits until no worker is checked in before this frame
+        // (which owns what `f` borrows) can be left, by a return or by unwinding.
         // SAFETY: the invariant above keeps every use of `job` inside `f`'s lifetime.
         let job: Job = unsafe { std::mem::transmute::<&(dyn Fn(usize) + Sync), Job>(f) };
-        // SAFETY: every worker is idle (the previous call waited for them), so none reads `job`.
+        // SAFETY: no worker is checked in (the previous job's `Close` waited for that), and one
+        // checking in now reads `job` only after it sees the job opened below.
         unsafe { *s.job.get() = Some(job) };
-        s.pending.store(s.threads - 1, Ordering::Relaxed);
-        s.generation.fetch_add(1, Ordering::Release);
+        for t in 0..n {
+            s.next[t].0.store(t * pieces / n, Ordering::Relaxed);
+            s.end[t].store((t + 1) * pieces / n, Ordering::Relaxed);
+        }
+        s.generation.fetch_add(1, Ordering::SeqCst);
+        // Publishes the job and the ranges to the workers that see it open.
+        s.open.store(true, Ordering::SeqCst);
         for w in &self.workers {
+            // Costs a system call only for a parked worker.
             w.thread().unpark();
         }
-        let finish = Finish(s);
-        f(0);
-        drop(finish);
+        let close = Close(s);
+        while let Some(p) = s.claim(0) {
+            f(p);
+        }
+        drop(close);
         if s.panicked.swap(false, Ordering::AcqRel) {
             panic!("a worker thread of the step panicked");
         }
@@ -112,24 +171,30 @@ impl Drop for Team {
     }
 }
 
-/// Waits for the workers of the current job when dropped: on the normal path and while the
-/// leader's own piece unwinds, so that no worker runs a job whose borrows have gone.
-struct Finish<'a>(&'a Shared);
+/// Closes the current job when dropped, on the normal path (every piece claimed) and while the
+/// leader's own piece unwinds (the rest is then given up): no worker can join any more, and
+/// those checked in have finished their pieces, so none runs a job whose borrows have gone.
+struct Close<'a>(&'a Shared);
 
-impl Drop for Finish<'_> {
+impl Drop for Close<'_> {
     fn drop(&mut self) {
         let s = self.0;
+        if std::thread::panicking() {
+            s.exhaust();
+        }
+        s.open.store(false, Ordering::SeqCst);
+        // A worker checks in before it looks at `open` (both sequentially consistent), so
+        // either it is counted here or it sees the job closed.
         let mut spins = 0u32;
-        while s.pending.load(Ordering::Acquire) != 0 {
+        while s.active.load(Ordering::SeqCst) != 0 {
             spins += 1;
-            if spins < 64 {
+            if spins < 1024 {
                 std::hint::spin_loop();
             } else {
+                // The worker lost its core in the middle of a piece.
                 std::thread::yield_now();
             }
         }
-        // SAFETY: all workers are done with the job (pending is zero).
-        unsafe { *s.job.get() = None };
         if std::thread::panicking() {
             // The leader's panic is the one passed on; a worker's flag must not poison the next job.
             s.panicked.store(false, Ordering::Release);
@@ -150,33 +215,39 @@ fn work(s: &Shared, t: usize) {
             if g != seen {
                 break g;
             }
-            spins += 1;
-            if spins < 64 {
+            spins = spins.wrapping_add(1);
+            // The clock is read every 64 spins only (it is a vDSO call, no system call).
+            if !spins.is_multiple_of(64) || idle.elapsed() < SPIN_FOR {
                 std::hint::spin_loop();
-            } else if idle.elapsed() < PARK_AFTER {
-                std::thread::yield_now();
             } else {
+                // The leader unparks every worker after opening a job, and an unpark that comes
+                // first makes this return at once.
                 std::thread::park_timeout(Duration::from_millis(50));
             }
         };
         seen = g;
-        // The leader wrote `job` before bumping the generation (Release, read above with Acquire)
-        // and changes it only after this worker has decremented `pending`.
-        // SAFETY: no write to `job` can race this read (above).
-        let current = unsafe { *s.job.get() };
-        if let Some(job) = current {
-            let call = || {
-                // The leader waits for `pending` to reach zero (even while unwinding) before its
-                // frame, which `job` borrows, is left.
-                // SAFETY: so the job outlives this call (above).
-                unsafe { (*job)(t) }
-            };
-            let ran = std::panic::catch_unwind(std::panic::AssertUnwindSafe(call));
-            if ran.is_err() {
-                s.panicked.store(true, Ordering::Release);
+        s.active.fetch_add(1, Ordering::SeqCst);
+        if s.open.load(Ordering::SeqCst) && s.generation.load(Ordering::SeqCst) == g {
+            // SAFETY: checked in and the job of generation g is open, so the leader wrote
+            // `job` before opening it (seen through the SeqCst load of `open`) and does not
+            // write or leave its frame until this worker checks out.
+            let current = unsafe { *s.job.get() };
+            if let Some(job) = current {
+                while let Some(p) = s.claim(t) {
+                    let call = || {
+                        // SAFETY: the job outlives this call (above).
+                        unsafe { (*job)(p) }
+                    };
+                    let ran = std::panic::catch_unwind(std::panic::AssertUnwindSafe(call));
+                    if ran.is_err() {
+                        s.panicked.store(true, Ordering::Release);
+                        s.exhaust();
+                    }
+                }
             }
         }
-        s.pending.fetch_sub(1, Ordering::Release);
+        // Releases this worker's writes to the leader, which waits for `active` to be zero.
+        s.active.fetch_sub(1, Ordering::SeqCst);
     }
 }
 
@@ -198,19 +269,12 @@ pub fn current() -> Option<&'static Team> {
     Some(team)
 }
 
-/// Run `f(piece)` for every piece in 0..pieces: on the team, member t takes a contiguous run of
-/// pieces (the same every time for the same count); on one thread in order.
+/// Run `f(piece)` for every piece in 0..pieces: on the team (member t first takes a contiguous
+/// run of pieces, the same every time for the same count, then helps with the others'); on one
+/// thread in order.
 pub fn for_pieces(pieces: usize, f: &(dyn Fn(usize) + Sync)) {
     match current() {
-        Some(team) if pieces > 1 => {
-            let n = team.threads();
-            team.run(&|t| {
-                let (lo, hi) = (t * pieces / n, (t + 1) * pieces / n);
-                for p in lo..hi {
-                    f(p);
-                }
-            });
-        }
+        Some(team) if pieces > 1 => team.run(pieces, f),
         _ => (0..pieces).for_each(f),
     }
 }
@@ -430,13 +494,22 @@ mod tests {
     fn a_panic_on_the_calling_thread_waits_for_the_workers() {
         use std::sync::atomic::AtomicU32;
         let worker_done = AtomicBool::new(false);
+        let worker_started = AtomicBool::new(false);
         let hit = pool(2).install(|| {
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 let borrowed = AtomicU32::new(0);
                 for_pieces(2, &|p| {
                     if p == 0 {
+                        // Piece 1 is the worker's (the caller would take it only after this
+                        // one): panic once the worker is inside it.
+                        let t = Instant::now();
+                        while !worker_started.load(Ordering::SeqCst) {
+                            assert!(t.elapsed() < Duration::from_secs(10), "no worker came");
+                            std::hint::spin_loop();
+                        }
                         panic!("piece 0 on the calling thread");
                     }
+                    worker_started.store(true, Ordering::SeqCst);
                     std::thread::sleep(Duration::from_millis(200));
                     borrowed.fetch_add(1, Ordering::SeqCst);
                     worker_done.store(true, Ordering::SeqCst);
@@ -455,6 +528,28 @@ mod tests {
             for_pieces(4, &|p| *pieces.slot(p) = p as u8 + 1);
         });
         assert_eq!(data, [1, 2, 3, 4]);
+    }
+
+    /// A worker that is slow (or parked, or without a core) does not hold the caller up: the
+    /// caller takes over the pieces of the worker's range that nobody has claimed yet.
+    #[test]
+    fn the_caller_takes_over_the_pieces_of_a_slow_worker() {
+        let on_caller = AtomicUsize::new(0);
+        pool(2).install(|| {
+            let caller = std::thread::current().id();
+            for_pieces(8, &|_| {
+                if std::thread::current().id() == caller {
+                    on_caller.fetch_add(1, Ordering::SeqCst);
+                } else {
+                    std::thread::sleep(Duration::from_millis(100));
+                }
+            });
+        });
+        // The caller's own range is pieces 0-3; the worker gets at most one of its four.
+        assert!(
+            on_caller.load(Ordering::SeqCst) >= 7,
+            "{on_caller:?} pieces on the caller"
+        );
     }
 
     #[test]

@@ -18,6 +18,7 @@ pub use crate::archive::frames::FlowFrame;
 pub use checkpoint::FlowState;
 
 use crate::config::{FluidSolver, Injection};
+use crate::physics::CHUNK;
 use crate::state::{Bonds, Contacts, Particles, NO_INDEX};
 use crate::team::{self, Pieces, Scatter};
 use network::{group_domains, signed_area, Locator, Topology, INTERIOR, OUTSIDE, SLIVER_AREA};
@@ -142,6 +143,10 @@ pub struct Flow {
     classed: bool,
     breaks_seen: u64,
     moved: Vec<u32>,
+    /// Scratch of `apply_forces`: the pressure force on each corner of each triangle, and the
+    /// drag of each `moved` channel on its particles [N/m].
+    corner_push: Vec<[[f64; 2]; 3]>,
+    channel_push: Vec<[f64; 2]>,
     /// Per domain: it has fluid under pressure, or could take some this step (free domains that
     /// are saturated or pressurized, the injection domain, domains held above zero).
     live: Vec<bool>,
@@ -246,6 +251,8 @@ impl Flow {
             classed: false,
             breaks_seen: 0,
             moved: Vec::new(),
+            corner_push: Vec::new(),
+            channel_push: Vec::new(),
             live: Vec::new(),
             frame_every: 0,
             tri_area: Vec::new(),
@@ -1311,60 +1318,103 @@ impl Flow {
     /// (eq 5.9), and viscous drag (w/2) dP on both particles of a channel, along the flow
     /// (eq 5.8). Added to `p.force`; also kept in `self.force`.
     pub fn apply_forces(&mut self, p: &mut Particles) {
+        // The forces of the corners and channels are computed on the team, and then summed on
+        // each particle in the serial order (its corners by triangle, then its channels in
+        // `moved` order), so they are the same bits on any count of threads.
+        let (tri, pressure, tri_domain) = (&self.topo.tri, &self.pressure, &self.tri_domain);
+        let (pos, radius) = (&p.pos, &p.radius);
+        self.corner_push.resize(tri.len(), [[0.0; 2]; 3]);
+        {
+            let push = Pieces::new(&mut self.corner_push, CHUNK);
+            team::for_pieces(push.count(), &|c| {
+                for (o, out) in push.piece(c).iter_mut().enumerate() {
+                    let t = c * CHUNK + o;
+                    let pr = pressure[tri_domain[t] as usize];
+                    if pr == 0.0 {
+                        continue;
+                    }
+                    let v = tri[t];
+                    for (k, f) in out.iter_mut().enumerate() {
+                        let (u, sin_half) = corner(pos, v, k);
+                        let mag = 2.0 * pr * radius[v[k] as usize] * sin_half;
+                        *f = [mag * u[0], mag * u[1]];
+                    }
+                }
+            });
+        }
         for f in self.force.iter_mut() {
             *f = [0.0; 2];
         }
-        for (t, v) in self.topo.tri.iter().enumerate() {
-            let pr = self.pressure[self.tri_domain[t] as usize];
-            if pr == 0.0 {
+        for (t, (v, push)) in tri.iter().zip(&self.corner_push).enumerate() {
+            // Triangles of domains without pressure add nothing (not even a zero).
+            if pressure[tri_domain[t] as usize] == 0.0 {
                 continue;
             }
             for k in 0..3 {
                 let a = v[k] as usize;
-                let (u, sin_half) = corner(&p.pos, *v, k);
-                let mag = 2.0 * pr * p.radius[a] * sin_half;
-                self.force[a][0] -= mag * u[0];
-                self.force[a][1] -= mag * u[1];
+                self.force[a][0] -= push[k][0];
+                self.force[a][1] -= push[k][1];
             }
         }
-        for &e in &self.moved {
+        // The drag of each channel that moved fluid (on the team), then added to its two
+        // particles in `moved` order.
+        self.channel_push.resize(self.moved.len(), [0.0; 2]);
+        {
+            let (moved, flow_rate, flux_p) = (&self.moved, &self.flow_rate, &self.flux_p);
+            let (topo, aperture, sides) = (&self.topo, &self.aperture, &self.params.sides);
+            let push = Pieces::new(&mut self.channel_push, CHUNK);
+            team::for_pieces(push.count(), &|c| {
+                for (o, out) in push.piece(c).iter_mut().enumerate() {
+                    let e = moved[c * CHUNK + o] as usize;
+                    if flow_rate[e] == 0.0 {
+                        continue;
+                    }
+                    let [ta, tb] = topo.edge_tri[e];
+                    let pa = flux_p[tri_domain[ta as usize] as usize];
+                    let pb = if tb == OUTSIDE {
+                        sides[topo.edge_side[e] as usize].unwrap_or(pa)
+                    } else {
+                        flux_p[tri_domain[tb as usize] as usize]
+                    };
+                    let [i, j] = topo.edge[e];
+                    let (i, j) = (i as usize, j as usize);
+                    // Normal of the edge pointing away from the first triangle's third vertex.
+                    let tv = topo.tri[ta as usize];
+                    let k = tv
+                        .iter()
+                        .find(|&&v| v as usize != i && v as usize != j)
+                        .copied()
+                        .unwrap_or(0) as usize;
+                    let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
+                    let mut n = unit([-d[1], d[0]]);
+                    let to_k = [pos[k][0] - pos[i][0], pos[k][1] - pos[i][1]];
+                    if n[0] * to_k[0] + n[1] * to_k[1] > 0.0 {
+                        n = [-n[0], -n[1]];
+                    }
+                    let f = 0.5 * aperture[e] * (pa - pb);
+                    *out = [f * n[0], f * n[1]];
+                }
+            });
+        }
+        for (&e, push) in self.moved.iter().zip(&self.channel_push) {
             let e = e as usize;
-            let q = self.flow_rate[e];
-            if q == 0.0 {
+            if self.flow_rate[e] == 0.0 {
                 continue;
             }
-            let [ta, tb] = self.topo.edge_tri[e];
-            let pa = self.flux_p[self.tri_domain[ta as usize] as usize];
-            let pb = if tb == OUTSIDE {
-                self.params.sides[self.topo.edge_side[e] as usize].unwrap_or(pa)
-            } else {
-                self.flux_p[self.tri_domain[tb as usize] as usize]
-            };
-            let [i, j] = self.topo.edge[e];
-            let (i, j) = (i as usize, j as usize);
-            // Normal of the edge pointing away from the first triangle's third vertex.
-            let tv = self.topo.tri[ta as usize];
-            let k = tv
-                .iter()
-                .find(|&&v| v as usize != i && v as usize != j)
-                .copied()
-                .unwrap_or(0) as usize;
-            let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
-            let mut n = unit([-d[1], d[0]]);
-            let to_k = [p.pos[k][0] - p.pos[i][0], p.pos[k][1] - p.pos[i][1]];
-            if n[0] * to_k[0] + n[1] * to_k[1] > 0.0 {
-                n = [-n[0], -n[1]];
-            }
-            let f = 0.5 * self.aperture[e] * (pa - pb);
-            for q in [i, j] {
-                self.force[q][0] += f * n[0];
-                self.force[q][1] += f * n[1];
+            for q in self.topo.edge[e] {
+                self.force[q as usize][0] += push[0];
+                self.force[q as usize][1] += push[1];
             }
         }
-        for (q, f) in self.force.iter().enumerate() {
-            p.force[q][0] += f[0];
-            p.force[q][1] += f[1];
-        }
+        let force = &self.force;
+        let total = Pieces::new(&mut p.force, CHUNK);
+        team::for_pieces(total.count(), &|c| {
+            for (o, t) in total.piece(c).iter_mut().enumerate() {
+                let f = force[c * CHUNK + o];
+                t[0] += f[0];
+                t[1] += f[1];
+            }
+        });
     }
 
     /// Stiffness the fluid adds to each particle's translation [N/m], a Gershgorin row bound of
