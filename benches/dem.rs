@@ -1,7 +1,8 @@
 //! Throughput benchmarks: particle-steps per second of the step loop, outside the test suite.
 //!
 //! `cargo bench --bench dem -- CASE THREADS [STEPS]` with CASE one of
-//! - `ucs`: the thesis UCS specimen of `pipelines/ucs_granite.yaml` (about 9,300 bonded discs);
+//! - `ucs`: the thesis UCS specimen of `pipelines/ucs_granite.yaml` (about 9,300 bonded discs;
+//!   with its calibration's fitted material if it is fitted, else its starting material);
 //! - `A`, `B`: the peers' common start state (`PEERS_DATA`, default `../shared/bench/peers/data`):
 //!   10,000 spheres in the plane, linear contacts kn = 1e5 N/m, ks = 2/7 kn, friction 0.5,
 //!   dt = 7.5e-7 s, skin 0.15 mm; A: gravity and four walls, the top one moving down at 0.05 m/s;
@@ -192,28 +193,33 @@ fn peers_scene(data: &Path, bonded: bool) -> Scene {
 
 fn pipeline_scene(path: &str) -> Scene {
     let mut pl = config::load(Path::new(path)).expect("pipeline");
-    // A pipeline that names a calibration takes its fitted material. A calibration runs its trials
-    // as `dempipe` processes, which this binary is not: it must be fitted beforehand.
-    if let Some(file) = &pl.calibration {
+    // A pipeline that names a calibration takes its fitted material if it is fitted, else the
+    // calibration's starting material (the step costs the same): a calibration runs its trials
+    // as `dempipe` processes, which this binary is not.
+    if let Some(file) = pl.calibration.clone() {
         let cal =
-            dempipe::calibrate::Calibration::load(file, Some(&pl.output)).expect("calibration");
-        assert!(
-            cal.is_fresh(),
-            "{}: calibrate it first (`dempipe calibrate {}`)",
-            file.display(),
-            file.display()
-        );
+            dempipe::calibrate::Calibration::load(&file, Some(&pl.output)).expect("calibration");
+        if cal.is_fresh() {
+            dempipe::calibrate::apply(
+                &mut pl,
+                &dempipe::calibrate::Options {
+                    jobs: None,
+                    quiet: true,
+                    progress: false,
+                    force: false,
+                },
+            )
+            .expect("calibration");
+        } else {
+            eprintln!(
+                "{}: not fitted (`dempipe calibrate {}`); timing its starting material",
+                file.display(),
+                file.display()
+            );
+            pl.material = cal.pipeline.material.clone();
+            pl.calibration = None;
+        }
     }
-    dempipe::calibrate::apply(
-        &mut pl,
-        &dempipe::calibrate::Options {
-            jobs: None,
-            quiet: true,
-            progress: false,
-            force: false,
-        },
-    )
-    .expect("calibration");
     let s = &pl.specimen;
     let shape = match s.shape {
         config::ShapeKind::Borehole => dempipe::pack::Shape::RectangleWithBorehole {
