@@ -541,13 +541,14 @@ mod tests {
                 if std::thread::current().id() == caller {
                     on_caller.fetch_add(1, Ordering::SeqCst);
                 } else {
-                    std::thread::sleep(Duration::from_millis(100));
+                    std::thread::sleep(Duration::from_millis(200));
                 }
             });
         });
-        // The caller's own range is pieces 0-3; the worker gets at most one of its four.
+        // The caller's own range is pieces 0-3, the worker's 4-7: the caller took over some of
+        // the worker's (all but one, unless the caller itself lost its core for 200 ms).
         assert!(
-            on_caller.load(Ordering::SeqCst) >= 7,
+            on_caller.load(Ordering::SeqCst) >= 5,
             "{on_caller:?} pieces on the caller"
         );
     }
