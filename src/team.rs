@@ -132,8 +132,9 @@ impl Team {
         // (which owns what `f` borrows) can be left, by a return or by unwinding.
         // SAFETY: the invariant above keeps every use of `job` inside `f`'s lifetime.
         let job: Job = unsafe { std::mem::transmute::<&(dyn Fn(usize) + Sync), Job>(f) };
-        // SAFETY: no worker is checked in (the previous job's `Close` waited for that), and one
-        // checking in now reads `job` only after it sees the job opened below.
+        // No worker is checked in (the previous job's `Close` waited for that), and one checking
+        // in now reads `job` only after it sees the job opened below.
+        // SAFETY: so this write races no read (above).
         unsafe { *s.job.get() = Some(job) };
         for t in 0..n {
             s.next[t].0.store(t * pieces / n, Ordering::Relaxed);
@@ -228,9 +229,10 @@ fn work(s: &Shared, t: usize) {
         seen = g;
         s.active.fetch_add(1, Ordering::SeqCst);
         if s.open.load(Ordering::SeqCst) && s.generation.load(Ordering::SeqCst) == g {
-            // SAFETY: checked in and the job of generation g is open, so the leader wrote
+            // Checked in and the job of generation g is open, so the leader wrote
             // `job` before opening it (seen through the SeqCst load of `open`) and does not
             // write or leave its frame until this worker checks out.
+            // SAFETY: so no write to `job` races this read, and the job is alive (above).
             let current = unsafe { *s.job.get() };
             if let Some(job) = current {
                 while let Some(p) = s.claim(t) {
