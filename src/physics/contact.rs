@@ -112,22 +112,33 @@ impl Hertz {
         } else {
             delta / (self.a * (self.p + self.q * (self.b * self.a / delta).ln()).max(self.p))
         };
+        // One logarithm per solve: later iterates move ln(b/F) by the series of ln(1 + s), s the
+        // relative Newton step, which is exact to rounding while |s| < 1e-3.
+        let mut l = (self.b / f).ln();
         for _ in 0..60 {
-            let l = (self.b / f).ln();
             let g = self.a * f * (self.p + self.q * l) - delta;
             let dg = self.a * (self.p - self.q + self.q * l);
             if dg <= 0.0 {
                 // Start lay beyond the turning point: restart from below.
                 f = 0.5 * self.max_force();
+                l = (self.b / f).ln();
                 continue;
             }
-            let mut next = f - g / dg;
-            if next <= 0.0 {
-                next = 0.1 * f;
-            }
-            if (next - f).abs() <= 4.0 * f64::EPSILON * next {
+            // The step relative to F: next = F (1 - r).
+            let r = g / (dg * f);
+            let next = if r < 1.0 { f * (1.0 - r) } else { 0.1 * f };
+            // Newton's relative error after this step is a q r^2 / (2 dg) (from g'' = -a q / F):
+            // once that is below a quarter ulp the root is reached, without a confirming step.
+            if self.a * self.q * r * r <= 0.5 * f64::EPSILON * dg
+                || (next - f).abs() <= 4.0 * f64::EPSILON * next
+            {
                 return Some(next);
             }
+            l = if r.abs() < 1e-3 {
+                l - ln_1p_small(-r)
+            } else {
+                (self.b / next).ln()
+            };
             f = next;
         }
         Some(f)
@@ -147,6 +158,13 @@ impl Hertz {
         let l = (self.b / f).ln();
         self.a * f * f * ((self.p - self.q) / 2.0 + self.q * l / 2.0 + self.q / 4.0)
     }
+}
+
+/// ln(1 + s) for |s| < 1e-3 by its series to s^5: the first term left out, s^6 / 6, is below
+/// 2e-19, under a thousandth of an ulp of the logarithms it corrects (ln(b/F) > 1/3).
+#[inline]
+fn ln_1p_small(s: f64) -> f64 {
+    s * (1.0 - s * (0.5 - s * (1.0 / 3.0 - s * (0.25 - s * 0.2))))
 }
 
 /// Shear spring with a Coulomb cap: returns the new elastic shear force and the strain energy
@@ -243,6 +261,43 @@ mod tests {
         }
         let e = h.energy(h.force(d0, 0.0).unwrap());
         assert!((w - e).abs() / e < 1e-6, "{w} vs {e}");
+    }
+
+    /// The solve with one logarithm lands on the root as closely as one taking a fresh
+    /// logarithm every iteration: warm starts from small and large steps, cold starts, both laws.
+    #[test]
+    fn one_logarithm_solve_is_as_exact_as_a_logarithm_per_iteration() {
+        fn reference(h: &Hertz, delta: f64, mut f: f64) -> f64 {
+            for _ in 0..60 {
+                let l = (h.b / f).ln();
+                let g = h.a * f * (h.p + h.q * l) - delta;
+                let next = (f - g / (h.a * (h.p - h.q + h.q * l))).max(0.1 * f);
+                if (next - f).abs() <= 4.0 * f64::EPSILON * next {
+                    return next;
+                }
+                f = next;
+            }
+            f
+        }
+        let laws = [
+            Hertz::cylinders(87e9, 0.3, 0.5e-3, 1e-3),
+            Hertz::cylinders(500e6, 0.2, 0.3e-3, 0.3e-3),
+            Hertz::cylinder_on_plate(1.0 / 200e9 + 1.0 / 146e9, 0.6e-3),
+        ];
+        let mut worst: f64 = 0.0;
+        for h in &laws {
+            for &share in &[1e-6, 1e-4, 1e-2, 0.3, 0.9] {
+                let delta = share * h.max_overlap();
+                let root = reference(h, delta, h.force(delta, 0.0).unwrap());
+                for &jump in &[0.0, 1e-9, 1e-6, 1e-4, 1e-3, 3e-3, 0.1, -0.1, -1e-5] {
+                    let f = h.force(delta, root * (1.0 + jump)).unwrap();
+                    let residual = (h.overlap(f) - delta).abs() / delta;
+                    assert!(residual < 1e-14, "share {share} jump {jump}: residual {residual:e}");
+                    worst = worst.max((f - root).abs() / root);
+                }
+            }
+        }
+        assert!(worst < 8.0 * f64::EPSILON, "largest difference {worst:e}");
     }
 
     #[test]
