@@ -1334,26 +1334,26 @@ impl Flow {
                         continue;
                     }
                     let v = tri[t];
+                    let chords = corner_chords(pos, v);
                     for (k, f) in out.iter_mut().enumerate() {
-                        let (u, sin_half) = corner(pos, v, k);
-                        let mag = 2.0 * pr * radius[v[k] as usize] * sin_half;
-                        *f = [mag * u[0], mag * u[1]];
+                        let mag = pr * radius[v[k] as usize];
+                        *f = [mag * chords[k][0], mag * chords[k][1]];
                     }
                 }
             });
         }
-        for f in self.force.iter_mut() {
-            *f = [0.0; 2];
-        }
-        for (t, (v, push)) in tri.iter().zip(&self.corner_push).enumerate() {
+        // Local borrows: through `self` every store to `force` would reload the other fields.
+        let force = &mut self.force[..];
+        force.fill([0.0; 2]);
+        for ((v, push), &d) in tri.iter().zip(&self.corner_push).zip(tri_domain) {
             // Triangles of domains without pressure add nothing (not even a zero).
-            if pressure[tri_domain[t] as usize] == 0.0 {
+            if pressure[d as usize] == 0.0 {
                 continue;
             }
             for k in 0..3 {
-                let a = v[k] as usize;
-                self.force[a][0] -= push[k][0];
-                self.force[a][1] -= push[k][1];
+                let f = &mut force[v[k] as usize];
+                f[0] -= push[k][0];
+                f[1] -= push[k][1];
             }
         }
         // The drag of each channel that moved fluid (on the team), then added to its two
@@ -1396,14 +1396,16 @@ impl Flow {
                 }
             });
         }
+        let (force, flow_rate, edge) = (&mut self.force[..], &self.flow_rate, &self.topo.edge);
         for (&e, push) in self.moved.iter().zip(&self.channel_push) {
             let e = e as usize;
-            if self.flow_rate[e] == 0.0 {
+            if flow_rate[e] == 0.0 {
                 continue;
             }
-            for q in self.topo.edge[e] {
-                self.force[q as usize][0] += push[0];
-                self.force[q as usize][1] += push[1];
+            for q in edge[e] {
+                let f = &mut force[q as usize];
+                f[0] += push[0];
+                f[1] += push[1];
             }
         }
         let force = &self.force;
@@ -1428,10 +1430,11 @@ impl Flow {
             if vol <= 0.0 {
                 continue;
             }
-            let mut chord = [0.0; 3];
-            for kk in 0..3 {
-                chord[kk] = 2.0 * p.radius[v[kk] as usize] * corner(&p.pos, *v, kk).1;
-            }
+            let unit_chords = corner_chords(&p.pos, *v);
+            let chord: [f64; 3] = std::array::from_fn(|kk| {
+                let c = unit_chords[kk];
+                p.radius[v[kk] as usize] * (c[0] * c[0] + c[1] * c[1]).sqrt()
+            });
             let sum: f64 = chord.iter().sum();
             for kk in 0..3 {
                 k[v[kk] as usize] += kf * chord[kk] * sum / vol;
@@ -1567,17 +1570,29 @@ impl Link {
     }
 }
 
-/// Corner `k` of triangle `v`: the unit bisector (into the triangle) and sin of half its angle.
-fn corner(pos: &[[f64; 2]], v: [u32; 3], k: usize) -> ([f64; 2], f64) {
-    let a = v[k] as usize;
-    let (b, c) = (v[(k + 1) % 3] as usize, v[(k + 2) % 3] as usize);
-    let e1 = unit([pos[b][0] - pos[a][0], pos[b][1] - pos[a][1]]);
-    let e2 = unit([pos[c][0] - pos[a][0], pos[c][1] - pos[a][1]]);
-    let cos2 = (e1[0] * e2[0] + e1[1] * e2[1]).clamp(-1.0, 1.0);
-    (
-        unit([e1[0] + e2[0], e1[1] + e2[1]]),
-        (0.5 * (1.0 - cos2)).sqrt(),
-    )
+/// The corner chords of triangle `v` on unit circles: for corner k, the chord between the points
+/// where a unit circle about the vertex crosses its two edges, turned to point into the triangle
+/// along the corner's bisector; its length is 2 sin(phi_k / 2). A pressure p in the triangle
+/// pushes the particle of radius r at corner k out of it with p r times this vector (eq 5.9). Each
+/// edge's direction is computed once for the two corners it bounds.
+fn corner_chords(pos: &[[f64; 2]], v: [u32; 3]) -> [[f64; 2]; 3] {
+    let x = v.map(|a| pos[a as usize]);
+    // Edge k runs from vertex k to vertex k + 1.
+    let e: [[f64; 2]; 3] = std::array::from_fn(|k| {
+        let b = x[(k + 1) % 3];
+        unit([b[0] - x[k][0], b[1] - x[k][1]])
+    });
+    std::array::from_fn(|k| {
+        let e1 = e[k];
+        let e2 = [-e[(k + 2) % 3][0], -e[(k + 2) % 3][1]];
+        // e2 - e1 turned by -90 degrees lies along the bisector e1 + e2, one way or the other.
+        let d = [e2[1] - e1[1], e1[0] - e2[0]];
+        if d[0] * (e1[0] + e2[0]) + d[1] * (e1[1] + e2[1]) < 0.0 {
+            [-d[0], -d[1]]
+        } else {
+            d
+        }
+    })
 }
 
 fn unit(v: [f64; 2]) -> [f64; 2] {
@@ -1680,4 +1695,56 @@ fn sliver_edges(
         }
     }
     forced
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each corner chord is 2 sin(phi / 2) long along the corner's inward bisector, for
+    /// triangles of either orientation, sharp and blunt.
+    #[test]
+    fn corner_chords_are_twice_the_half_angle_sine_along_the_bisector() {
+        let shapes = [
+            [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]],
+            [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]],
+            [[0.3, -0.2], [2.1, 0.4], [0.9, 0.05]],
+            [[1e-3, 2e-3], [1.5e-3, 2.1e-3], [0.2e-3, 4e-3]],
+            [[0.0, 0.0], [1.0, 0.0], [0.5, 1e-4]],
+        ];
+        for pos in shapes {
+            let chords = corner_chords(&pos, [0, 1, 2]);
+            for (k, c) in chords.iter().enumerate() {
+                let a = pos[k];
+                let (b, d) = (pos[(k + 1) % 3], pos[(k + 2) % 3]);
+                let t1 = (b[1] - a[1]).atan2(b[0] - a[0]);
+                let t2 = (d[1] - a[1]).atan2(d[0] - a[0]);
+                // The shorter turn from edge 1 to edge 2; the bisector lies halfway along it.
+                let pi = std::f64::consts::PI;
+                let turn = (t2 - t1 + 3.0 * pi).rem_euclid(2.0 * pi) - pi;
+                let phi = turn.abs();
+                let len = (c[0] * c[0] + c[1] * c[1]).sqrt();
+                assert!(
+                    (len - 2.0 * (phi / 2.0).sin()).abs() < 1e-13,
+                    "{pos:?} corner {k}"
+                );
+                let off =
+                    (c[1].atan2(c[0]) - (t1 + turn / 2.0) + 3.0 * pi).rem_euclid(2.0 * pi) - pi;
+                assert!(
+                    off.abs() < 1e-12,
+                    "{pos:?} corner {k}: {off:e} off the bisector"
+                );
+                // Into the triangle: towards its centroid.
+                let centroid = [
+                    (pos[0][0] + pos[1][0] + pos[2][0]) / 3.0,
+                    (pos[0][1] + pos[1][1] + pos[2][1]) / 3.0,
+                ];
+                let to_c = [centroid[0] - a[0], centroid[1] - a[1]];
+                assert!(
+                    c[0] * to_c[0] + c[1] * to_c[1] > 0.0,
+                    "{pos:?} corner {k} points out"
+                );
+            }
+        }
+    }
 }

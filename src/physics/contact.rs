@@ -292,7 +292,10 @@ mod tests {
                 for &jump in &[0.0, 1e-9, 1e-6, 1e-4, 1e-3, 3e-3, 0.1, -0.1, -1e-5] {
                     let f = h.force(delta, root * (1.0 + jump)).unwrap();
                     let residual = (h.overlap(f) - delta).abs() / delta;
-                    assert!(residual < 1e-14, "share {share} jump {jump}: residual {residual:e}");
+                    assert!(
+                        residual < 1e-14,
+                        "share {share} jump {jump}: residual {residual:e}"
+                    );
                     worst = worst.max((f - root).abs() / root);
                 }
             }
