@@ -161,7 +161,7 @@ impl Hertz {
 }
 
 /// ln(1 + s) for |s| < 1e-3 by its series to s^5: the first term left out, s^6 / 6, is below
-/// 2e-19, under a thousandth of an ulp of the logarithms it corrects (ln(b/F) > 1/3).
+/// 2e-19, under a hundredth of an ulp of the logarithms it corrects (ln(b/F) > 1/3).
 #[inline]
 fn ln_1p_small(s: f64) -> f64 {
     s * (1.0 - s * (0.5 - s * (1.0 / 3.0 - s * (0.25 - s * 0.2))))
@@ -288,7 +288,10 @@ mod tests {
         for h in &laws {
             for &share in &[1e-6, 1e-4, 1e-2, 0.3, 0.9] {
                 let delta = share * h.max_overlap();
-                let root = reference(h, delta, h.force(delta, 0.0).unwrap());
+                let guess = delta / (h.a * (h.p + h.q * (h.b * h.a / delta).ln()).max(h.p));
+                let root = reference(h, delta, guess);
+                let cold = h.force(delta, 0.0).unwrap();
+                worst = worst.max((cold - root).abs() / root);
                 for &jump in &[0.0, 1e-9, 1e-6, 1e-4, 1e-3, 3e-3, 0.1, -0.1, -1e-5] {
                     let f = h.force(delta, root * (1.0 + jump)).unwrap();
                     let residual = (h.overlap(f) - delta).abs() / delta;
