@@ -74,6 +74,45 @@ fn shipped_pipelines_validate() {
     assert_eq!(out.trim(), "ok");
 }
 
+/// The shipped schema and key table are what the code generates: a default, range or key
+/// changed in the code without regenerating them fails here (`dempipe validate --schema >
+/// schemas/pipeline.schema.json`, `dempipe validate --keys > docs/keys.md`).
+#[test]
+fn shipped_schema_and_key_table_are_generated() {
+    for (flag, file) in [
+        ("--schema", "schemas/pipeline.schema.json"),
+        ("--keys", "docs/keys.md"),
+    ] {
+        let generated = run_ok(Command::new(bin()).args(["validate", flag]));
+        let shipped = std::fs::read_to_string(repo().join(file)).unwrap();
+        assert!(
+            generated == shipped,
+            "{file} is not what `dempipe validate {flag}` prints: regenerate it"
+        );
+    }
+    // The schema carries the resolver's defaults and ranges, and a validator applies them.
+    let check = "import json, sys, jsonschema\n\
+                 s = json.load(open(sys.argv[1]))\n\
+                 sp = s['$defs']['RawSpecimen']['properties']\n\
+                 assert sp['rmin']['default'] == 0.0005 and sp['rmin']['x-unit'] == 'm', sp['rmin']\n\
+                 assert sp['width']['x-range'] == '>= 10 rmax', sp['width']\n\
+                 bad = [{'scene': 'ucs', 'specimen': {'rmin': -1}}, {'scene': 'ucs', 'bogus': 1},\n       \
+                 {'scene': 'ucs', 'specimen': {'fill': 'sideways'}}, {'scene': 'rotate'},\n       \
+                 {'scene': 'ucs', 'calibrate': {}}, {'specimen': {}}]\n\
+                 for b in bad:\n    \
+                 try:\n        jsonschema.validate(b, s)\n        print('accepted', b); sys.exit(1)\n    \
+                 except jsonschema.ValidationError:\n        pass\n\
+                 jsonschema.validate({'scene': 'ucs', 'specimen': {'rmin': '0.4 mm'}}, s)\n\
+                 print('ok')";
+    let out = run_ok(
+        Command::new(python())
+            .arg("-c")
+            .arg(check)
+            .arg(repo().join("schemas/pipeline.schema.json")),
+    );
+    assert_eq!(out.trim(), "ok");
+}
+
 const TINY: &str = "name: tiny
 seed: 3
 specimen:

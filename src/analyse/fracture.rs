@@ -6,7 +6,7 @@
 use super::input::{self, Archive, FlowFrame};
 use super::pattern::{self, Casing, Curve, Features, Invaded, Network, Rule};
 use super::AnalyseError;
-use crate::config::analyse::PatternParams;
+use crate::config::analyse::{PatternParams, LINK_DISTANCE, MOUTH_DISTANCE, PROFILE_BAND};
 
 /// Group code of the casing ring particles.
 pub const CASING: u8 = 5;
@@ -246,8 +246,8 @@ pub fn analyse(
         .filter(|&k| !is_casing[k])
         .map(|k| a.radius[k])
         .fold(0.0, f64::max);
-    let link = s.link_distance.unwrap_or(2.5 * rmax);
-    let seed = s.mouth_distance.unwrap_or(4.0 * rmax);
+    let link = s.link_distance.unwrap_or(LINK_DISTANCE.of(rmax));
+    let seed = s.mouth_distance.unwrap_or(MOUTH_DISTANCE.of(rmax));
     let floor = 2.0 * rmax;
     let cracks = pattern::unique_cracks(&a.events);
     let net = pattern::network(
@@ -387,7 +387,7 @@ pub fn analyse(
         };
         let pos = input::read_positions(a, k)?;
         let fl = input::read_flow(a, k, &pos)?;
-        let band = s.profile_band.unwrap_or(2.0 * rmax);
+        let band = s.profile_band.unwrap_or(PROFILE_BAND.of(rmax));
         let mut rows: Vec<(f64, f64)> = (0..fl.pressure.len())
             .filter(|&d| {
                 let c = fl.centroid[d];

@@ -22,6 +22,7 @@ pub mod stress;
 pub(crate) mod table;
 
 use crate::archive::ArchiveError;
+use crate::config::analyse::{CORRELATION_R_MIN, DBSCAN_EPS, GRID_SPACING, GROUP_DISTANCE};
 use crate::config::{self, AnalyseParams};
 use bvalue::BValue;
 use catalog::Catalog;
@@ -211,7 +212,7 @@ pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseErr
 
     // Space-time grouping: distance from the particle size, time from a wave crossing it.
     let rmax = a.rmax();
-    let group_distance = params.group_distance.unwrap_or(4.0 * rmax);
+    let group_distance = params.group_distance.unwrap_or(GROUP_DISTANCE.of(rmax));
     let (wave_speed, wave_speed_source) = match params.wave_speed {
         Some(c) => (c, "analyse.wave_speed".to_string()),
         None => {
@@ -246,7 +247,7 @@ pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseErr
         .collect();
     let groups = cluster::group(&cat.events, &take, group_distance, group_window);
     let hypo: Vec<[f64; 2]> = groups.iter().map(|g| [g.x, g.y]).collect();
-    let dbscan_eps = params.dbscan_eps.unwrap_or(4.0 * rmax);
+    let dbscan_eps = params.dbscan_eps.unwrap_or(DBSCAN_EPS.of(rmax));
     let group_cluster = cluster::dbscan(&hypo, dbscan_eps, params.dbscan_min_points as usize);
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in &hypo {
@@ -255,7 +256,9 @@ pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseErr
             hi[d] = hi[d].max(p[d]);
         }
     }
-    let r_min = params.correlation_r_min.unwrap_or(4.0 * rmax);
+    let r_min = params
+        .correlation_r_min
+        .unwrap_or(CORRELATION_R_MIN.of(rmax));
     let r_max = params
         .correlation_r_max
         .unwrap_or(0.25 * (hi[0] - lo[0]).min(hi[1] - lo[1]));
@@ -352,7 +355,7 @@ fn stress_fields(
         return Ok(Vec::new());
     }
     let rmax = a.rmax();
-    let spacing = params.grid_spacing.unwrap_or(2.0 * rmax);
+    let spacing = params.grid_spacing.unwrap_or(GRID_SPACING.of(rmax));
     let mut out = Vec::new();
     for (k, why) in frames {
         let pos = input::read_positions(a, k)?;

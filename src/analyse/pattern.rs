@@ -627,6 +627,7 @@ pub fn classify(f: &Features, s: &PatternParams) -> Rule {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::analyse::{LINK_DISTANCE, MOUTH_DISTANCE};
 
     const RC: f64 = 0.012;
     const RMAX: f64 = 1e-3;
@@ -649,8 +650,8 @@ mod tests {
         network(
             cracks,
             MOUTH,
-            s.link_distance.unwrap_or(2.5 * RMAX),
-            s.mouth_distance.unwrap_or(4.0 * RMAX),
+            s.link_distance.unwrap_or(LINK_DISTANCE.of(RMAX)),
+            s.mouth_distance.unwrap_or(MOUTH_DISTANCE.of(RMAX)),
             s.branch_min_length * RC,
             2.0 * RMAX,
         )

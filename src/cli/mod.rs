@@ -112,7 +112,15 @@ pub enum Command {
         json: bool,
     },
     /// Check a pipeline and report every problem with its key path and line.
-    Validate { pipelines: Vec<PathBuf> },
+    Validate {
+        pipelines: Vec<PathBuf>,
+        /// Print the pipeline JSON schema (every key with its default, unit and range) and stop.
+        #[arg(long, conflicts_with = "keys")]
+        schema: bool,
+        /// Print the table of every pipeline key (Markdown) and stop.
+        #[arg(long)]
+        keys: bool,
+    },
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -198,7 +206,15 @@ fn run_command(cli: &Cli) -> ExitCode {
             output,
         } => stages::export_cmd(run, *format, frames, output.as_deref()),
         Command::Inspect { path, json } => inspect::inspect(path, *json),
-        Command::Validate { pipelines } => stages::validate_cmd(pipelines),
+        Command::Validate { schema: true, .. } => {
+            print!("{}", crate::config::keys::schema_text());
+            Ok(())
+        }
+        Command::Validate { keys: true, .. } => {
+            print!("{}", crate::config::keys::key_table());
+            Ok(())
+        }
+        Command::Validate { pipelines, .. } => stages::validate_cmd(pipelines),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,66 +2,127 @@
 //! the thesis's choice where it made one (completeness rule of section 3.4.3, IDW radius 4 rmax and
 //! power 1 of the appendix); lengths left unset here are derived from the archive (its rmax).
 
+use super::keys::DefaultValue;
 use super::units::Dim;
-use super::{ConfigError, Range, Resolver, B, Q, S, U};
+use super::{At, ConfigError, Range, Resolver, B, Q, S, U};
+use schemars::JsonSchema;
 use serde::Deserialize;
-use serde_saphyr::Spanned;
 use std::path::Path;
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawAnalyse {
+    /// Completeness rule of the b-value: thesis (slips below the smallest crack energy left out,
+    /// section 3.4.3), none (every event) or magnitude (events below `min_magnitude` left out).
     pub completeness: S,
+    /// Completeness magnitude Mc for `completeness: magnitude`.
     pub min_magnitude: Q,
+    /// Sliding b-value windows: count (`b_window_events` events advanced by `b_window_step_events`)
+    /// or time (`b_window_time`, advanced by half of it).
     pub b_window: S,
+    /// Events per b-value window (b_window count).
     pub b_window_events: U,
+    /// Events a b-value window advances by (b_window count).
     pub b_window_step_events: U,
+    /// Time span of a b-value window [s] (b_window time); windows advance by half of it.
     pub b_window_time: Q,
+    /// Fewest events a b-value is computed from (fewer: no value).
     pub b_min_events: U,
+    /// Events per window of the slip-share test that finds phase II.
     pub phase_window_events: U,
+    /// Phase II starts at the first window of `phase_window_events` events in which slips make up
+    /// at least this share.
     pub slip_onset_share: Q,
+    /// Phase III starts at the first time bin after phase II's start whose AE count is at least
+    /// this factor times the mean count per bin since phase II began.
     pub burst_factor: Q,
+    /// Time bins over the record for AE rates (phase III, figures).
     pub rate_bins: U,
+    /// Cracks within this distance [m] (and the time a wave needs to cross it) form one AE event.
     pub group_distance: Q,
+    /// Wave speed [m/s] that sets the grouping time window (distance / speed).
     pub wave_speed: Q,
+    /// Group slip events with the cracks (off: cracks only).
     pub group_slips: B,
+    /// DBSCAN neighbourhood radius [m] over grouped-event hypocentres.
     pub dbscan_eps: Q,
+    /// DBSCAN core-point count (the point itself included).
     pub dbscan_min_points: U,
+    /// Lower end of the fit range of the correlation integral [m].
     pub correlation_r_min: Q,
+    /// Upper end of the fit range of the correlation integral [m].
     pub correlation_r_max: Q,
-    pub stress_frames: Option<Vec<Spanned<i64>>>,
+    /// Frames (index into /frames, negative from the end) for stress fields.
+    pub stress_frames: Option<Vec<At<i64>>>,
+    /// Also the frame closest to the peak of the scene's stress.
     pub stress_at_peak: B,
+    /// Per-particle stress: average (Love-Weber over pi r^2 / (1 - porosity)) or thesis (eqs
+    /// A.1-A.9).
     pub stress_method: S,
+    /// IDW search radius relative to rmax (thesis appendix).
     pub idw_radius: Q,
+    /// IDW power m (eq A.10).
     pub idw_power: Q,
+    /// Stress grid spacing [m].
     pub grid_spacing: Q,
+    /// Draw PNG and SVG figures.
     pub figures: B,
+    /// Fracture pattern classification (thesis 6.5) and the fracture width, slit-axis pressure
+    /// profile and invaded area (figs 6.33, 6.37).
     pub pattern: Option<RawPattern>,
 }
 
 /// `analyse.pattern`: fracture pattern classification and the hydraulic-fracturing measures.
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawPattern {
+    /// true: always (skipped with a note when the archive lacks casing or a borehole pressure);
+    /// false: never; left out: when the archive has casing particles and a borehole pressure
+    /// series.
     pub enabled: B,
+    /// Cracks closer than this [m] belong to one fracture (a crack sits between two particles, so
+    /// neighbours along a fracture are about one diameter apart).
     pub link_distance: Q,
+    /// Cracks within this distance [m] of the slit mouth start the slit's fracture.
     pub mouth_distance: Q,
+    /// Fewer slit-connected cracks than this (and no cavity) is no fracture.
     pub min_cracks: U,
+    /// A fracture at least this long from the slit is linear or branched [casing radii].
     pub long_fracture: Q,
+    /// Principal extent over width at or above which a fracture is straight.
     pub linear_aspect: Q,
+    /// A branch counts when each of its arms is at least this long [casing radii].
     pub branch_min_length: Q,
+    /// Radius of the disc in front of the slit where porosity is compared [casing radii].
     pub cavity_radius: Q,
+    /// Porosity rise in that disc from injection start to the end that makes a cavity.
     pub cavity_porosity_increase: Q,
+    /// Fall of the borehole pressure after its peak, relative to the peak, that makes a peak-drop
+    /// curve (LF/BF, fig 6.14).
     pub peak_drop: Q,
+    /// Slope before over slope after at a point of the rise that makes a kink (CE).
     pub kink_ratio: Q,
+    /// A curve without a drop whose slope over its last tenth is at least this share of the mean
+    /// rise rate is still rising: the run ended before it reached an equilibrium, and the pattern
+    /// is undetermined (UN) unless a fracture, cavity or kink shows.
     pub rising_share: Q,
+    /// A saturated domain is invaded above this share of the peak borehole pressure.
     pub invaded_pressure: Q,
+    /// Shortest shear fracture [borehole radii] (thesis fig 6.3b).
     pub shear_length_min: Q,
+    /// Longest shear fracture [borehole radii].
     pub shear_length_max: Q,
+    /// Smallest angle of a shear fracture to sigma_max [degrees].
     pub shear_angle_min: Q,
+    /// Largest angle of a shear fracture to sigma_max [degrees].
     pub shear_angle_max: Q,
-    pub width_at: Option<Vec<Spanned<super::units::Quantity>>>,
+    /// Distances from the slit mouth along the slit axis where the fracture width is measured [m]
+    /// (fig 6.33).
+    pub width_at: Option<Vec<At<super::units::Quantity>>>,
+    /// Borehole pressure at which the slit-axis profile is taken [Pa] (fig 6.37); the breakdown
+    /// frame when the pressure never reaches it.
     pub profile_pressure: Q,
+    /// Half-width of the band about the slit axis whose domains form the profile [m].
     pub profile_band: Q,
 }
 
@@ -105,54 +166,83 @@ impl StressMethod {
     }
 }
 
+/// A length the archive's rmax sets when the file leaves it out: this many rmax.
+#[derive(Debug, Clone, Copy)]
+pub struct PerRmax(pub f64);
+
+impl PerRmax {
+    pub fn of(self, rmax: f64) -> f64 {
+        self.0 * rmax
+    }
+    fn rule(self) -> String {
+        format!("{} rmax of the archive", self.0)
+    }
+}
+
+/// `analyse.group_distance` left out: two particle diameters.
+pub const GROUP_DISTANCE: PerRmax = PerRmax(4.0);
+/// `analyse.dbscan_eps` left out.
+pub const DBSCAN_EPS: PerRmax = PerRmax(4.0);
+/// `analyse.correlation_r_min` left out.
+pub const CORRELATION_R_MIN: PerRmax = PerRmax(4.0);
+/// `analyse.grid_spacing` left out.
+pub const GRID_SPACING: PerRmax = PerRmax(2.0);
+/// `analyse.pattern.link_distance` left out: a crack sits between two particles, so neighbours
+/// along a fracture are about one diameter apart.
+pub const LINK_DISTANCE: PerRmax = PerRmax(2.5);
+/// `analyse.pattern.mouth_distance` left out.
+pub const MOUTH_DISTANCE: PerRmax = PerRmax(4.0);
+/// `analyse.pattern.profile_band` left out.
+pub const PROFILE_BAND: PerRmax = PerRmax(2.0);
+const WAVE_SPEED_RULE: &str = "the S-wave speed sqrt(G / rho) from the run's measured Young's \
+     modulus and Poisson's ratio (else the particle Young's modulus and Poisson's ratio)";
+const CORRELATION_R_MAX_RULE: &str =
+    "a quarter of the smaller side of the hypocentres' bounding box";
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct AnalyseParams {
-    /// Completeness rule of the b-value. Default: thesis (slips below the smallest crack energy out).
+    /// Completeness rule of the b-value.
     pub completeness: Completeness,
-    /// Sliding b-value windows. Default: 200 events advanced by 50.
+    /// Sliding b-value windows.
     pub b_window: BWindow,
-    /// Fewest events a b-value is computed from (fewer: no value). Default: 30.
+    /// Fewest events a b-value is computed from (fewer: no value).
     pub b_min_events: u64,
-    /// Events per window of the slip-share test that finds phase II. Default: 50.
+    /// Events per window of the slip-share test that finds phase II.
     pub phase_window_events: u64,
     /// Phase II starts at the first window of `phase_window_events` events in which slips make up
-    /// at least this share. Default: 0.2.
+    /// at least this share.
     pub slip_onset_share: f64,
     /// Phase III starts at the first time bin after phase II's start whose AE count is at least
-    /// this factor times the mean count per bin since phase II began. Default: 4.
+    /// this factor times the mean count per bin since phase II began.
     pub burst_factor: f64,
-    /// Time bins over the record for AE rates (phase III, figures). Default: 100.
+    /// Time bins over the record for AE rates (phase III, figures).
     pub rate_bins: u64,
     /// Cracks within this distance [m] (and the time a wave needs to cross it) form one AE event.
-    /// Default: 4 rmax of the archive (two particle diameters).
     pub group_distance: Option<f64>,
-    /// Wave speed [m/s] that sets the grouping time window (distance / speed). Default: the S-wave
-    /// speed sqrt(G / rho) from the run's measured Young's modulus and Poisson's ratio (else the
-    /// particle Young's modulus and Poisson's ratio).
+    /// Wave speed [m/s] that sets the grouping time window (distance / speed).
     pub wave_speed: Option<f64>,
-    /// Group slip events with the cracks. Default: false (cracks only).
+    /// Group slip events with the cracks.
     pub group_slips: bool,
-    /// DBSCAN neighbourhood radius [m] over grouped-event hypocentres. Default: 4 rmax.
+    /// DBSCAN neighbourhood radius [m] over grouped-event hypocentres.
     pub dbscan_eps: Option<f64>,
-    /// DBSCAN core-point count (the point itself included). Default: 5.
+    /// DBSCAN core-point count (the point itself included).
     pub dbscan_min_points: u64,
-    /// Fit range of the correlation integral [m]. Default: 4 rmax to a quarter of the smaller side
-    /// of the hypocentres' bounding box.
+    /// Fit range of the correlation integral [m].
     pub correlation_r_min: Option<f64>,
     pub correlation_r_max: Option<f64>,
-    /// Frames (index into /frames, negative from the end) for stress fields. Default: [-1].
+    /// Frames (index into /frames, negative from the end) for stress fields.
     pub stress_frames: Vec<i64>,
-    /// Also the frame closest to the peak of the scene's stress. Default: true.
+    /// Also the frame closest to the peak of the scene's stress.
     pub stress_at_peak: bool,
-    /// Per-particle stress formula. Default: average.
+    /// Per-particle stress formula.
     pub stress_method: StressMethod,
-    /// IDW search radius relative to rmax. Default: 4 (thesis appendix).
+    /// IDW search radius relative to rmax.
     pub idw_radius: f64,
-    /// IDW power m (eq A.10). Default: 1.
+    /// IDW power m (eq A.10).
     pub idw_power: f64,
-    /// Stress grid spacing [m]. Default: 2 rmax.
+    /// Stress grid spacing [m].
     pub grid_spacing: Option<f64>,
-    /// Draw PNG and SVG figures. Default: true.
+    /// Draw PNG and SVG figures.
     pub figures: bool,
     /// Fracture pattern classification (thesis 6.5) and the fracture width, slit-axis pressure
     /// profile and invaded area (figs 6.33, 6.37).
@@ -165,51 +255,47 @@ pub struct AnalyseParams {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PatternParams {
     /// `Some(true)`: always (skipped with a note when the archive lacks casing or a borehole
-    /// pressure); `Some(false)`: never. Default `None`: when the archive has casing particles
-    /// (group 5) and a `borehole_pressure_pa` series.
+    /// pressure); `Some(false)`: never.
     pub enabled: Option<bool>,
-    /// Cracks closer than this [m] belong to one fracture. Default: 2.5 rmax (a crack sits between
-    /// two particles, so neighbours along a fracture are about one diameter apart).
+    /// Cracks closer than this [m] belong to one fracture.
     pub link_distance: Option<f64>,
-    /// Cracks within this distance [m] of the slit mouth start the slit's fracture. Default: 4 rmax.
+    /// Cracks within this distance [m] of the slit mouth start the slit's fracture.
     pub mouth_distance: Option<f64>,
-    /// Fewer slit-connected cracks than this (and no cavity) is no fracture. Default: 10.
+    /// Fewer slit-connected cracks than this (and no cavity) is no fracture.
     pub min_cracks: u64,
-    /// A fracture at least this long from the slit is linear or branched [casing radii]. Default: 4.
+    /// A fracture at least this long from the slit is linear or branched [casing radii].
     pub long_fracture: f64,
-    /// Principal extent over width at or above which a fracture is straight. Default: 3.
+    /// Principal extent over width at or above which a fracture is straight.
     pub linear_aspect: f64,
-    /// A branch counts when each of its arms is at least this long [casing radii]. Default: 1.5.
+    /// A branch counts when each of its arms is at least this long [casing radii].
     pub branch_min_length: f64,
-    /// Radius of the disc in front of the slit where porosity is compared [casing radii]. Default: 1.
+    /// Radius of the disc in front of the slit where porosity is compared [casing radii].
     pub cavity_radius: f64,
-    /// Porosity rise in that disc from injection start to the end that makes a cavity. Default: 0.1.
+    /// Porosity rise in that disc from injection start to the end that makes a cavity.
     pub cavity_porosity_increase: f64,
-    /// Fall of the borehole pressure after its peak, relative to the peak, that makes a
-    /// peak-drop curve (LF/BF, fig 6.14). Default: 0.15.
+    /// Fall of the borehole pressure after its peak, relative to the peak, that makes a peak-drop
+    /// curve (LF/BF, fig 6.14).
     pub peak_drop: f64,
-    /// Slope before over slope after at a point of the rise that makes a kink (CE). Default: 2.5.
+    /// Slope before over slope after at a point of the rise that makes a kink (CE).
     pub kink_ratio: f64,
-    /// A curve without a drop whose slope over its last tenth is at least this share of the
-    /// mean rise rate is still rising: the run ended before it reached an equilibrium, and the
-    /// pattern is undetermined (UN) unless a fracture, cavity or kink shows. Default: 0.2.
+    /// A curve without a drop whose slope over its last tenth is at least this share of the mean
+    /// rise rate is still rising: the run ended before it reached an equilibrium, and the pattern
+    /// is undetermined (UN) unless a fracture, cavity or kink shows.
     pub rising_share: f64,
-    /// A saturated domain is invaded above this share of the peak borehole pressure. Default: 0.1.
+    /// A saturated domain is invaded above this share of the peak borehole pressure.
     pub invaded_pressure: f64,
-    /// Length range of a shear fracture [borehole radii] (thesis fig 6.3b). Default: 0.5 .. 2.
+    /// Length range of a shear fracture [borehole radii] (thesis fig 6.3b).
     pub shear_length_min: f64,
     pub shear_length_max: f64,
-    /// Angle range to sigma_max of a shear fracture [degrees]. Default: 20 .. 70.
+    /// Angle range to sigma_max of a shear fracture [degrees].
     pub shear_angle_min: f64,
     pub shear_angle_max: f64,
-    /// Distances from the slit mouth along the slit axis where the fracture width is measured
-    /// [m] (fig 6.33). Default: 20 mm and 40 mm.
+    /// Distances from the slit mouth along the slit axis where the fracture width is measured [m]
+    /// (fig 6.33).
     pub width_at: Vec<f64>,
-    /// Borehole pressure at which the slit-axis profile is taken [Pa] (fig 6.37). Default: 4.5 MPa;
-    /// the breakdown frame when the pressure never reaches it.
+    /// Borehole pressure at which the slit-axis profile is taken [Pa] (fig 6.37).
     pub profile_pressure: f64,
-    /// Half-width of the band about the slit axis whose domains form the profile [m]. Default:
-    /// 2 rmax.
+    /// Half-width of the band about the slit axis whose domains form the profile [m].
     pub profile_band: Option<f64>,
 }
 
@@ -277,10 +363,10 @@ const POSITIVE: Range = Range::new(0.0, true, f64::INFINITY, true);
 pub(super) fn resolve(r: &mut Resolver, a: &RawAnalyse) -> AnalyseParams {
     let d = AnalyseParams::default();
     let p = |k: &str| format!("analyse.{k}");
-    let opt = |r: &mut Resolver, raw: &Q, key: &str, dim: Dim| -> Option<f64> {
-        raw.as_ref().map(|_| r.q(raw, &p(key), dim, 0.0, POSITIVE))
+    let opt = |r: &mut Resolver, raw: &Q, key: &str, dim: Dim, rule: &str| -> Option<f64> {
+        r.opt_q(raw, &p(key), dim, rule, POSITIVE)
     };
-    #[derive(Clone, Copy)]
+    #[derive(Clone, Copy, PartialEq)]
     enum C {
         Thesis,
         None,
@@ -309,11 +395,18 @@ pub(super) fn resolve(r: &mut Resolver, a: &RawAnalyse) -> AnalyseParams {
         C::None => Completeness::None,
         C::Magnitude => Completeness::Magnitude(min_m),
     };
-    #[derive(Clone, Copy)]
+    #[derive(Clone, Copy, PartialEq)]
     enum W {
         Count,
         Time,
     }
+    let BWindow::Count {
+        events: d_events,
+        step: d_step,
+    } = d.b_window
+    else {
+        unreachable!("the default b-value window counts events")
+    };
     let w = r.choice(
         &a.b_window,
         "analyse.b_window",
@@ -322,57 +415,111 @@ pub(super) fn resolve(r: &mut Resolver, a: &RawAnalyse) -> AnalyseParams {
     );
     let b_window = match w {
         W::Count => {
-            let events = r.u(&a.b_window_events, "analyse.b_window_events", 200, 2);
+            let events = r.u(&a.b_window_events, "analyse.b_window_events", d_events, 2);
             let step = r.u(
                 &a.b_window_step_events,
                 "analyse.b_window_step_events",
-                50,
+                d_step,
                 1,
             );
             BWindow::Count { events, step }
         }
         W::Time => BWindow::Time {
-            span: opt(r, &a.b_window_time, "b_window_time", Dim::Time),
+            span: opt(
+                r,
+                &a.b_window_time,
+                "b_window_time",
+                Dim::Time,
+                "a tenth of the record",
+            ),
         },
     };
+    let frames_default = d.stress_frames.iter().map(|&f| f as f64).collect();
+    r.other(
+        "analyse.stress_frames",
+        DefaultValue::Numbers(frames_default),
+    );
     let stress_frames = match &a.stress_frames {
         None => d.stress_frames.clone(),
         Some(v) => v.iter().map(|s| s.value).collect(),
     };
-    let flag = |b: &B, default: bool| b.as_ref().map(|s| s.value).unwrap_or(default);
     AnalyseParams {
         completeness,
         b_window,
-        b_min_events: r.u(&a.b_min_events, "analyse.b_min_events", 30, 2),
-        phase_window_events: r.u(&a.phase_window_events, "analyse.phase_window_events", 50, 1),
+        b_min_events: r.u(&a.b_min_events, "analyse.b_min_events", d.b_min_events, 2),
+        phase_window_events: r.u(
+            &a.phase_window_events,
+            "analyse.phase_window_events",
+            d.phase_window_events,
+            1,
+        ),
         slip_onset_share: r.q(
             &a.slip_onset_share,
             "analyse.slip_onset_share",
             Dim::Dimensionless,
-            0.2,
+            d.slip_onset_share,
             Range::new(0.0, true, 1.0, false),
         ),
         burst_factor: r.q(
             &a.burst_factor,
             "analyse.burst_factor",
             Dim::Dimensionless,
-            4.0,
+            d.burst_factor,
             Range::new(1.0, false, f64::INFINITY, true),
         ),
-        rate_bins: r.u(&a.rate_bins, "analyse.rate_bins", 100, 2),
-        group_distance: opt(r, &a.group_distance, "group_distance", Dim::Length),
-        wave_speed: opt(r, &a.wave_speed, "wave_speed", Dim::Velocity),
-        group_slips: flag(&a.group_slips, false),
-        dbscan_eps: opt(r, &a.dbscan_eps, "dbscan_eps", Dim::Length),
-        dbscan_min_points: r.u(&a.dbscan_min_points, "analyse.dbscan_min_points", 5, 1),
-        correlation_r_min: opt(r, &a.correlation_r_min, "correlation_r_min", Dim::Length),
-        correlation_r_max: opt(r, &a.correlation_r_max, "correlation_r_max", Dim::Length),
+        rate_bins: r.u(&a.rate_bins, "analyse.rate_bins", d.rate_bins, 2),
+        group_distance: opt(
+            r,
+            &a.group_distance,
+            "group_distance",
+            Dim::Length,
+            &GROUP_DISTANCE.rule(),
+        ),
+        wave_speed: opt(
+            r,
+            &a.wave_speed,
+            "wave_speed",
+            Dim::Velocity,
+            WAVE_SPEED_RULE,
+        ),
+        group_slips: r.flag(&a.group_slips, "analyse.group_slips", d.group_slips),
+        dbscan_eps: opt(
+            r,
+            &a.dbscan_eps,
+            "dbscan_eps",
+            Dim::Length,
+            &DBSCAN_EPS.rule(),
+        ),
+        dbscan_min_points: r.u(
+            &a.dbscan_min_points,
+            "analyse.dbscan_min_points",
+            d.dbscan_min_points,
+            1,
+        ),
+        correlation_r_min: opt(
+            r,
+            &a.correlation_r_min,
+            "correlation_r_min",
+            Dim::Length,
+            &CORRELATION_R_MIN.rule(),
+        ),
+        correlation_r_max: opt(
+            r,
+            &a.correlation_r_max,
+            "correlation_r_max",
+            Dim::Length,
+            CORRELATION_R_MAX_RULE,
+        ),
         stress_frames,
-        stress_at_peak: flag(&a.stress_at_peak, true),
+        stress_at_peak: r.flag(
+            &a.stress_at_peak,
+            "analyse.stress_at_peak",
+            d.stress_at_peak,
+        ),
         stress_method: r.choice(
             &a.stress_method,
             "analyse.stress_method",
-            StressMethod::Average,
+            d.stress_method,
             &[
                 ("average", StressMethod::Average),
                 ("thesis", StressMethod::Thesis),
@@ -382,18 +529,24 @@ pub(super) fn resolve(r: &mut Resolver, a: &RawAnalyse) -> AnalyseParams {
             &a.idw_radius,
             "analyse.idw_radius",
             Dim::Dimensionless,
-            4.0,
+            d.idw_radius,
             Range::new(0.5, false, 100.0, false),
         ),
         idw_power: r.q(
             &a.idw_power,
             "analyse.idw_power",
             Dim::Dimensionless,
-            1.0,
+            d.idw_power,
             Range::new(0.0, true, 10.0, false),
         ),
-        grid_spacing: opt(r, &a.grid_spacing, "grid_spacing", Dim::Length),
-        figures: flag(&a.figures, true),
+        grid_spacing: opt(
+            r,
+            &a.grid_spacing,
+            "grid_spacing",
+            Dim::Length,
+            &GRID_SPACING.rule(),
+        ),
+        figures: r.flag(&a.figures, "analyse.figures", d.figures),
         pattern: a
             .pattern
             .as_ref()
@@ -405,29 +558,33 @@ pub(super) fn resolve(r: &mut Resolver, a: &RawAnalyse) -> AnalyseParams {
 fn resolve_pattern(r: &mut Resolver, a: &RawPattern) -> PatternParams {
     let d = PatternParams::default();
     let k = |key: &str| format!("analyse.pattern.{key}");
-    let opt = |r: &mut Resolver, raw: &Q, key: &str| -> Option<f64> {
-        raw.as_ref()
-            .map(|_| r.q(raw, &k(key), Dim::Length, 0.0, POSITIVE))
+    let opt = |r: &mut Resolver, raw: &Q, key: &str, per: PerRmax| -> Option<f64> {
+        r.opt_q(raw, &k(key), Dim::Length, &per.rule(), POSITIVE)
     };
     let num = |r: &mut Resolver, raw: &Q, key: &str, default: f64, range: Range| {
         r.q(raw, &k(key), Dim::Dimensionless, default, range)
     };
     let fraction = Range::new(0.0, true, 1.0, true);
     let angle = Range::new(0.0, false, 90.0, false);
+    r.other(&k("width_at"), DefaultValue::Numbers(d.width_at.clone()));
     let width_at = match &a.width_at {
         None => d.width_at.clone(),
         Some(v) => v
             .iter()
             .map(|q| {
                 let raw = Some(q.clone());
-                r.q(&raw, &k("width_at"), Dim::Length, 0.0, POSITIVE)
+                r.q_checked(&raw, &k("width_at"), Dim::Length, 0.0, POSITIVE)
             })
             .collect(),
     };
     PatternParams {
-        enabled: a.enabled.as_ref().map(|s| s.value),
-        link_distance: opt(r, &a.link_distance, "link_distance"),
-        mouth_distance: opt(r, &a.mouth_distance, "mouth_distance"),
+        enabled: {
+            let rule = "when the archive has casing particles and a borehole pressure series";
+            r.other(&k("enabled"), DefaultValue::Rule(rule.into()));
+            a.enabled.as_ref().map(|s| s.value)
+        },
+        link_distance: opt(r, &a.link_distance, "link_distance", LINK_DISTANCE),
+        mouth_distance: opt(r, &a.mouth_distance, "mouth_distance", MOUTH_DISTANCE),
         min_cracks: r.u(&a.min_cracks, &k("min_cracks"), d.min_cracks, 1),
         long_fracture: num(
             r,
@@ -516,7 +673,7 @@ fn resolve_pattern(r: &mut Resolver, a: &RawPattern) -> PatternParams {
             d.profile_pressure,
             POSITIVE,
         ),
-        profile_band: opt(r, &a.profile_band, "profile_band"),
+        profile_band: opt(r, &a.profile_band, "profile_band", PROFILE_BAND),
     }
 }
 
@@ -542,10 +699,7 @@ pub fn load_settings(path: &Path) -> Result<AnalyseParams, Vec<ConfigError>> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| fail(format!("cannot read the settings: {e}")))?;
     let raw: RawSettings = serde_saphyr::from_str(&text).map_err(|e| fail(e.to_string()))?;
-    let mut r = Resolver {
-        file: &file,
-        errors: Vec::new(),
-    };
+    let mut r = Resolver::new(&file);
     let params = raw
         .analyse
         .as_ref()

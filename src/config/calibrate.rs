@@ -4,47 +4,61 @@
 //! `calibrate.specimen` laid over it. What the section names is checked here; how the fit moves
 //! the parameters is `crate::calibrate`'s.
 
+use super::keys::DefaultValue;
 use super::units::Dim;
-use super::{FluidParams, MaterialParams, Range, RawSpecimen, Resolver, SceneKind, Q, U};
+use super::{rule, At, FluidParams, MaterialParams, Range, RawSpecimen, Resolver, SceneKind, Q, U};
+use schemars::JsonSchema;
 use serde::Deserialize;
-use serde_saphyr::Spanned;
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawCalibrate {
-    pub targets: Option<Spanned<RawTargets>>,
-    pub free: Option<Spanned<RawFree>>,
-    pub seeds: Option<Spanned<Vec<u64>>>,
+    /// The macro-properties to match, each `{value, tolerance}`: young_modulus, poisson_ratio, ucs,
+    /// brazilian_strength, tensile_strength, permeability, friction_angle, cohesion.
+    pub targets: Option<At<RawTargets>>,
+    /// The micro-parameters free to move, each with its bounds [lower, upper]: young_modulus,
+    /// stiffness_ratio, tensile_strength, shear_strength, initial_aperture, friction,
+    /// bond_max_stress.
+    pub free: Option<At<RawFree>>,
+    /// Packing seeds each trial runs every test with (the results are averaged).
+    pub seeds: Option<At<Vec<u64>>>,
+    /// Trials at most (each trial is one set of parameters).
     pub max_trials: U,
+    /// Runs at the same time.
     pub jobs: U,
+    /// Keys laid over the file's own `specimen` for the trial specimens.
     pub specimen: Option<RawSpecimen>,
-    /// The biaxial pair's confining stresses [low, high].
+    /// The biaxial pair's confining stresses [low, high] (friction angle and cohesion targets)
+    /// [Pa].
     pub confining: Bounds,
 }
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawTargets {
-    pub young_modulus: Option<Spanned<RawTarget>>,
-    pub poisson_ratio: Option<Spanned<RawTarget>>,
-    pub ucs: Option<Spanned<RawTarget>>,
-    pub brazilian_strength: Option<Spanned<RawTarget>>,
-    pub tensile_strength: Option<Spanned<RawTarget>>,
-    pub permeability: Option<Spanned<RawTarget>>,
-    pub friction_angle: Option<Spanned<RawTarget>>,
-    pub cohesion: Option<Spanned<RawTarget>>,
+    pub young_modulus: Option<At<RawTarget>>,
+    pub poisson_ratio: Option<At<RawTarget>>,
+    pub ucs: Option<At<RawTarget>>,
+    pub brazilian_strength: Option<At<RawTarget>>,
+    pub tensile_strength: Option<At<RawTarget>>,
+    pub permeability: Option<At<RawTarget>>,
+    pub friction_angle: Option<At<RawTarget>>,
+    pub cohesion: Option<At<RawTarget>>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawTarget {
+    /// The target value.
     pub value: Q,
+    /// How close a trial must come: a fraction of the value, or in the value's units for
+    /// poisson_ratio, friction_angle and cohesion.
     pub tolerance: Q,
 }
 
-type Bounds = Option<Spanned<Vec<Spanned<super::units::Quantity>>>>;
+type Bounds = Option<At<Vec<At<super::units::Quantity>>>>;
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawFree {
     pub young_modulus: Bounds,
@@ -76,6 +90,10 @@ pub enum Target {
     /// Cohesion of that line [Pa].
     Cohesion,
 }
+
+/// [`Target::default_tolerance`] in words.
+const TOLERANCE_RULE: &str =
+    "0.05 of the value (nu: 0.02; friction angle: 1 deg; cohesion: 0.1 of the value, at least 10 kPa)";
 
 /// A laboratory test a trial runs (once per seed).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -188,9 +206,8 @@ impl Target {
             _ => Tolerance::Relative,
         }
     }
-    /// Default tolerance for a target `value`: 5% (0.02 for nu, 1 deg for the friction angle,
-    /// 10% of the value but at least 10 kPa for the cohesion), the laboratory scatter of these
-    /// properties.
+    /// Default tolerance for a target `value` ([`TOLERANCE_RULE`]): the laboratory scatter of
+    /// these properties.
     pub fn default_tolerance(self, value: f64) -> f64 {
         match self {
             Target::PoissonRatio => 0.02,
@@ -329,14 +346,13 @@ pub struct CalibrateParams {
     pub targets: Vec<TargetSpec>,
     /// In [`Param::ALL`] order.
     pub free: Vec<FreeSpec>,
-    /// Each trial runs every test once per seed and averages. Default: the pipeline's seed.
+    /// Each trial runs every test once per seed and averages.
     pub seeds: Vec<u64>,
-    /// Trials at most (each trial is one set of parameters). Default 30.
+    /// Trials at most (each trial is one set of parameters).
     pub max_trials: u64,
     /// Runs at the same time; `None`: one per core.
     pub jobs: Option<usize>,
-    /// Confining stresses of the biaxial pair, low then high [Pa]. Default: 3 and 6 MPa
-    /// (the sand pipelines' pair, thesis 6.4.1).
+    /// Confining stresses of the biaxial pair, low then high [Pa].
     pub confining: [f64; 2],
     /// The material has sand bonds: E and nu come from the biaxial test (see [`Target::tests`]).
     pub granular: bool,
@@ -447,7 +463,7 @@ pub(super) fn resolve(
                     &raw.value.tolerance,
                     &format!("{path}.tolerance"),
                     tol_dim,
-                    target.default_tolerance(value),
+                    rule(target.default_tolerance(value), TOLERANCE_RULE),
                     tol_range,
                 );
                 if value.is_finite() {
@@ -498,8 +514,8 @@ pub(super) fn resolve(
                 continue;
             }
             let q = |i: usize| Some(b.value[i].clone());
-            let lo = r.q(&q(0), &path, param.dim(), f64::NAN, POSITIVE);
-            let hi = r.q(&q(1), &path, param.dim(), f64::NAN, POSITIVE);
+            let lo = r.q_checked(&q(0), &path, param.dim(), f64::NAN, POSITIVE);
+            let hi = r.q_checked(&q(1), &path, param.dim(), f64::NAN, POSITIVE);
             if !(lo.is_finite() && hi.is_finite()) {
                 continue;
             }
@@ -625,6 +641,10 @@ pub(super) fn resolve(
             "needs a fluid section (viscosity, initial_aperture) for the permeameter".into(),
         );
     }
+    r.other(
+        "calibrate.seeds",
+        DefaultValue::Rule("the pipeline's seed".into()),
+    );
     let seeds = match &c.seeds {
         None => vec![seed],
         Some(sp) if sp.value.is_empty() => {
@@ -638,11 +658,15 @@ pub(super) fn resolve(
         }
     };
     let max_trials = r.u(&c.max_trials, "calibrate.max_trials", 30, 1);
-    let jobs = c
-        .jobs
-        .as_ref()
-        .map(|_| r.u(&c.jobs, "calibrate.jobs", 1, 1) as usize);
+    let jobs = r
+        .opt_u(&c.jobs, "calibrate.jobs", "one per core", 1)
+        .map(|j| j as usize);
+    // The sand pipelines' pair (thesis 6.4.1).
     let mut confining = [3e6, 6e6];
+    r.other(
+        "calibrate.confining",
+        DefaultValue::Numbers(confining.to_vec()),
+    );
     if let Some(b) = &c.confining {
         let path = "calibrate.confining";
         if b.value.len() != 2 {
@@ -657,8 +681,8 @@ pub(super) fn resolve(
             );
         } else {
             let q = |i: usize| Some(b.value[i].clone());
-            let lo = r.q(&q(0), path, Dim::Pressure, f64::NAN, POSITIVE);
-            let hi = r.q(&q(1), path, Dim::Pressure, f64::NAN, POSITIVE);
+            let lo = r.q_checked(&q(0), path, Dim::Pressure, f64::NAN, POSITIVE);
+            let hi = r.q_checked(&q(1), path, Dim::Pressure, f64::NAN, POSITIVE);
             if lo.is_finite() && hi.is_finite() {
                 if lo >= hi {
                     r.err(

@@ -6,10 +6,12 @@
 
 pub mod analyse;
 pub mod calibrate;
+pub mod keys;
 pub mod units;
 
 pub use analyse::{AnalyseParams, BWindow, Completeness, StressMethod};
 pub use calibrate::{CalibrateParams, Param, Target};
+use schemars::JsonSchema;
 use serde::Deserialize;
 use serde_saphyr::Spanned;
 use std::fmt;
@@ -58,164 +60,345 @@ impl ConfigError {
     }
 }
 
-type Q = Option<Spanned<Quantity>>;
-type S = Option<Spanned<String>>;
-type U = Option<Spanned<u64>>;
-type B = Option<Spanned<bool>>;
+/// A value read from the file with where it stood (for error messages). The schema sees the value
+/// alone.
+#[derive(Debug, Clone)]
+pub struct At<T>(Spanned<T>);
 
-#[derive(Debug, Deserialize, Default)]
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for At<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Spanned::deserialize(d).map(At)
+    }
+}
+
+impl<T> std::ops::Deref for At<T> {
+    type Target = Spanned<T>;
+    fn deref(&self) -> &Spanned<T> {
+        &self.0
+    }
+}
+
+impl<T: JsonSchema> JsonSchema for At<T> {
+    fn inline_schema() -> bool {
+        T::inline_schema()
+    }
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        T::schema_name()
+    }
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        T::json_schema(generator)
+    }
+}
+
+type Q = Option<At<Quantity>>;
+type S = Option<At<String>>;
+type U = Option<At<u64>>;
+type B = Option<At<bool>>;
+
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawPipeline {
+    /// Name of the run: its directory under `output`.
     pub name: S,
+    /// Seed of the packing's random numbers; the same pipeline and seed give bit-identical
+    /// archives.
     pub seed: U,
+    /// Directory the run directories go in, relative to the working directory.
     pub output: S,
     #[serde(default)]
+    /// Specimen geometry and packing.
     pub specimen: RawSpecimen,
     #[serde(default)]
+    /// Micro-parameters of the particles and their bonds (thesis table 3.1; sand: table 6.2).
     pub material: RawMaterial,
     #[serde(default)]
+    /// The loading platens (thesis table 3.1: steel).
     pub platen: RawPlaten,
+    /// The test to run.
     pub scene: S,
     #[serde(default)]
+    /// How the scene loads the specimen and when it stops.
     pub loading: RawLoading,
     #[serde(default)]
+    /// Time step, damping, neighbour lists, the fluid solver and the blow-up guards.
     pub numerics: RawNumerics,
     #[serde(default)]
+    /// What the run archives and how often.
     pub record: RawRecord,
+    /// Analyses run at the end of `run` (and by `analyse`).
     pub analyse: Option<analyse::RawAnalyse>,
+    /// The pore-network fluid (thesis chapter 5); scenes with a pore network only.
     pub fluid: Option<RawFluid>,
+    /// A calibration file's targets and free parameters (`dempipe calibrate`); such a file has no
+    /// scene.
     pub calibrate: Option<calibrate::RawCalibrate>,
 }
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawSpecimen {
+    /// rectangle, disc (Brazilian), borehole (a rectangle with a central borehole lined by equal
+    /// particles) or casing (a borehole with a slotted casing ring, thesis 6.2.1).
     pub shape: S,
+    /// Width of a rectangle, borehole or casing specimen [m].
     pub width: Q,
+    /// Height [m].
     pub height: Q,
+    /// Disc diameter [m] (Brazilian).
     pub diameter: Q,
+    /// Borehole radius [m] (shapes borehole and casing).
     pub borehole_radius: Q,
+    /// Radius of the equal particles lining the borehole [m].
     pub lining_radius: Q,
+    /// Casing wall thickness = diameter of its equal ring particles [m] (shape casing).
     pub casing_thickness: Q,
+    /// Clear width of the casing slit facing +x [m] (thesis 6.2.1).
     pub slit_width: Q,
+    /// Borehole (or casing) centre relative to the specimen centre, x [m].
     pub borehole_offset_x: Q,
+    /// Borehole (or casing) centre relative to the specimen centre, y [m].
     pub borehole_offset_y: Q,
+    /// Smallest particle radius [m]: radii are uniform in [rmin, rmax].
     pub rmin: Q,
+    /// Largest particle radius [m], >= rmin.
     pub rmax: Q,
+    /// Gap counted as touching when the packing bonds, relative to rmin.
     pub touch_tolerance: Q,
+    /// Which open pocket the advancing front fills next: random (statistically isotropic),
+    /// deposition (lowest first, as grains settle: a vertical fabric) or radial (nearest the centre
+    /// first).
     pub fill: S,
+    /// How the packing is laid relative to the specimen, for invariance checks: as_packed; turned
+    /// (packed for the specimen turned by 90 deg, then turned back, (x, y) -> (W - y, x)); mirrored
+    /// (packed mirrored in y, then mirrored back). Not turned for shape casing.
     pub orientation: S,
 }
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawMaterial {
+    /// Particle density [kg/m3].
     pub density: Q,
+    /// Young's modulus of particles and bonds, Ep [Pa].
     pub young_modulus: Q,
+    /// Shear/normal bond stiffness ratio alpha = ks / kn.
     pub stiffness_ratio: Q,
+    /// Bond shear strength tau_c [Pa].
     pub shear_strength: Q,
+    /// Bond tensile strength sigma_c [Pa].
     pub tensile_strength: Q,
+    /// Particle friction coefficient tan(phi_p).
     pub friction: Q,
+    /// Particle Poisson's ratio nu_p.
     pub poisson_ratio: Q,
+    /// Bond model: rock (normal, shear and rotational springs that break for good, eqs 2.1-2.13) or
+    /// sand (one tensile spring per touching pair that breaks at `bond_max_strain` and forms again
+    /// on contact, eqs 6.1-6.7). Sand's defaults are table 6.2's.
     pub bond: S,
+    /// Sand bond: tensile strength sigma_max [Pa] (eq 6.7).
     pub bond_max_stress: Q,
+    /// Sand bond: breaking strain eps_max (eq 6.2).
     pub bond_max_strain: Q,
+    /// Rock bond: the width over which fn and fs are averaged into sigma and tau: diameter (D of eq
+    /// 2.5, eqs 2.12-2.13 as written) or radius (D / 2, the prose of 2.2.1; doubles both stresses).
     pub bond_section: S,
+    /// Rock bond: the forces the break criterion judges: spring (the elastic forces of eqs 2.1-2.2)
+    /// or spring_and_dashpot (adding the dashpots of eqs 2.6-2.7).
     pub bond_break_force: S,
-    /// A calibration file whose fitted material this pipeline uses.
+    /// A calibration file (`dempipe calibrate`), relative to this file: the run uses that file's
+    /// material with the fitted values (and its fitted `fluid.initial_aperture`), refreshing a
+    /// missing or stale calibrate.h5 first. No other material key may be given with it.
     pub calibration: S,
 }
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawPlaten {
+    /// Platen Young's modulus Ew [Pa].
     pub young_modulus: Q,
+    /// Platen Poisson's ratio nu_w.
     pub poisson_ratio: Q,
+    /// Platen friction tan(phi_w); zero computes no friction at all.
     pub friction: Q,
 }
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawLoading {
+    /// Platen (or relative grip) speed [m/s].
     pub velocity: Q,
+    /// Stop once the load falls below this fraction of its peak.
     pub stop_below_peak: Q,
+    /// Stop at this axial strain.
     pub max_strain: Q,
+    /// Hard limit on steps.
     pub max_steps: U,
+    /// Depth of the grip layers in the tension test [m].
     pub grip_depth: Q,
+    /// Bonds that must break after the peak before a drop below `stop_below_peak` ends the test.
     pub min_cracks_after_peak: U,
+    /// Confining stress held by the x walls [Pa].
     pub confining_x: Q,
+    /// Confining stress held by the y walls [Pa] (biaxial: by the top platen until axial loading).
     pub confining_y: Q,
+    /// Speed limit of the servo walls [m/s].
     pub confine_velocity: Q,
+    /// Injection (or axial loading) starts when both confining stresses are within this fraction of
+    /// their targets.
     pub confine_tolerance: Q,
+    /// Friction of the confining walls (thesis 5.3.1: none).
     pub wall_friction: Q,
+    /// Permeability test: steady when |Q_in - Q_out| <= this fraction of Q_in.
     pub steady_tolerance: Q,
+    /// Servo gain as a multiple of 1/sqrt(Ep rho) [m/(s Pa)].
     pub servo_gain: Q,
+    /// How confining walls are held once the confining stresses are reached: servo (the stress is
+    /// held) or spring (each wall backed by a spring, thesis 6.4.2).
     pub wall_support: S,
+    /// Spring walls: modulus of the material that backs each wall [Pa]; a wall's spring is this
+    /// modulus times its length over the specimen's extent normal to it (default: the sand's
+    /// Young's modulus, table 6.2).
     pub wall_support_modulus: Q,
+    /// Steps the confined specimen settles on its walls before injection or axial loading.
     pub settle_steps: U,
+    /// hydrofrac_sand: the run ends at equilibrium, when over the last `plateau_steps` steps the
+    /// borehole pressure moved by less than `plateau_share` of what a closed borehole would have
+    /// gained at the injection rate (nearly all the injected fluid leaks off: the NF plateau, or
+    /// the plateau after a breakdown). 0 turns it off.
     pub plateau_steps: U,
+    /// See `plateau_steps`.
     pub plateau_share: Q,
+    /// What the UCS platen follows: axial (a constant speed) or radial (a set rate of radial
+    /// strain; the scene ucs_radial_control, thesis chapter 4).
     pub control: S,
+    /// Radial control: the set rate of lateral expansion at the gauges [1/s].
     pub radial_strain_rate: Q,
+    /// Radial control: servo (a PI servo every `control_interval` steps) or rollback (the thesis's
+    /// method, fig 4.4: an interval is repeated from its start with a corrected speed).
     pub control_method: S,
+    /// Radial control: steps between adjustments of the platen speed (by default one elastic wave's
+    /// transit of the specimen's height, which a change of speed needs to reach the gauges; the
+    /// thesis used 20,000 steps on 9,457 particles).
     pub control_interval: U,
+    /// Rollback: an interval is repeated while its final radial strain is off its ideal value by
+    /// more than this fraction (of the ideal value, or of one interval's set change if that is
+    /// larger; thesis 4.2.2).
     pub control_tolerance: Q,
+    /// Servo: the proportional gain (the integral gain is a quarter of it), as speed change per
+    /// `velocity` per interval of lag; unstable from about 4 on the test specimens.
     pub control_gain: Q,
+    /// Rollback: repeats of one interval before the run stops with an error.
     pub control_attempts: U,
+    /// Radial control: the platen's speed limit either way [m/s].
     pub control_max_velocity: Q,
 }
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawNumerics {
+    /// Fraction of the critical time step of the stiffest spring.
     pub safety: Q,
+    /// Multiplier of the thesis dashpots C = 2 sqrt(m_ij k) (eqs 2.6, 2.23).
     pub damping: Q,
+    /// Neighbour-list skin, relative to rmin.
     pub skin: Q,
+    /// Contact law between touching particles: hertz (Hertz-Mindlin, eqs 2.14-2.22) or linear
+    /// (constant `linear_kn`, for tests).
     pub contact_law: S,
+    /// Linear contact normal stiffness [N/m] (contact_law linear).
     pub linear_kn: Q,
+    /// Linear contact ks / kn.
     pub linear_ks_ratio: Q,
+    /// Steps between stability checks.
     pub guard_every: U,
+    /// Fixed time step [s] in place of the computed one; it must not exceed the critical step
+    /// unless `safety` > 1.
     pub dt: Q,
+    /// Pressure solver: implicit (backward Euler with Jacobi-preconditioned CG) or explicit (eq 5.4
+    /// forward in time).
     pub fluid_solver: S,
+    /// Explicit solver: sub-step to dt_f <= 0.9 V/(Kf sum C). Off, the explicit scheme runs at the
+    /// mechanical step and the guard catches it if that is unstable.
     pub fluid_substeps: B,
+    /// Relative residual of the conjugate-gradient solve.
     pub fluid_tolerance: Q,
+    /// The pore network advances once every this many mechanical steps, over all of them (the
+    /// particles feel the latest pressures in between). The implicit solver is stable for any such
+    /// step; the error it costs is measured in docs/results.md ("Flow solvers").
     pub fluid_every: U,
+    /// Time step of a scene without mechanics (permeability) [s].
     pub fluid_dt: Q,
+    /// A domain pressure above this stops the run as a blow-up [Pa].
     pub max_pressure: Q,
+    /// An overlap beyond this fraction of the smaller radius stops the run (the Hertz law's own
+    /// monotone range is checked too).
     pub max_overlap: Q,
 }
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawFluid {
+    /// Dynamic viscosity mu [Pa s].
     pub viscosity: Q,
+    /// Fluid bulk modulus Kf [Pa].
     pub bulk_modulus: Q,
+    /// Aperture w0 of a just-touching pair [m] (eq 5.3; table 5.1, model B).
     pub initial_aperture: Q,
+    /// Normal force F0 that halves the aperture [N/m] (eq 5.3, force per metre of thickness).
     pub half_aperture_force: Q,
+    /// Assumed porosity po of a domain (eq 5.10).
     pub assumed_porosity: Q,
+    /// Initial saturation of the rock's domains (the borehole starts full).
     pub initial_saturation: Q,
+    /// Separated neighbours keep a channel while their gap is below this [m].
     pub gap_max: Q,
+    /// How fluid enters the borehole: pressure_rate (a rate of pressurization of the closed
+    /// borehole) or flow_rate (a constant volume rate).
     pub injection: S,
+    /// Injection Q = q V_b / Kf, the rate that would pressurize the closed borehole by q [Pa/s];
+    /// exclusive with `thesis_rate`.
     pub pressurization_rate: Q,
+    /// Constant injection per metre of thickness [m2/s] (injection flow_rate).
     pub flow_rate: Q,
+    /// The outer edges of a hydrofrac specimen: sealed (no flow) or drained (held at zero
+    /// pressure).
     pub boundary: S,
+    /// Permeability test: pressure held at the left edge [Pa].
     pub inlet_pressure: Q,
+    /// Permeability test: pressure held at the right edge [Pa].
     pub outlet_pressure: Q,
+    /// Physical-time compression c >= 1 (DESIGN section 6): injection rate x c and viscosity / c,
+    /// so that injection against leak-off and mobility keep their ratios; recorded in run.h5
+    /// /results.
     pub time_compression: Q,
+    /// Pressurization rate in the thesis's unit, MPa per 1e7 thesis steps (chapter 6): q MPa / (1e7
+    /// `thesis_step`); exclusive with `pressurization_rate`.
     pub thesis_rate: Q,
+    /// Length of one thesis time step [s], the unit of `thesis_rate` (the stable step of the
+    /// thesis's sand model, table 6.2, by our time-step rule).
     pub thesis_step: Q,
+    /// With `thesis_rate`: time_compression = compressed_rate / thesis_rate, so that every cell of
+    /// a rate sweep loads the mechanics equally fast; exclusive with `time_compression`.
     pub compressed_rate: Q,
 }
 
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawRecord {
+    /// Steps between rows of series.parquet.
     pub series_every: U,
+    /// Steps between frames in run.h5.
     pub frame_every: U,
+    /// Steps between checkpoints (for --resume); a multiple of `series_every`.
     pub checkpoint_every: U,
+    /// Write frames at all.
     pub frames: B,
+    /// Include velocities in frames.
     pub velocities: B,
+    /// Also stream run.mcap (Foxglove).
     pub mcap: B,
+    /// Store each frame's bond and contact forces in /frames/interactions (needed for stress
+    /// fields).
     pub interactions: B,
 }
 
@@ -273,6 +456,19 @@ pub enum SceneKind {
 }
 
 impl SceneKind {
+    /// Every scene, in the order the documentation lists them.
+    pub const ALL: [SceneKind; 9] = [
+        SceneKind::Ucs,
+        SceneKind::UcsRadialControl,
+        SceneKind::Tension,
+        SceneKind::Brazilian,
+        SceneKind::Relax,
+        SceneKind::Permeability,
+        SceneKind::HydrofracRock,
+        SceneKind::Biaxial,
+        SceneKind::HydrofracSand,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
             SceneKind::Ucs => "ucs",
@@ -330,31 +526,30 @@ pub enum FluidBoundary {
 /// The pore-network fluid (thesis chapter 5, DESIGN section 6).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FluidParams {
-    /// Dynamic viscosity mu [Pa s]. Default: 0.1 mPa.s.
+    /// Dynamic viscosity mu [Pa s].
     pub viscosity: f64,
-    /// Fluid bulk modulus Kf [Pa]. Default: 2 GPa.
+    /// Fluid bulk modulus Kf [Pa].
     pub bulk_modulus: f64,
-    /// Aperture w0 of a just-touching pair [m] (eq 5.3). Default: 5.775e-7 m (table 5.1, model B).
+    /// Aperture w0 of a just-touching pair [m] (eq 5.3).
     pub initial_aperture: f64,
-    /// Normal force F0 that halves the aperture [N/m] (eq 5.3). Default: 1e4 N/m.
+    /// Normal force F0 that halves the aperture [N/m] (eq 5.3).
     pub half_aperture_force: f64,
-    /// Assumed porosity po of a domain (eq 5.10). Default: 0.002.
+    /// Assumed porosity po of a domain (eq 5.10).
     pub assumed_porosity: f64,
-    /// Initial saturation of the rock's domains (the borehole starts full). Default: 0.1.
+    /// Initial saturation of the rock's domains (the borehole starts full).
     pub initial_saturation: f64,
-    /// Separated neighbours keep a channel while their gap is below this [m]. Default: rmin.
+    /// Separated neighbours keep a channel while their gap is below this [m].
     pub gap_max: f64,
     pub injection: Injection,
     pub boundary: FluidBoundary,
-    /// Permeability test: pressure held at the left and right edges [Pa]. Default: 0.2, 0.1 MPa.
+    /// Permeability test: pressure held at the left and right edges [Pa].
     pub inlet_pressure: f64,
     pub outlet_pressure: f64,
     /// Physical-time compression c (DESIGN section 6): injection rate x c and viscosity / c, so
-    /// that injection against leak-off and mobility keep their ratios. Default: 1.
+    /// that injection against leak-off and mobility keep their ratios.
     pub time_compression: f64,
     /// Length of one thesis time step [s], for rates given in MPa per 1e7 steps (chapter 6):
-    /// `fluid.thesis_rate` q means a pressurization rate of q MPa / (1e7 thesis_step). Default:
-    /// 3.6e-8 s (the stable step of the thesis's sand model, table 6.2, by our time-step rule).
+    /// `fluid.thesis_rate` q means a pressurization rate of q MPa / (1e7 thesis_step).
     /// `fluid.compressed_rate` Q sets time_compression = Q / thesis_rate, so that every cell of a
     /// rate sweep loads the mechanics equally fast.
     pub thesis_step: f64,
@@ -412,34 +607,46 @@ pub enum ContactLaw {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpecimenParams {
     pub shape: ShapeKind,
-    /// Width [m] (rectangle, borehole). Default: 100 mm (thesis table 3.1).
+    /// Width [m] (rectangle, borehole).
     pub width: f64,
-    /// Height [m]. Default: 200 mm.
+    /// Height [m].
     pub height: f64,
-    /// Disc diameter [m] (Brazilian). Default: 100 mm.
+    /// Disc diameter [m] (Brazilian).
     pub diameter: f64,
-    /// Borehole radius [m]. Default: 10 mm.
+    /// Borehole radius [m].
     pub borehole_radius: f64,
-    /// Radius of the equal particles lining the borehole [m]. Default: rmin.
+    /// Radius of the equal particles lining the borehole [m].
     pub lining_radius: f64,
-    /// Casing wall thickness = diameter of its equal particles [m] (shape casing). Default: 2 mm.
+    /// Casing wall thickness = diameter of its equal particles [m] (shape casing).
     pub casing_thickness: f64,
-    /// Clear width of the casing slit facing +x [m]. Default: 0.5 mm (thesis 6.2.1).
+    /// Clear width of the casing slit facing +x [m].
     pub slit_width: f64,
-    /// Borehole centre relative to the specimen centre [m]. Default: 0, 0.
+    /// Borehole centre relative to the specimen centre [m].
     pub borehole_offset: [f64; 2],
-    /// Particle radii are uniform in [rmin, rmax] [m]. Default: 0.5 mm and 1.0 mm.
+    /// Particle radii are uniform in [rmin, rmax] [m].
     pub rmin: f64,
     pub rmax: f64,
-    /// Gap counted as touching, relative to rmin. Default: 1e-6.
+    /// Gap counted as touching, relative to rmin.
     pub touch_tolerance: f64,
-    /// Which open pocket the advancing front fills next. Default: random (no preferred
-    /// direction; see docs/physics.md).
+    /// Which open pocket the advancing front fills next.
     pub fill: FillOrder,
-    /// How the packing is laid relative to the specimen: as_packed, turned (packed for the
-    /// specimen turned by 90 deg and turned back) or mirrored (packed mirrored in y and mirrored
-    /// back), to check that a result does not depend on the packing. Default: as_packed.
+    /// How the packing is laid relative to the specimen: as_packed, turned (packed for the specimen
+    /// turned by 90 deg and turned back) or mirrored (packed mirrored in y and mirrored back), to
+    /// check that a result does not depend on the packing.
     pub orientation: PackOrientation,
+}
+
+/// Permeability scene, explicit solver: its time step as a share of the stability limit.
+pub const FLUID_DT_EXPLICIT_SHARE: f64 = 0.9;
+/// Permeability scene, implicit solver: a step [s] far beyond any diffusion time of a laboratory
+/// specimen, so that backward Euler lands on the steady state in a few steps.
+pub const FLUID_DT_IMPLICIT: f64 = 1e4;
+
+fn fluid_dt_rule() -> String {
+    format!(
+        "explicit: {FLUID_DT_EXPLICIT_SHARE} of the stability limit; implicit: {} s",
+        number(FLUID_DT_IMPLICIT)
+    )
 }
 
 /// Most particles a packing may have: beyond this a run needs more than a few GB and hours.
@@ -477,31 +684,28 @@ pub const MAX_PACK_SECONDS: f64 = 3600.0;
 /// Micro-parameters of the particles and their bonds (thesis table 3.1).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MaterialParams {
-    /// Particle density [kg/m3]. Default: 2620.
+    /// Particle density [kg/m3].
     pub density: f64,
-    /// Young's modulus of particles and bonds, Ep [Pa]. Default: 87 GPa.
+    /// Young's modulus of particles and bonds, Ep [Pa].
     pub young_modulus: f64,
-    /// Shear/normal bond stiffness ratio alpha. Default: 0.54.
+    /// Shear/normal bond stiffness ratio alpha.
     pub stiffness_ratio: f64,
-    /// Bond shear strength tau_c [Pa]. Default: 235 MPa.
+    /// Bond shear strength tau_c [Pa].
     pub shear_strength: f64,
-    /// Bond tensile strength sigma_c [Pa]. Default: 26 MPa.
+    /// Bond tensile strength sigma_c [Pa].
     pub tensile_strength: f64,
-    /// Particle friction coefficient tan(phi_p). Default: 0.3.
+    /// Particle friction coefficient tan(phi_p).
     pub friction: f64,
-    /// Particle Poisson's ratio nu_p. Default: 0.3.
+    /// Particle Poisson's ratio nu_p.
     pub poisson_ratio: f64,
-    /// Bond model. Default: rock (sand for the hydrofrac_sand scene).
+    /// Bond model.
     pub bond: BondKind,
     /// Sand bond: tensile strength sigma_max [Pa] and breaking strain eps_max (eqs 6.1-6.7).
-    /// Defaults: 0.3 MPa and 0.01 (table 6.2).
     pub bond_max_stress: f64,
     pub bond_max_strain: f64,
-    /// Rock bond: the width over which fn and fs are averaged into sigma and tau. Default:
-    /// diameter (D, eqs 2.12-2.13 as written); `radius` reads the prose of 2.2.1 (D / 2).
+    /// Rock bond: the width over which fn and fs are averaged into sigma and tau.
     pub bond_section: BondSection,
-    /// Rock bond: the forces the break criterion judges. Default: spring (the elastic forces of
-    /// eqs 2.1-2.2); `spring_and_dashpot` adds the dashpots of eqs 2.6-2.7.
+    /// Rock bond: the forces the break criterion judges.
     pub bond_break_force: BondBreakForce,
 }
 
@@ -534,137 +738,125 @@ pub enum BondBreakForce {
 /// Loading platens (thesis table 3.1: steel).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlatenParams {
-    /// Ew [Pa]. Default: 200 GPa.
+    /// Ew [Pa].
     pub young_modulus: f64,
-    /// nu_w. Default: 0.3.
+    /// nu_w.
     pub poisson_ratio: f64,
-    /// Platen friction tan(phi_w). Default: 0.5. Zero computes no friction at all.
+    /// Platen friction tan(phi_w). Zero computes no friction at all.
     pub friction: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadingParams {
-    /// Platen (or grip) speed [m/s]. Default: 0.05 m/s.
+    /// Platen (or grip) speed [m/s].
     pub velocity: f64,
-    /// Stop once the stress falls below this fraction of its peak. Default: 0.5.
+    /// Stop once the stress falls below this fraction of its peak.
     pub stop_below_peak: f64,
-    /// Stop at this axial strain. Default: 0.02.
+    /// Stop at this axial strain.
     pub max_strain: f64,
-    /// Hard limit on steps. Default: 10,000,000.
+    /// Hard limit on steps.
     pub max_steps: u64,
-    /// Depth of the grip layers in the tension test [m]. Default: 3 rmax.
+    /// Depth of the grip layers in the tension test [m].
     pub grip_depth: f64,
     /// Bonds that must break after the peak before a drop below `stop_below_peak` ends the test.
-    /// Default: 20.
     pub min_cracks_after_peak: u64,
-    /// Confining stresses held by servo walls (hydrofrac_rock) [Pa]. Default: 10 MPa, 5 MPa.
+    /// Confining stresses held by servo walls (hydrofrac_rock) [Pa].
     pub confining_x: f64,
     pub confining_y: f64,
-    /// Speed limit of the servo walls [m/s]. Default: 0.5 m/s (1 m/s for sand scenes and biaxial).
+    /// Speed limit of the servo walls [m/s].
     pub confine_velocity: f64,
     /// Injection starts when both confining stresses are within this fraction of their targets.
-    /// Default: 0.02.
     pub confine_tolerance: f64,
-    /// Friction of the confining walls. Default: 0 (thesis 5.3.1).
+    /// Friction of the confining walls.
     pub wall_friction: f64,
-    /// Servo gain as a multiple of 1/sqrt(Ep rho) [m/(s Pa)]. Default: 1 (4 for sand scenes and biaxial).
+    /// Servo gain as a multiple of 1/sqrt(Ep rho) [m/(s Pa)].
     pub servo_gain: f64,
-    /// Permeability test: steady when |Q_in - Q_out| <= this fraction of Q_in. Default: 1e-6.
+    /// Permeability test: steady when |Q_in - Q_out| <= this fraction of Q_in.
     pub steady_tolerance: f64,
-    /// How confining walls are held after the confining stresses are reached. Default: servo
-    /// (spring for hydrofrac_sand).
+    /// How confining walls are held after the confining stresses are reached.
     pub wall_support: WallSupport,
     /// Spring walls: modulus of the material that backs each wall [Pa]; a wall's spring is this
-    /// modulus times its length over the specimen's extent normal to it. Default: 100 MPa (the
-    /// sand's Young's modulus, table 6.2).
+    /// modulus times its length over the specimen's extent normal to it.
     pub wall_support_modulus: f64,
     /// Steps the confined specimen settles on its walls before injection or axial loading.
-    /// Default: 0 (hydrofrac_rock), 2,000 (sand scenes, biaxial).
     pub settle_steps: u64,
     /// hydrofrac_sand: the run ends at equilibrium, when over the last `plateau_steps` steps the
     /// borehole pressure moved by less than `plateau_share` of what a closed borehole would have
-    /// gained at the injection rate (so nearly all the injected fluid leaks off: the NF plateau,
-    /// or the plateau after a breakdown). 0 turns it off. Default: 50,000 (hydrofrac_sand), 0.
+    /// gained at the injection rate (so nearly all the injected fluid leaks off: the NF plateau, or
+    /// the plateau after a breakdown). 0 turns it off.
     pub plateau_steps: u64,
-    /// Default: 0.05.
     pub plateau_share: f64,
     /// Radial control (`ucs_radial_control`): the set rate of lateral expansion at the gauges
-    /// [1/s]. Default: a quarter of the axial strain rate `velocity / specimen.height`.
+    /// [1/s].
     pub radial_strain_rate: f64,
-    /// Radial control: servo or rollback. Default: servo.
+    /// Radial control: servo or rollback.
     pub control_method: ControlMethod,
-    /// Radial control: steps between adjustments of the platen velocity. Default: the steps of
-    /// one elastic wave's transit of the specimen's height, H / sqrt(Ep / rho) (a change of the
-    /// platen's speed reaches the gauges no sooner; the thesis used 20,000 steps on a specimen
-    /// of 9,457 particles).
+    /// Radial control: steps between adjustments of the platen velocity.
     pub control_interval: Option<u64>,
     /// Rollback: an interval is repeated while its final radial strain is off its ideal value by
     /// more than this fraction (of the ideal value, or of one interval's set change if that is
-    /// larger). Default: 0.05 (thesis 4.2.2).
+    /// larger).
     pub control_tolerance: f64,
-    /// Servo: the proportional gain (the integral gain is a quarter of it), as velocity change
-    /// per `velocity` per interval of lag. Default: 1 (unstable from about 4 on the test
-    /// specimens, where the control interval is a wave transit).
+    /// Servo: the proportional gain (the integral gain is a quarter of it), as velocity change per
+    /// `velocity` per interval of lag.
     pub control_gain: f64,
-    /// Rollback: repeats of one interval before the run stops with an error. Default: 20.
+    /// Rollback: repeats of one interval before the run stops with an error.
     pub control_attempts: u64,
-    /// Radial control: the platen's speed limit either way [m/s]. Default: 10 `velocity`.
+    /// Radial control: the platen's speed limit either way [m/s].
     pub control_max_velocity: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct NumericsParams {
-    /// Fraction of the critical time step. Default: 0.8.
+    /// Fraction of the critical time step.
     pub safety: f64,
-    /// Multiplier of the thesis dashpots C = 2 sqrt(m_ij k) (eqs 2.6, 2.23). Default: 1.0.
+    /// Multiplier of the thesis dashpots C = 2 sqrt(m_ij k) (eqs 2.6, 2.23).
     pub damping: f64,
-    /// Neighbour-list skin, relative to rmin. Default: 0.2.
+    /// Neighbour-list skin, relative to rmin.
     pub skin: f64,
     pub contact_law: ContactLaw,
-    /// Linear contact normal stiffness [N/m] (contact_law: linear). Default: 1e5 N/m.
+    /// Linear contact normal stiffness [N/m] (contact_law: linear).
     pub linear_kn: f64,
-    /// Linear contact ks/kn. Default: 1.0.
+    /// Linear contact ks/kn.
     pub linear_ks_ratio: f64,
-    /// Steps between stability checks. Default: 100.
+    /// Steps between stability checks.
     pub guard_every: u64,
-    /// Fixed time step [s] overriding the computed one (must not exceed it unless `safety` > 1). Default: none.
+    /// Fixed time step [s] overriding the computed one (must not exceed it unless `safety` > 1).
     pub dt: Option<f64>,
-    /// Pressure solver. Default: implicit.
+    /// Pressure solver.
     pub fluid_solver: FluidSolver,
-    /// Explicit solver: sub-step to dt_f <= V/(Kf sum C). Default: true. Off, the explicit scheme
-    /// runs at the mechanical step and the guard catches it if that is unstable.
+    /// Explicit solver: sub-step to dt_f <= V/(Kf sum C). Off, the explicit scheme runs at the
+    /// mechanical step and the guard catches it if that is unstable.
     pub fluid_substeps: bool,
-    /// Relative residual of the conjugate-gradient solve. Default: 1e-10.
+    /// Relative residual of the conjugate-gradient solve.
     pub fluid_tolerance: f64,
     /// The pore network advances once every this many mechanical steps, over all of them (the
-    /// particles feel the latest pressures in between). Default: 1. The implicit solver is
-    /// stable for any such step; the error it costs is measured in docs/results.md ("Flow solvers").
+    /// particles feel the latest pressures in between). The implicit solver is stable for any such
+    /// step; the error it costs is measured in docs/results.md ("Flow solvers").
     pub fluid_every: u64,
-    /// Time step of a scene without mechanics (permeability) [s]. Default: explicit: 0.9 of the
-    /// stability limit; implicit: 1000 times it.
+    /// Time step of a scene without mechanics (permeability) [s].
     pub fluid_dt: Option<f64>,
-    /// A domain pressure above this stops the run as a blow-up [Pa]. Default: 1 GPa.
+    /// A domain pressure above this stops the run as a blow-up [Pa].
     pub max_pressure: f64,
-    /// An overlap beyond this fraction of the smaller radius stops the run. Default: 0.25.
+    /// An overlap beyond this fraction of the smaller radius stops the run.
     pub max_overlap: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct RecordParams {
-    /// Steps between rows of series.parquet. Default: 200.
+    /// Steps between rows of series.parquet.
     pub series_every: u64,
-    /// Steps between frames in run.h5. Default: 20,000.
+    /// Steps between frames in run.h5.
     pub frame_every: u64,
-    /// Steps between checkpoints (for --resume). Default: 100,000.
+    /// Steps between checkpoints (for --resume).
     pub checkpoint_every: u64,
-    /// Write frames at all. Default: true.
+    /// Write frames at all.
     pub frames: bool,
-    /// Include velocities in frames. Default: true.
+    /// Include velocities in frames.
     pub velocities: bool,
-    /// Also stream run.mcap. Default: false.
+    /// Also stream run.mcap.
     pub mcap: bool,
     /// Store each frame's bond and contact forces (`/frames/interactions`, for stress fields).
-    /// Default: false.
     pub interactions: bool,
 }
 
@@ -735,18 +927,33 @@ impl Pipeline {
 }
 
 /// Collects every problem instead of stopping at the first.
+/// Every key it reads is written down with its default and range ([`keys::KeySpec`]), so that the
+/// schema and the key table come from the code that applies them.
 struct Resolver<'a> {
     file: &'a str,
     errors: Vec<ConfigError>,
+    specs: Vec<keys::KeySpec>,
+}
+
+impl<'a> Resolver<'a> {
+    fn new(file: &'a str) -> Resolver<'a> {
+        Resolver {
+            file,
+            errors: Vec::new(),
+            specs: Vec::new(),
+        }
+    }
 }
 
 /// Allowed range of a value, inclusive or exclusive at each end.
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy)]
 pub struct Range {
     lo: f64,
     lo_open: bool,
     hi: f64,
     hi_open: bool,
+    /// The range in words when its ends follow other keys ("(0, 2 rmin)").
+    rule: Option<&'static str>,
 }
 
 impl Range {
@@ -756,6 +963,14 @@ impl Range {
             lo_open,
             hi,
             hi_open,
+            rule: None,
+        }
+    }
+    /// The same range, described in the schema by `text` because its ends follow other keys.
+    const fn rule(self, text: &'static str) -> Range {
+        Range {
+            rule: Some(text),
+            ..self
         }
     }
     fn contains(&self, v: f64) -> bool {
@@ -815,7 +1030,53 @@ impl<'a> Resolver<'a> {
         });
     }
 
-    fn q(&mut self, raw: &Q, path: &str, dim: Dim, default: f64, range: Range) -> f64 {
+    fn spec(&mut self, path: &str, kind: keys::KeyKind, default: keys::DefaultValue) {
+        self.specs.push(keys::KeySpec {
+            path: path.to_string(),
+            kind,
+            default,
+        });
+    }
+
+    /// A quantity: its SI value, or `default` when absent.
+    fn q(&mut self, raw: &Q, path: &str, dim: Dim, default: impl Into<Def>, range: Range) -> f64 {
+        let default = default.into();
+        let value = match default {
+            // NaN: the key is required.
+            Def::Value(v) if v.is_nan() => {
+                self.spec(
+                    path,
+                    keys::KeyKind::Quantity { dim, range },
+                    keys::DefaultValue::None,
+                );
+                v
+            }
+            Def::Value(v) => {
+                self.spec(
+                    path,
+                    keys::KeyKind::Quantity { dim, range },
+                    keys::DefaultValue::Number(v),
+                );
+                v
+            }
+            Def::Rule(v, text) => {
+                let rule = keys::DefaultValue::Rule(text.into());
+                self.spec(path, keys::KeyKind::Quantity { dim, range }, rule);
+                v
+            }
+        };
+        self.q_checked(raw, path, dim, value, range)
+    }
+
+    /// A quantity with no value of its own when absent: `rule` says what is used then.
+    fn opt_q(&mut self, raw: &Q, path: &str, dim: Dim, rule: &str, range: Range) -> Option<f64> {
+        let rule = keys::DefaultValue::Rule(rule.into());
+        self.spec(path, keys::KeyKind::Quantity { dim, range }, rule);
+        raw.as_ref()
+            .map(|_| self.q_checked(raw, path, dim, 0.0, range))
+    }
+
+    fn q_checked(&mut self, raw: &Q, path: &str, dim: Dim, default: f64, range: Range) -> f64 {
         match raw {
             None => default,
             Some(sp) => match sp.value.to_si(dim) {
@@ -843,7 +1104,17 @@ impl<'a> Resolver<'a> {
         }
     }
 
+    /// A count of at least `lo`.
     fn u(&mut self, raw: &U, path: &str, default: u64, lo: u64) -> u64 {
+        self.spec(
+            path,
+            keys::KeyKind::Count { lo },
+            keys::DefaultValue::Number(default as f64),
+        );
+        self.u_checked(raw, path, default, lo)
+    }
+
+    fn u_checked(&mut self, raw: &U, path: &str, default: u64, lo: u64) -> u64 {
         match raw {
             None => default,
             Some(sp) if sp.value >= lo => sp.value,
@@ -858,19 +1129,86 @@ impl<'a> Resolver<'a> {
         }
     }
 
-    fn choice<T: Copy>(&mut self, raw: &S, path: &str, default: T, options: &[(&str, T)]) -> T {
+    /// A count with no value of its own when absent: `rule` says what is used then.
+    fn opt_u(&mut self, raw: &U, path: &str, rule: &str, lo: u64) -> Option<u64> {
+        self.spec(
+            path,
+            keys::KeyKind::Count { lo },
+            keys::DefaultValue::Rule(rule.into()),
+        );
+        raw.as_ref().map(|_| self.u_checked(raw, path, lo, lo))
+    }
+
+    /// The key just read has no default: the file must give it.
+    fn mark_required(&mut self) {
+        if let Some(last) = self.specs.last_mut() {
+            last.default = keys::DefaultValue::None;
+        }
+    }
+
+    /// A yes/no key.
+    fn flag(&mut self, raw: &B, path: &str, default: bool) -> bool {
+        self.spec(path, keys::KeyKind::Flag, keys::DefaultValue::Flag(default));
+        raw.as_ref().map_or(default, |s| s.value)
+    }
+
+    /// A key without a range of its own (a name, a path, a list): written down for the schema.
+    fn other(&mut self, path: &str, default: keys::DefaultValue) {
+        self.spec(path, keys::KeyKind::Other, default);
+    }
+
+    fn choice<T: Copy + PartialEq>(
+        &mut self,
+        raw: &S,
+        path: &str,
+        default: T,
+        options: &[(&'static str, T)],
+    ) -> T {
+        let names: Vec<&'static str> = options.iter().map(|(n, _)| *n).collect();
+        let default_name = options
+            .iter()
+            .find(|(_, v)| *v == default)
+            .map_or(keys::DefaultValue::None, |(n, _)| {
+                keys::DefaultValue::Name(n)
+            });
+        self.spec(
+            path,
+            keys::KeyKind::Choice {
+                options: names.clone(),
+            },
+            default_name,
+        );
         match raw {
             None => default,
             Some(sp) => match options.iter().find(|(n, _)| *n == sp.value) {
                 Some((_, v)) => *v,
                 None => {
-                    let names: Vec<&str> = options.iter().map(|(n, _)| *n).collect();
                     let m = format!("'{}' is not one of: {}", sp.value, names.join(", "));
                     self.err(path, Some(sp.referenced), m);
                     default
                 }
             },
         }
+    }
+}
+
+/// A default: a number, or a number that follows other keys and is described by a rule.
+#[derive(Clone, Copy)]
+enum Def {
+    Value(f64),
+    Rule(f64, &'static str),
+}
+
+impl From<f64> for Def {
+    fn from(v: f64) -> Def {
+        Def::Value(v)
+    }
+}
+
+/// A default `value` that follows other keys as `text` says ("rmin", "3 rmax").
+fn rule(value: impl Into<Def>, text: &'static str) -> Def {
+    match value.into() {
+        Def::Value(v) | Def::Rule(v, _) => Def::Rule(v, text),
     }
 }
 
@@ -966,10 +1304,26 @@ fn value_at(text: &str, line: usize) -> Option<String> {
 
 fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<ConfigError>> {
     let file = path.display().to_string();
-    let mut r = Resolver {
-        file: &file,
-        errors: Vec::new(),
-    };
+    let mut r = Resolver::new(&file);
+    resolve_with(&mut r, raw, text, path)
+}
+
+/// The keys that resolving `text` reads, with their defaults and ranges (errors are ignored: a
+/// context only has to reach the keys).
+fn key_specs(text: &str) -> Vec<keys::KeySpec> {
+    let path = Path::new("keys.yaml");
+    let raw: RawPipeline = serde_saphyr::from_str(text).expect("a context pipeline parses");
+    let mut r = Resolver::new("keys.yaml");
+    let _ = resolve_with(&mut r, raw, text, path);
+    r.specs
+}
+
+fn resolve_with(
+    r: &mut Resolver,
+    raw: RawPipeline,
+    text: &str,
+    path: &Path,
+) -> Result<Pipeline, Vec<ConfigError>> {
     let default_name = path
         .file_stem()
         .map(|s| s.to_string_lossy().to_string())
@@ -987,7 +1341,12 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             format!("'{name}' must be a plain file name (no '/', not empty)"),
         );
     }
-    let seed = raw.seed.as_ref().map(|s| s.value).unwrap_or(1);
+    r.other(
+        "name",
+        keys::DefaultValue::Rule("the file's name without its extension".into()),
+    );
+    let seed = r.u(&raw.seed, "seed", 1, 0);
+    r.other("output", keys::DefaultValue::Text("out"));
     let output = PathBuf::from(
         raw.output
             .as_ref()
@@ -1001,7 +1360,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             .bond
             .as_ref()
             .is_some_and(|b| b.value == "sand");
-        calibrate::resolve(&mut r, c, seed, raw.fluid.is_some(), granular)
+        calibrate::resolve(r, c, seed, raw.fluid.is_some(), granular)
     });
     let scene = match &raw.scene {
         // A calibration file has no scene of its own: its trials choose theirs.
@@ -1019,30 +1378,25 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             SceneKind::Ucs
         }
         None => {
+            let names: Vec<&str> = SceneKind::ALL.iter().map(|k| k.name()).collect();
+            r.other("scene", keys::DefaultValue::None);
             r.err(
                 "scene",
                 None,
-                "is required: one of ucs, ucs_radial_control, tension, brazilian, relax, permeability, hydrofrac_rock, biaxial, hydrofrac_sand"
-                    .into(),
+                format!("is required: one of {}", names.join(", ")),
             );
             SceneKind::Ucs
         }
-        Some(_) => r.choice(
-            &raw.scene,
-            "scene",
-            SceneKind::Ucs,
-            &[
-                ("ucs", SceneKind::Ucs),
-                ("ucs_radial_control", SceneKind::UcsRadialControl),
-                ("tension", SceneKind::Tension),
-                ("brazilian", SceneKind::Brazilian),
-                ("relax", SceneKind::Relax),
-                ("permeability", SceneKind::Permeability),
-                ("hydrofrac_rock", SceneKind::HydrofracRock),
-                ("biaxial", SceneKind::Biaxial),
-                ("hydrofrac_sand", SceneKind::HydrofracSand),
-            ],
-        ),
+        Some(_) => {
+            let kind = r.choice(
+                &raw.scene,
+                "scene",
+                SceneKind::Ucs,
+                &SceneKind::ALL.map(|k| (k.name(), k)),
+            );
+            r.mark_required();
+            kind
+        }
     };
     let sand_scene = scene == SceneKind::HydrofracSand;
 
@@ -1075,7 +1429,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         );
     }
     // The packing needs room for corner particles, boundary rows and fill on every side.
-    let size_range = Range::new(10.0 * rmax, false, f64::INFINITY, true);
+    let size_range = Range::new(10.0 * rmax, false, f64::INFINITY, true).rule(">= 10 rmax");
     let specimen = SpecimenParams {
         shape,
         width: r.q(
@@ -1104,7 +1458,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             &sp.lining_radius,
             "specimen.lining_radius",
             Dim::Length,
-            rmin,
+            rule(rmin, "rmin"),
             POSITIVE,
         ),
         casing_thickness: r.q(
@@ -1119,7 +1473,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             "specimen.slit_width",
             Dim::Length,
             0.5e-3,
-            Range::new(0.0, true, 2.0 * rmin, true),
+            Range::new(0.0, true, 2.0 * rmin, true).rule("(0, 2 rmin)"),
         ),
         borehole_offset: [
             r.q(
@@ -1365,7 +1719,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             &l.grip_depth,
             "loading.grip_depth",
             Dim::Length,
-            3.0 * rmax,
+            rule(3.0 * rmax, "3 rmax"),
             POSITIVE,
         ),
         min_cracks_after_peak: r.u(
@@ -1510,18 +1864,23 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         &l.radial_strain_rate,
         "loading.radial_strain_rate",
         Dim::StrainRate,
-        0.25 * loading.velocity / specimen.height,
+        rule(
+            0.25 * loading.velocity / specimen.height,
+            "a quarter of the axial strain rate, velocity / specimen.height",
+        ),
         Range::new(0.0, false, 1e6, false),
     );
-    loading.control_interval = l
-        .control_interval
-        .is_some()
-        .then(|| r.u(&l.control_interval, "loading.control_interval", 1, 1));
+    loading.control_interval = r.opt_u(
+        &l.control_interval,
+        "loading.control_interval",
+        "the steps of one elastic wave's transit of the specimen's height, H / sqrt(Ep / rho)",
+        1,
+    );
     loading.control_max_velocity = r.q(
         &l.control_max_velocity,
         "loading.control_max_velocity",
         Dim::Velocity,
-        10.0 * loading.velocity,
+        rule(10.0 * loading.velocity, "10 velocity"),
         Range::new(0.0, false, 1e3, false),
     );
     // `scene: ucs` with `loading.control: radial` is the radial-control scene.
@@ -1606,10 +1965,13 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             NON_NEGATIVE,
         ),
         guard_every: r.u(&n.guard_every, "numerics.guard_every", 100, 1),
-        dt: n
-            .dt
-            .as_ref()
-            .map(|_| r.q(&n.dt, "numerics.dt", Dim::Time, 0.0, POSITIVE)),
+        dt: r.opt_q(
+            &n.dt,
+            "numerics.dt",
+            Dim::Time,
+            "safety x the critical step of the stiffest spring, contact and channel",
+            POSITIVE,
+        ),
         fluid_solver: r.choice(
             &n.fluid_solver,
             "numerics.fluid_solver",
@@ -1619,7 +1981,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
                 ("explicit", FluidSolver::Explicit),
             ],
         ),
-        fluid_substeps: n.fluid_substeps.as_ref().map(|b| b.value).unwrap_or(true),
+        fluid_substeps: r.flag(&n.fluid_substeps, "numerics.fluid_substeps", true),
         fluid_tolerance: r.q(
             &n.fluid_tolerance,
             "numerics.fluid_tolerance",
@@ -1628,10 +1990,13 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
             Range::new(1e-15, false, 1e-2, false),
         ),
         fluid_every: r.u(&n.fluid_every, "numerics.fluid_every", 1, 1),
-        fluid_dt: n
-            .fluid_dt
-            .as_ref()
-            .map(|_| r.q(&n.fluid_dt, "numerics.fluid_dt", Dim::Time, 0.0, POSITIVE)),
+        fluid_dt: r.opt_q(
+            &n.fluid_dt,
+            "numerics.fluid_dt",
+            Dim::Time,
+            &fluid_dt_rule(),
+            POSITIVE,
+        ),
         max_pressure: r.q(
             &n.max_pressure,
             "numerics.max_pressure",
@@ -1653,12 +2018,12 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
     } else {
         scene
     };
-    let fluid = resolve_fluid(&mut r, raw.fluid.as_ref(), fluid_scene, rmin);
-    let calibration = resolve_calibration_ref(&mut r, m, path);
+    let fluid = resolve_fluid(r, raw.fluid.as_ref(), fluid_scene, rmin);
+    let calibration = resolve_calibration_ref(r, m, path);
     if let Some(c) = &calibrate {
         // A material from another calibration is known only once that one is read
         // (`crate::calibrate::Calibration::load` checks it then).
-        check_start_values(&mut r, c, &material, fluid.as_ref(), calibration.is_none());
+        check_start_values(r, c, &material, fluid.as_ref(), calibration.is_none());
     }
     if matches!(scene, SceneKind::HydrofracSand) && shape != ShapeKind::Casing {
         let loc = sp.shape.as_ref().map(|s| s.referenced);
@@ -1681,12 +2046,12 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         series_every: r.u(&rc.series_every, "record.series_every", 200, 1),
         frame_every: r.u(&rc.frame_every, "record.frame_every", 20_000, 1),
         checkpoint_every: r.u(&rc.checkpoint_every, "record.checkpoint_every", 100_000, 1),
-        frames: rc.frames.as_ref().map(|b| b.value).unwrap_or(true),
-        velocities: rc.velocities.as_ref().map(|b| b.value).unwrap_or(true),
-        mcap: rc.mcap.as_ref().map(|b| b.value).unwrap_or(false),
-        interactions: rc.interactions.as_ref().map(|b| b.value).unwrap_or(false),
+        frames: r.flag(&rc.frames, "record.frames", true),
+        velocities: r.flag(&rc.velocities, "record.velocities", true),
+        mcap: r.flag(&rc.mcap, "record.mcap", false),
+        interactions: r.flag(&rc.interactions, "record.interactions", false),
     };
-    let analyse = raw.analyse.as_ref().map(|a| analyse::resolve(&mut r, a));
+    let analyse = raw.analyse.as_ref().map(|a| analyse::resolve(r, a));
     if !record.checkpoint_every.is_multiple_of(record.series_every) {
         let loc = rc.checkpoint_every.as_ref().map(|s| s.referenced);
         r.err(
@@ -1736,7 +2101,7 @@ fn resolve(raw: RawPipeline, text: &str, path: &Path) -> Result<Pipeline, Vec<Co
         );
     }
     if !r.errors.is_empty() {
-        return Err(r.errors);
+        return Err(std::mem::take(&mut r.errors));
     }
     Ok(Pipeline {
         name,
@@ -1793,6 +2158,8 @@ fn check_start_values(
 /// calibration's own material, with its fitted values, is the one the run uses). A calibration
 /// file may name one too: it then starts from that calibration's fitted material.
 fn resolve_calibration_ref(r: &mut Resolver, m: &RawMaterial, path: &Path) -> Option<PathBuf> {
+    let own = keys::DefaultValue::Rule("none: the material keys of this file".into());
+    r.other("material.calibration", own);
     let sp = m.calibration.as_ref()?;
     let given: [(&str, bool); 11] = [
         ("density", m.density.is_some()),
@@ -1905,9 +2272,9 @@ fn resolve_fluid(
             "fluid.pressurization_rate",
             Dim::PressureRate,
             if sand {
-                10e6 / (1e7 * thesis_step)
+                rule(10e6 / (1e7 * thesis_step), "10 MPa per 1e7 thesis_step")
             } else {
-                1e9
+                Def::Value(1e9)
             },
             POSITIVE,
         ))
@@ -1964,7 +2331,7 @@ fn resolve_fluid(
             "fluid.initial_aperture",
             Dim::Length,
             if sand { 11.83e-6 } else { 5.775e-7 },
-            Range::new(0.0, true, rmin, false),
+            Range::new(0.0, true, rmin, false).rule("(0, rmin]"),
         ),
         half_aperture_force: r.q(
             &f.half_aperture_force,
@@ -1991,8 +2358,8 @@ fn resolve_fluid(
             &f.gap_max,
             "fluid.gap_max",
             Dim::Length,
-            rmin,
-            Range::new(0.0, false, 10.0 * rmin, false),
+            rule(rmin, "rmin"),
+            Range::new(0.0, false, 10.0 * rmin, false).rule("[0, 10 rmin]"),
         ),
         injection,
         boundary: r.choice(
@@ -2024,8 +2391,8 @@ fn resolve_fluid(
                     &f.compressed_rate,
                     "fluid.compressed_rate",
                     Dim::Dimensionless,
-                    q,
-                    Range::new(q, false, 1e9 * q, false),
+                    rule(q, "thesis_rate (no compression)"),
+                    Range::new(q, false, 1e9 * q, false).rule("[thesis_rate, 1e9 thesis_rate]"),
                 );
                 c / q
             }

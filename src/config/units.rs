@@ -51,7 +51,7 @@ impl Dim {
         }
     }
 
-    fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Dim::Dimensionless => "a plain number",
             Dim::Length => "a length (m, mm, um, cm, km)",
@@ -126,6 +126,21 @@ pub struct Quantity {
     pub unit: Option<String>,
     /// The text as written, for error messages.
     pub text: String,
+}
+
+impl schemars::JsonSchema for Quantity {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "quantity".into()
+    }
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "description": "A number in SI, or a string with a unit suffix, e.g. '87 GPa', '0.5 mm'.",
+            "oneOf": [
+                { "type": "number" },
+                { "type": "string", "pattern": "^\\s*[-+0-9.eE]+\\s*[A-Za-z/.0-9]*\\s*$" }
+            ]
+        })
+    }
 }
 
 impl Quantity {

@@ -3,7 +3,7 @@
 //! integrate; the one place where raw settings become derived decisions.
 
 use crate::config::{
-    BondBreakForce, BondKind, ContactLaw, FluidBoundary, FluidSolver, Pipeline, SceneKind,
+    self, BondBreakForce, BondKind, ContactLaw, FluidBoundary, FluidSolver, Pipeline, SceneKind,
 };
 use crate::flow::{CasingSeal, Flow, FlowParams};
 use crate::neighbor::NeighborList;
@@ -237,12 +237,9 @@ impl Scene {
         let frozen = pl.scene == SceneKind::Permeability;
         let (crit, worst) = match (&flow, frozen) {
             (Some(f), true) => {
-                // Explicit: its stability limit. Implicit: backward Euler with a step far beyond
-                // any diffusion time of a laboratory specimen, which lands on the steady state in
-                // a few steps.
                 let dt = match pl.numerics.fluid_solver {
-                    FluidSolver::Explicit => 0.9 * f.explicit_limit(),
-                    FluidSolver::Implicit => 1e4,
+                    FluidSolver::Explicit => config::FLUID_DT_EXPLICIT_SHARE * f.explicit_limit(),
+                    FluidSolver::Implicit => config::FLUID_DT_IMPLICIT,
                 };
                 (pl.numerics.fluid_dt.unwrap_or(dt), worst)
             }
