@@ -4,7 +4,6 @@
 
 use super::checkpoint::{columns, Checkpoint, RunScalars, CHECKPOINT_FORMAT};
 use super::{check_version, ArchiveError, Provenance, SCHEMA_VERSION};
-use crate::pack::Packing;
 use hdf5::types::VarLenUnicode;
 use hdf5::{File, Group, H5Type, Location};
 use ndarray::{Array2, Array3};
@@ -98,8 +97,39 @@ pub struct SpecimenInfo {
     pub fill: String,
 }
 
+/// A packing as `pack.h5` stores it: the particles and their touching pairs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PackRecord {
+    /// [m].
+    pub radius: Vec<f64>,
+    /// [m].
+    pub position: Vec<[f64; 2]>,
+    pub group: Vec<u8>,
+    /// Touching pairs (i < j).
+    pub bonds: Vec<[u32; 2]>,
+    /// [1].
+    pub porosity: f64,
+    pub mean_coordination: f64,
+}
+
+/// What `pack.h5` also reports of a packing (computed by the packing stage from the record).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PackMeasures<'a> {
+    pub min_coordination: u32,
+    /// Fabric tensor (xx, yy, xy) of the pairs, their count and the 15-degree rose.
+    pub fabric_phi: [f64; 3],
+    pub fabric_pairs: usize,
+    pub fabric_rose: &'a [f64],
+}
+
 /// Write `pack.h5` atomically.
-pub fn write_pack(path: &Path, pack: &Packing, spec: &SpecimenInfo, prov: &Provenance) -> R<()> {
+pub fn write_pack(
+    path: &Path,
+    pack: &PackRecord,
+    measures: &PackMeasures,
+    spec: &SpecimenInfo,
+    prov: &Provenance,
+) -> R<()> {
     super::write_atomic(path, |tmp| {
         let e = ArchiveError::h5(path);
         let f = File::create(tmp).map_err(&e)?;
@@ -129,18 +159,17 @@ pub fn write_pack(path: &Path, pack: &Packing, spec: &SpecimenInfo, prov: &Prove
         num_attr(&s, "rmax", spec.rmax).map_err(&e)?;
         num_attr(&s, "n", pack.radius.len() as u64).map_err(&e)?;
         num_attr(&s, "mean_coordination", pack.mean_coordination).map_err(&e)?;
-        num_attr(&s, "min_coordination", pack.min_coordination as u64).map_err(&e)?;
+        num_attr(&s, "min_coordination", measures.min_coordination as u64).map_err(&e)?;
         str_attr(&s, "fill", &spec.fill).map_err(&e)?;
         let fb = f.create_group("fabric").map_err(&e)?;
-        let fab = &pack.fabric;
-        num_attr(&fb, "phi_xx", fab.phi[0]).map_err(&e)?;
-        num_attr(&fb, "phi_yy", fab.phi[1]).map_err(&e)?;
-        num_attr(&fb, "phi_xy", fab.phi[2]).map_err(&e)?;
-        num_attr(&fb, "pairs", fab.pairs as u64).map_err(&e)?;
+        num_attr(&fb, "phi_xx", measures.fabric_phi[0]).map_err(&e)?;
+        num_attr(&fb, "phi_yy", measures.fabric_phi[1]).map_err(&e)?;
+        num_attr(&fb, "phi_xy", measures.fabric_phi[2]).map_err(&e)?;
+        num_attr(&fb, "pairs", measures.fabric_pairs as u64).map_err(&e)?;
         vec1(
             &fb,
             "rose",
-            &fab.rose,
+            measures.fabric_rose,
             "1",
             "Bonds per 15-degree direction bin over [0, 180) deg from +x, over the mean per bin",
         )
@@ -173,7 +202,7 @@ pub fn open_checked(path: &Path, schema: &str) -> R<File> {
 }
 
 /// Read `pack.h5`: the packing and the config hash it was made with.
-pub fn read_pack(path: &Path) -> R<(Packing, String)> {
+pub fn read_pack(path: &Path) -> R<(PackRecord, String)> {
     let f = open_checked(path, "dempipe.pack")?;
     let e = ArchiveError::h5(path);
     let g = f.group("particles").map_err(&e)?;
@@ -184,25 +213,12 @@ pub fn read_pack(path: &Path) -> R<(Packing, String)> {
     let bi: Vec<u32> = b.dataset("i").and_then(|d| d.read_raw()).map_err(&e)?;
     let bj: Vec<u32> = b.dataset("j").and_then(|d| d.read_raw()).map_err(&e)?;
     let s = f.group("specimen").map_err(&e)?;
-    let porosity: f64 = s
-        .attr("porosity")
-        .and_then(|a| a.read_scalar())
-        .map_err(&e)?;
-    let mean_coordination: f64 = s
-        .attr("mean_coordination")
-        .and_then(|a| a.read_scalar())
-        .map_err(&e)?;
+    let scalar = |name: &str| s.attr(name).and_then(|a| a.read_scalar::<f64>());
+    let porosity = scalar("porosity").map_err(&e)?;
+    let mean_coordination = scalar("mean_coordination").map_err(&e)?;
     let config = read_str_attr(&f, "config_sha256").map_err(&e)?;
-    let n = radius.len();
-    let mut count = vec![0u32; n];
-    for (&i, &j) in bi.iter().zip(&bj) {
-        count[i as usize] += 1;
-        count[j as usize] += 1;
-    }
     let bonds: Vec<[u32; 2]> = bi.iter().zip(&bj).map(|(&i, &j)| [i, j]).collect();
-    let pack = Packing {
-        fabric: crate::pack::fabric::Fabric::of(&position, bonds.iter().copied()),
-        min_coordination: crate::pack::smallest_coordination(&count, &group),
+    let pack = PackRecord {
         radius,
         position,
         group,
@@ -240,6 +256,37 @@ pub fn results_numbers(path: &Path) -> R<std::collections::BTreeMap<String, f64>
     Ok(out)
 }
 
+/// What `run.h5` stores once of the particles: what no frame changes.
+pub struct ParticleTable<'a> {
+    /// Stable ids (index in pack.h5).
+    pub id: Vec<u32>,
+    /// [m].
+    pub radius: &'a [f64],
+    /// Per metre of thickness [kg/m].
+    pub mass: &'a [f64],
+    pub group: &'a [u8],
+}
+
+/// One frame of the particles.
+pub struct FrameState<'a> {
+    /// [m].
+    pub position: &'a [[f64; 2]],
+    /// [rad].
+    pub rotation: &'a [f64],
+    /// [m/s].
+    pub velocity: &'a [[f64; 2]],
+    /// [rad/s].
+    pub angular_velocity: &'a [f64],
+}
+
+/// The bonds as `run.h5` stores them at the end of a run.
+pub struct BondTable<'a> {
+    pub i: &'a [u32],
+    pub j: &'a [u32],
+    /// Step each broke at, -1 if intact.
+    pub broken_step: Vec<i64>,
+}
+
 /// `run.h5`, open for appending frames.
 pub struct RunFile {
     pub path: PathBuf,
@@ -256,7 +303,7 @@ impl RunFile {
     pub fn create(
         path: &Path,
         prov: &Provenance,
-        p: &crate::state::Particles,
+        p: &ParticleTable,
         frames: bool,
         velocities: bool,
     ) -> R<RunFile> {
@@ -264,13 +311,19 @@ impl RunFile {
         let file = File::create(path).map_err(&e)?;
         write_provenance(&file, prov).map_err(&e)?;
         let g = file.create_group("particles").map_err(&e)?;
-        let ids: Vec<u32> = p.id.iter().map(|i| i.0).collect();
-        vec1(&g, "id", &ids, "1", "Stable particle id (index in pack.h5)").map_err(&e)?;
-        vec1(&g, "radius", &p.radius, "m", "Particle radius").map_err(&e)?;
+        vec1(
+            &g,
+            "id",
+            &p.id,
+            "1",
+            "Stable particle id (index in pack.h5)",
+        )
+        .map_err(&e)?;
+        vec1(&g, "radius", p.radius, "m", "Particle radius").map_err(&e)?;
         vec1(
             &g,
             "mass",
-            &p.mass,
+            p.mass,
             "kg",
             "Particle mass per metre of thickness",
         )
@@ -278,12 +331,12 @@ impl RunFile {
         vec1(
             &g,
             "group",
-            &p.group,
+            p.group,
             "1",
             "0 interior, 1 boundary, 2 lining, 3 bottom grip, 4 top grip",
         )
         .map_err(&e)?;
-        let n = p.len();
+        let n = p.id.len();
         if frames {
             let fr = file.create_group("frames").map_err(&e)?;
             // One frame per chunk: a frame written later never rewrites an earlier one.
@@ -352,7 +405,7 @@ impl RunFile {
     pub fn rebuild(
         path: &Path,
         prov: &Provenance,
-        p: &crate::state::Particles,
+        p: &ParticleTable,
         frame_steps: &[u64],
         dt: f64,
         frames: bool,
@@ -738,8 +791,15 @@ impl RunFile {
     }
 
     /// Append one frame and flush it to disk.
-    pub fn append_frame(&mut self, step: u64, time: f64, p: &crate::state::Particles) -> R<()> {
-        self.append_raw(step, time, &p.pos, &p.rot, &p.vel, &p.omega)
+    pub fn append_frame(&mut self, step: u64, time: f64, p: &FrameState) -> R<()> {
+        self.append_raw(
+            step,
+            time,
+            p.position,
+            p.rotation,
+            p.velocity,
+            p.angular_velocity,
+        )
     }
 
     fn append_raw(
@@ -790,7 +850,7 @@ impl RunFile {
     }
 
     /// Bonds with the step each broke at (-1 = intact).
-    pub fn write_bonds(&self, bonds: &crate::state::Bonds) -> R<()> {
+    pub fn write_bonds(&self, bonds: &BondTable) -> R<()> {
         let e = ArchiveError::h5(&self.path);
         if let Ok(g) = self.file.group("bonds") {
             drop(g);
@@ -800,17 +860,17 @@ impl RunFile {
         vec1(
             &g,
             "i",
-            &bonds.i,
+            bonds.i,
             "1",
             "First particle of the bond (storage index = id)",
         )
         .map_err(&e)?;
-        vec1(&g, "j", &bonds.j, "1", "Second particle of the bond").map_err(&e)?;
-        let broken: Vec<i64> = bonds.state.iter().map(|s| s.broken_step).collect();
+        vec1(&g, "j", bonds.j, "1", "Second particle of the bond").map_err(&e)?;
+        let broken = &bonds.broken_step;
         vec1(
             &g,
             "broken_step",
-            &broken,
+            broken,
             "1",
             "Step at which the bond broke, -1 if intact",
         )

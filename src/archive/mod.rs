@@ -1,6 +1,8 @@
 //! Archives (DESIGN section 7, schema version 1): provenance shared by every file, version checks,
 //! atomic file replacement, and the HDF5, Parquet and MCAP writers and readers. Sits at the end of
-//! the flow (record -> **archive**); analyses read only what is here.
+//! the flow (record -> **archive**); analyses read only what is here. It imports nothing else of
+//! the crate: its writers take plain records of their own (`h5::PackRecord`, `h5::FrameState`,
+//! `tables::EventRow`, ...), which the stages that hold the simulation's state fill.
 
 /// A struct of named values kept in an archive as one attribute each (units in the name), so
 /// that a reader takes every value by its name, never by its position. Steps and counts are

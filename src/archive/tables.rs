@@ -2,7 +2,6 @@
 //! key-value metadata (where Polars and pyarrow both see it). Written atomically.
 
 use super::{ArchiveError, Provenance, SCHEMA_VERSION};
-use crate::physics::Event;
 use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
@@ -64,15 +63,35 @@ fn write_batch(path: &Path, batch: RecordBatch, prov: &Provenance) -> Result<(),
     write_parquet(path, batch.schema(), &[batch], meta)
 }
 
-/// `events.parquet`: one row per crack or slip, ordered by step (then kind, i, j).
+/// One crack or slip as `events.parquet` stores it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventRow {
+    pub step: u64,
+    /// tensile, shear or slip.
+    pub kind: &'static str,
+    /// Contact point [m].
+    pub x: f64,
+    pub y: f64,
+    /// Released strain energy [J/m].
+    pub energy: f64,
+    /// Particle ids; `j = None` for a slip against a wall.
+    pub i: u32,
+    pub j: Option<u32>,
+    /// Bond normal and shear stress at breakage [Pa]; 0 for slips.
+    pub sigma: f64,
+    pub tau: f64,
+    /// Orientation of the crack [rad].
+    pub angle: f64,
+}
+
+/// `events.parquet`: one row per crack or slip, in the order given (the run's: by step, then
+/// kind, i, j).
 pub fn write_events(
     path: &Path,
-    events: &[Event],
+    ev: &[EventRow],
     dt: f64,
     prov: &Provenance,
 ) -> Result<(), ArchiveError> {
-    let mut ev: Vec<&Event> = events.iter().collect();
-    ev.sort_by_key(|a| (a.step, a.kind, a.i, a.j));
     let schema = Arc::new(Schema::new(vec![
         field("step", DataType::UInt64, false, "1"),
         field("time", DataType::Float64, false, "s"),
@@ -87,17 +106,15 @@ pub fn write_events(
         field("tau_pa", DataType::Float64, false, "Pa"),
         field("angle_rad", DataType::Float64, false, "rad"),
     ]));
-    let f = |g: &dyn Fn(&Event) -> f64| -> ArrayRef {
-        Arc::new(Float64Array::from_iter_values(ev.iter().map(|e| g(e))))
+    let f = |g: &dyn Fn(&EventRow) -> f64| -> ArrayRef {
+        Arc::new(Float64Array::from_iter_values(ev.iter().map(g)))
     };
     // A slip that released nothing measurable still gets a finite magnitude.
-    let magnitude = |e: &Event| e.energy.max(f64::MIN_POSITIVE).log10();
+    let magnitude = |e: &EventRow| e.energy.max(f64::MIN_POSITIVE).log10();
     let cols: Vec<ArrayRef> = vec![
         Arc::new(UInt64Array::from_iter_values(ev.iter().map(|e| e.step))),
         f(&|e| e.step as f64 * dt),
-        Arc::new(StringArray::from_iter_values(
-            ev.iter().map(|e| e.kind.name()),
-        )),
+        Arc::new(StringArray::from_iter_values(ev.iter().map(|e| e.kind))),
         f(&|e| e.x),
         f(&|e| e.y),
         f(&|e| e.energy),

@@ -3,7 +3,6 @@
 //! stage is stale is `crate::run::stages`'s to say.
 
 use crate::analyse;
-use crate::archive::h5;
 use crate::archive::{self, Provenance};
 use crate::calibrate;
 use crate::config::{self, AnalyseParams, Pipeline};
@@ -165,7 +164,7 @@ pub fn run_cmd(
         },
     )?;
     let pack_path = ensure_pack(&pl, force, quiet)?;
-    let (packing, _) = h5::read_pack(&pack_path)?;
+    let (packing, _) = crate::run::stages::load_pack(&pack_path)?;
     let mut scene = Scene::build(&pl, &packing)
         .with_context(|| format!("{}: building the scene", pipeline.display()))?;
     let mut prov = Provenance::new(

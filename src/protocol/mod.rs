@@ -177,10 +177,10 @@ pub struct Reading {
 }
 
 impl Protocol {
-    /// Set up walls and grips for the scene; the specimen occupies [0, width] x [0, height].
-    pub fn build(pl: &Pipeline, p: &mut Particles, walls: &mut Walls) -> Protocol {
-        let (width, height) = crate::scenes::of(pl.scene).size(&pl.specimen);
-        let mut proto = Protocol {
+    /// The loading state of a specimen occupying [0, width] x [0, height], before its scene
+    /// sets up walls and grips (`scenes::Test::boundaries`).
+    pub fn new(pl: &Pipeline, width: f64, height: f64) -> Protocol {
+        Protocol {
             velocity: pl.loading.velocity,
             width,
             height,
@@ -217,9 +217,7 @@ impl Protocol {
             plateau_steps: pl.loading.plateau_steps,
             plateau_share: pl.loading.plateau_share,
             plateau_samples: Default::default(),
-        };
-        crate::scenes::of(pl.scene).boundaries(pl, p, walls, &mut proto);
-        proto
+        }
     }
 
     /// Normal stress a servo's wall carries [Pa] (compression positive), from the elastic part

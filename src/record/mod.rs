@@ -13,14 +13,15 @@ pub use results::Summary;
 pub use series::SeriesTable;
 
 use crate::archive::checkpoint as checkpoint_data;
-use crate::archive::h5::{self, RunFile};
+use crate::archive::h5::{self, BondTable, FrameState, ParticleTable, RunFile};
 use crate::archive::mcap_stream::McapStream;
-use crate::archive::tables::{self, Column};
+use crate::archive::tables::{self, Column, EventRow};
 use crate::archive::{ArchiveError, Provenance};
 use crate::config::Pipeline;
 use crate::physics::{Event, EventKind};
 use crate::protocol::{Reading, Stop};
 use crate::scene::Scene;
+use crate::state::Particles;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -158,7 +159,7 @@ impl<'a> Recorders<'a> {
             RunFile::rebuild(
                 &paths.run_h5,
                 prov,
-                &scene.particles,
+                &particle_table(&scene.particles),
                 &frame_steps,
                 scene.dt,
                 rec.frames,
@@ -171,7 +172,7 @@ impl<'a> Recorders<'a> {
             let mut file = RunFile::create(
                 &paths.run_h5,
                 prov,
-                &scene.particles,
+                &particle_table(&scene.particles),
                 rec.frames,
                 rec.velocities,
             )?;
@@ -276,7 +277,7 @@ impl<'a> Recorders<'a> {
     fn write_frame(&mut self, scene: &Scene) -> Result<(), RecordError> {
         self.room.check(self.paths)?;
         self.file
-            .append_frame(scene.step, scene.time, &scene.particles)?;
+            .append_frame(scene.step, scene.time, &frame_state(&scene.particles))?;
         if self.pl.record.interactions {
             self.file
                 .append_interactions(&frames::interactions(scene))?;
@@ -337,7 +338,11 @@ impl<'a> Recorders<'a> {
     ) -> Result<Summary, RecordError> {
         let pl: &Pipeline = self.pl;
         if let Some(b) = &scene.bonds {
-            self.file.write_bonds(b)?;
+            self.file.write_bonds(&BondTable {
+                i: &b.i,
+                j: &b.j,
+                broken_step: b.state.iter().map(|s| s.broken_step).collect(),
+            })?;
         }
         write_tables(self.paths, &self.cols, &self.log, scene.dt, self.prov)?;
         let mut summary = results::summarize(self.pl, scene, &self.log, &self.cols, stop, wall);
@@ -376,6 +381,43 @@ fn write_tables(
     dt: f64,
     prov: &Provenance,
 ) -> Result<(), ArchiveError> {
-    tables::write_events(&paths.events, &log.events, dt, prov)?;
+    let mut events: Vec<&Event> = log.events.iter().collect();
+    events.sort_by_key(|a| (a.step, a.kind, a.i, a.j));
+    let rows: Vec<EventRow> = events
+        .iter()
+        .map(|e| EventRow {
+            step: e.step,
+            kind: e.kind.name(),
+            x: e.x,
+            y: e.y,
+            energy: e.energy,
+            i: e.i,
+            j: e.j,
+            sigma: e.sigma,
+            tau: e.tau,
+            angle: e.angle,
+        })
+        .collect();
+    tables::write_events(&paths.events, &rows, dt, prov)?;
     tables::write_series(&paths.series, cols, &log.rows, &log.steps, dt, prov)
+}
+
+/// The particles as `run.h5` stores them once.
+fn particle_table(p: &Particles) -> ParticleTable<'_> {
+    ParticleTable {
+        id: p.id.iter().map(|i| i.0).collect(),
+        radius: &p.radius,
+        mass: &p.mass,
+        group: &p.group,
+    }
+}
+
+/// The particles' state in one frame.
+fn frame_state(p: &Particles) -> FrameState<'_> {
+    FrameState {
+        position: &p.pos,
+        rotation: &p.rot,
+        velocity: &p.vel,
+        angular_velocity: &p.omega,
+    }
 }

@@ -2,12 +2,12 @@
 //! of the config it depends on (plus the schema version) and that equals the current pipeline's:
 //! `pack.h5` the packing's settings, `run.h5` the run's.
 
-use crate::archive::h5::{self, SpecimenInfo};
-use crate::archive::{self, Provenance};
+use crate::archive::h5::{self, PackMeasures, PackRecord, SpecimenInfo};
+use crate::archive::{self, ArchiveError, Provenance};
 use crate::config::{FillOrder, Pipeline, ShapeKind};
-use crate::pack::{self, PackParams};
+use crate::pack::{self, fabric::Fabric, PackParams, Packing};
 use anyhow::{Context, Result};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn pack_provenance(pl: &Pipeline) -> Provenance {
     Provenance::new(
@@ -16,6 +16,52 @@ fn pack_provenance(pl: &Pipeline) -> Provenance {
         pl.seed,
         &pl.pack_config_text(),
     )
+}
+
+/// Write `pack.h5`.
+fn save_pack(
+    packing: &Packing,
+    path: &Path,
+    spec: &SpecimenInfo,
+    prov: &Provenance,
+) -> Result<(), ArchiveError> {
+    let record = PackRecord {
+        radius: packing.radius.clone(),
+        position: packing.position.clone(),
+        group: packing.group.clone(),
+        bonds: packing.bonds.clone(),
+        porosity: packing.porosity,
+        mean_coordination: packing.mean_coordination,
+    };
+    let measures = PackMeasures {
+        min_coordination: packing.min_coordination,
+        fabric_phi: packing.fabric.phi,
+        fabric_pairs: packing.fabric.pairs,
+        fabric_rose: &packing.fabric.rose,
+    };
+    h5::write_pack(path, &record, &measures, spec, prov)
+}
+
+/// Read `pack.h5`: the packing (its fabric and smallest coordination measured again from the
+/// stored pairs) and the config hash it was made with.
+pub fn load_pack(path: &Path) -> Result<(Packing, String), ArchiveError> {
+    let (r, config) = h5::read_pack(path)?;
+    let mut count = vec![0u32; r.radius.len()];
+    for &[i, j] in &r.bonds {
+        count[i as usize] += 1;
+        count[j as usize] += 1;
+    }
+    let packing = Packing {
+        fabric: Fabric::of(&r.position, r.bonds.iter().copied()),
+        min_coordination: pack::smallest_coordination(&count, &r.group),
+        radius: r.radius,
+        position: r.position,
+        group: r.group,
+        bonds: r.bonds,
+        porosity: r.porosity,
+        mean_coordination: r.mean_coordination,
+    };
+    Ok((packing, config))
 }
 
 /// Build pack.h5 unless it is fresh; returns its path.
@@ -80,7 +126,7 @@ pub fn ensure_pack(pl: &Pipeline, force: bool, quiet: bool) -> Result<PathBuf> {
     if let Some(dir) = path.parent() {
         archive::ensure_room(dir, need + archive::HEADROOM)?;
     }
-    h5::write_pack(&path, &packing, &info, &prov)?;
+    save_pack(&packing, &path, &info, &prov)?;
     if !quiet {
         eprintln!(
             "pack: {} particles, {} bonds, porosity {:.2}%, coordination {:.2} (min {}) in {:.2} s -> {}",

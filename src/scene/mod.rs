@@ -121,7 +121,10 @@ impl Scene {
             compliance: (1.0 - m.poisson_ratio.powi(2)) / m.young_modulus
                 + (1.0 - pl.platen.poisson_ratio.powi(2)) / pl.platen.young_modulus,
         };
-        let protocol = Protocol::build(pl, &mut particles, &mut walls);
+        let test = crate::scenes::of(pl.scene);
+        let (width, height) = test.size(&pl.specimen);
+        let mut protocol = Protocol::new(pl, width, height);
+        test.boundaries(pl, &mut particles, &mut walls, &mut protocol);
         let skin = pl.numerics.skin * pl.specimen.rmin;
         let (bi, bj) = match &bonds {
             Some(b) => (b.i.clone(), b.j.clone()),
@@ -257,7 +260,6 @@ impl Scene {
             Some(dt) => dt,
             None => pl.numerics.safety * crit,
         };
-        let mut protocol = protocol;
         if let Some(c) = &mut protocol.radial {
             c.set_interval(pl.specimen.height, (m.young_modulus / m.density).sqrt(), dt);
         }
