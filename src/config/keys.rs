@@ -374,22 +374,17 @@ pub fn schema() -> Value {
     root
 }
 
+/// A range's finite ends as JSON Schema bounds (of SI numbers).
 fn bounds(extra: &mut Map<String, Value>, range: &Range) {
-    if range.lo.is_finite() {
-        let k = if range.lo_open {
-            "exclusiveMinimum"
-        } else {
-            "minimum"
-        };
-        extra.insert(k.into(), json!(range.lo));
-    }
-    if range.hi.is_finite() {
-        let k = if range.hi_open {
-            "exclusiveMaximum"
-        } else {
-            "maximum"
-        };
-        extra.insert(k.into(), json!(range.hi));
+    let ends = [
+        (range.lo, range.lo_open, "minimum", "exclusiveMinimum"),
+        (range.hi, range.hi_open, "maximum", "exclusiveMaximum"),
+    ];
+    for (v, open, closed_key, open_key) in ends {
+        if v.is_finite() {
+            let key = if open { open_key } else { closed_key };
+            extra.insert(key.into(), json!(v));
+        }
     }
 }
 

@@ -7,10 +7,12 @@
 pub mod analyse;
 pub mod calibrate;
 pub mod keys;
+pub mod scenes;
 pub mod units;
 
 pub use analyse::{AnalyseParams, BWindow, Completeness, StressMethod};
 pub use calibrate::{CalibrateParams, Param, Target};
+pub use scenes::{FluidUse, SceneKind, SceneSpec};
 use schemars::JsonSchema;
 use serde::Deserialize;
 use serde_saphyr::Spanned;
@@ -429,70 +431,6 @@ pub enum ShapeKind {
     Borehole,
     /// Rectangle with a borehole held open by a rigid casing ring with a slit facing +x (fig 6.12).
     Casing,
-}
-
-/// The test or process a run simulates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SceneKind {
-    /// Uniaxial compression by a platen at constant velocity (axial strain control, fig 2.6a).
-    Ucs,
-    /// Uniaxial compression whose platen follows a set rate of radial strain (thesis chapter 4,
-    /// fig 4.4): `scene: ucs_radial_control`, or `scene: ucs` with `loading.control: radial`.
-    UcsRadialControl,
-    /// Uniaxial tension by moving grip particles (fig 2.6b).
-    Tension,
-    /// Brazilian disc between two platens (fig 2.6c).
-    Brazilian,
-    /// No loading: the specimen is left to itself (relaxation, benchmarks, energy checks).
-    Relax,
-    /// Steady flow across a specimen at rest, P_in left, P_out right (fig 5.10, eq 5.12).
-    Permeability,
-    /// Fluid injection into a borehole of a confined rock specimen (fig 5.7).
-    HydrofracRock,
-    /// Biaxial compression between platens with servo side walls (fig 6.8).
-    Biaxial,
-    /// Fluid injection through the slit of a cased borehole in unconsolidated sand (fig 6.12).
-    HydrofracSand,
-}
-
-impl SceneKind {
-    /// Every scene, in the order the documentation lists them.
-    pub const ALL: [SceneKind; 9] = [
-        SceneKind::Ucs,
-        SceneKind::UcsRadialControl,
-        SceneKind::Tension,
-        SceneKind::Brazilian,
-        SceneKind::Relax,
-        SceneKind::Permeability,
-        SceneKind::HydrofracRock,
-        SceneKind::Biaxial,
-        SceneKind::HydrofracSand,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            SceneKind::Ucs => "ucs",
-            SceneKind::UcsRadialControl => "ucs_radial_control",
-            SceneKind::Tension => "tension",
-            SceneKind::Brazilian => "brazilian",
-            SceneKind::Relax => "relax",
-            SceneKind::Permeability => "permeability",
-            SceneKind::HydrofracRock => "hydrofrac_rock",
-            SceneKind::Biaxial => "biaxial",
-            SceneKind::HydrofracSand => "hydrofrac_sand",
-        }
-    }
-    /// Whether the scene has a pore network.
-    pub fn has_fluid(self) -> bool {
-        matches!(
-            self,
-            SceneKind::Permeability | SceneKind::HydrofracRock | SceneKind::HydrofracSand
-        )
-    }
-    /// Whether fluid is injected into a borehole.
-    pub fn injects(self) -> bool {
-        matches!(self, SceneKind::HydrofracRock | SceneKind::HydrofracSand)
-    }
 }
 
 /// Pressure solver of the pore network.
@@ -1398,25 +1336,20 @@ fn resolve_with(
             kind
         }
     };
-    let sand_scene = scene == SceneKind::HydrofracSand;
+    let spec = scene.spec();
 
     let sp = &raw.specimen;
-    let default_shape = match scene {
-        SceneKind::Brazilian => ShapeKind::Disc,
-        SceneKind::HydrofracRock => ShapeKind::Borehole,
-        SceneKind::HydrofracSand => ShapeKind::Casing,
-        _ => ShapeKind::Rectangle,
-    };
     let shape = r.choice(
         &sp.shape,
         "specimen.shape",
-        default_shape,
+        spec.shape,
         &[
-            ("rectangle", ShapeKind::Rectangle),
-            ("disc", ShapeKind::Disc),
-            ("borehole", ShapeKind::Borehole),
-            ("casing", ShapeKind::Casing),
-        ],
+            ShapeKind::Rectangle,
+            ShapeKind::Disc,
+            ShapeKind::Borehole,
+            ShapeKind::Casing,
+        ]
+        .map(|s| (scenes::shape_name(s), s)),
     );
     let rmin = r.q(&sp.rmin, "specimen.rmin", Dim::Length, 0.5e-3, POSITIVE);
     let rmax = r.q(&sp.rmax, "specimen.rmax", Dim::Length, 1.0e-3, POSITIVE);
@@ -1436,7 +1369,7 @@ fn resolve_with(
             &sp.width,
             "specimen.width",
             Dim::Length,
-            if sand_scene { 0.2 } else { 0.1 },
+            spec.width,
             size_range,
         ),
         height: r.q(&sp.height, "specimen.height", Dim::Length, 0.2, size_range),
@@ -1571,11 +1504,7 @@ fn resolve_with(
     let bond = r.choice(
         &m.bond,
         "material.bond",
-        if sand_scene {
-            BondKind::Sand
-        } else {
-            BondKind::Rock
-        },
+        spec.bond,
         &[("rock", BondKind::Rock), ("sand", BondKind::Sand)],
     );
     // Sand defaults are the thesis's sand model (table 6.2), rock defaults its granite (table 3.1).
@@ -1689,9 +1618,6 @@ fn resolve_with(
         ),
     };
     let l = &raw.loading;
-    // Loose sand is far softer than its grains: its servo walls may move faster (the gain is
-    // scaled by the grains' modulus) without outrunning the specimen's response.
-    let sand_or_biaxial = matches!(scene, SceneKind::HydrofracSand | SceneKind::Biaxial);
     let loading = LoadingParams {
         velocity: r.q(
             &l.velocity,
@@ -1732,28 +1658,21 @@ fn resolve_with(
             &l.confining_x,
             "loading.confining_x",
             Dim::Pressure,
-            match scene {
-                SceneKind::HydrofracSand | SceneKind::Biaxial => 3e6,
-                _ => 10e6,
-            },
+            spec.confining[0],
             NON_NEGATIVE,
         ),
         confining_y: r.q(
             &l.confining_y,
             "loading.confining_y",
             Dim::Pressure,
-            match scene {
-                SceneKind::HydrofracSand => 2e6,
-                SceneKind::Biaxial => 3e6,
-                _ => 5e6,
-            },
+            spec.confining[1],
             NON_NEGATIVE,
         ),
         confine_velocity: r.q(
             &l.confine_velocity,
             "loading.confine_velocity",
             Dim::Velocity,
-            if sand_or_biaxial { 1.0 } else { 0.5 },
+            spec.confine_velocity,
             Range::new(0.0, true, 100.0, false),
         ),
         confine_tolerance: r.q(
@@ -1774,7 +1693,7 @@ fn resolve_with(
             &l.servo_gain,
             "loading.servo_gain",
             Dim::Dimensionless,
-            if sand_or_biaxial { 4.0 } else { 1.0 },
+            spec.servo_gain,
             Range::new(0.0, true, 1e3, false),
         ),
         steady_tolerance: r.q(
@@ -1787,11 +1706,7 @@ fn resolve_with(
         wall_support: r.choice(
             &l.wall_support,
             "loading.wall_support",
-            if sand_scene {
-                WallSupport::Spring
-            } else {
-                WallSupport::Servo
-            },
+            spec.wall_support,
             &[
                 ("servo", WallSupport::Servo),
                 ("spring", WallSupport::Spring),
@@ -1807,21 +1722,13 @@ fn resolve_with(
         settle_steps: r.u(
             &l.settle_steps,
             "loading.settle_steps",
-            if matches!(scene, SceneKind::HydrofracSand | SceneKind::Biaxial) {
-                2000
-            } else {
-                0
-            },
+            spec.settle_steps,
             0,
         ),
         plateau_steps: r.u(
             &l.plateau_steps,
             "loading.plateau_steps",
-            if scene == SceneKind::HydrofracSand {
-                50_000
-            } else {
-                0
-            },
+            spec.plateau_steps,
             0,
         ),
         plateau_share: r.q(
@@ -1884,11 +1791,10 @@ fn resolve_with(
         Range::new(0.0, false, 1e3, false),
     );
     // `scene: ucs` with `loading.control: radial` is the radial-control scene.
-    let radial_scene = scene == SceneKind::UcsRadialControl;
     let control = r.choice(
         &l.control,
         "loading.control",
-        if radial_scene {
+        if spec.radial_control {
             Control::Radial
         } else {
             Control::Axial
@@ -2025,20 +1931,18 @@ fn resolve_with(
         // (`crate::calibrate::Calibration::load` checks it then).
         check_start_values(r, c, &material, fluid.as_ref(), calibration.is_none());
     }
-    if matches!(scene, SceneKind::HydrofracSand) && shape != ShapeKind::Casing {
-        let loc = sp.shape.as_ref().map(|s| s.referenced);
+    let holds = scene.spec().shapes;
+    if !holds.contains(&shape) {
+        let names: Vec<&str> = holds.iter().map(|s| scenes::shape_name(*s)).collect();
+        let list = match names.split_last() {
+            Some((last, [])) => last.to_string(),
+            Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+            None => String::new(),
+        };
         r.err(
             "specimen.shape",
-            loc,
-            "the hydrofrac_sand scene needs shape: casing".into(),
-        );
-    }
-    if scene == SceneKind::Biaxial && shape != ShapeKind::Rectangle {
-        let loc = sp.shape.as_ref().map(|s| s.referenced);
-        r.err(
-            "specimen.shape",
-            loc,
-            "the biaxial scene needs a rectangle specimen".into(),
+            sp.shape.as_ref().map(|s| s.referenced),
+            format!("the {} scene needs shape: {list}", scene.name()),
         );
     }
     let rc = &raw.record;
@@ -2070,34 +1974,6 @@ fn resolve_with(
             "record.mcap",
             rc.mcap.as_ref().map(|s| s.referenced),
             "true is not available under roll-back control (a stream cannot take back a repeated interval); use control_method: servo or leave it off".into(),
-        );
-    }
-    if scene == SceneKind::Brazilian && shape != ShapeKind::Disc {
-        let loc = sp.shape.as_ref().map(|s| s.referenced);
-        r.err(
-            "specimen.shape",
-            loc,
-            "the brazilian scene needs shape: disc".into(),
-        );
-    }
-    if matches!(
-        scene,
-        SceneKind::Ucs | SceneKind::UcsRadialControl | SceneKind::Tension
-    ) && shape == ShapeKind::Disc
-    {
-        let loc = sp.shape.as_ref().map(|s| s.referenced);
-        r.err(
-            "specimen.shape",
-            loc,
-            format!("the {} scene needs a rectangle specimen", scene.name()),
-        );
-    }
-    if scene == SceneKind::HydrofracRock && shape != ShapeKind::Borehole {
-        let loc = sp.shape.as_ref().map(|s| s.referenced);
-        r.err(
-            "specimen.shape",
-            loc,
-            "the hydrofrac_rock scene needs shape: borehole".into(),
         );
     }
     if !r.errors.is_empty() {
@@ -2220,8 +2096,14 @@ fn resolve_fluid(
                 "fluid",
                 None,
                 format!(
-                    "the {} scene has no pore network; remove the fluid section (fluid scenes: permeability, hydrofrac_rock, hydrofrac_sand)",
-                    scene.name()
+                    "the {} scene has no pore network; remove the fluid section (fluid scenes: {})",
+                    scene.name(),
+                    SceneKind::ALL
+                        .iter()
+                        .filter(|k| k.has_fluid())
+                        .map(|k| k.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ),
             );
         }
@@ -2230,7 +2112,7 @@ fn resolve_fluid(
     let empty = RawFluid::default();
     let f = raw.unwrap_or(&empty);
     // Sand defaults: table 6.2 (Kf 0.02 GPa, po 35%, w0 of the 5 mD model, drained edges).
-    let sand = scene == SceneKind::HydrofracSand;
+    let sand = scene.spec().sand_fluid;
     let thesis_step = r.q(
         &f.thesis_step,
         "fluid.thesis_step",
@@ -2301,7 +2183,7 @@ fn resolve_fluid(
         0.1e6,
         NON_NEGATIVE,
     );
-    if scene == SceneKind::Permeability && inlet_pressure <= outlet_pressure {
+    if scene.spec().fluid == FluidUse::Permeameter && inlet_pressure <= outlet_pressure {
         let loc = f.inlet_pressure.as_ref().map(|s| s.referenced);
         r.err(
             "fluid.inlet_pressure",
@@ -2457,5 +2339,35 @@ mod tests {
     fn all_errors_are_reported_at_once() {
         let e = parse_str("scene: ucs\nmaterial:\n  density: 0\n  friction: -1\n").unwrap_err();
         assert_eq!(e.len(), 2);
+    }
+
+    #[test]
+    fn a_shape_the_scene_cannot_hold_names_the_shapes_it_can() {
+        for (text, says) in [
+            (
+                "scene: ucs\nspecimen: {shape: disc}\n",
+                "the ucs scene needs shape: rectangle, borehole or casing",
+            ),
+            (
+                "scene: brazilian\nspecimen: {shape: rectangle}\n",
+                "the brazilian scene needs shape: disc",
+            ),
+            (
+                "scene: hydrofrac_sand\nspecimen: {shape: borehole}\nfluid: {}\n",
+                "the hydrofrac_sand scene needs shape: casing",
+            ),
+        ] {
+            let e = parse_str(text).unwrap_err();
+            let msg = e[0].to_string();
+            assert!(
+                msg.contains("specimen.shape") && msg.contains(says),
+                "{msg}"
+            );
+        }
+        for scene in SceneKind::ALL {
+            let fluid = if scene.has_fluid() { "fluid: {}\n" } else { "" };
+            let p = parse_str(&format!("scene: {}\n{fluid}", scene.name())).unwrap();
+            assert_eq!(p.specimen.shape, scene.spec().shape, "{}", scene.name());
+        }
     }
 }

@@ -3,7 +3,8 @@
 //! integrate; the one place where raw settings become derived decisions.
 
 use crate::config::{
-    self, BondBreakForce, BondKind, ContactLaw, FluidBoundary, FluidSolver, Pipeline, SceneKind,
+    self, BondBreakForce, BondKind, ContactLaw, FluidBoundary, FluidSolver, FluidUse, Pipeline,
+    SceneKind,
 };
 use crate::flow::{CasingSeal, Flow, FlowParams};
 use crate::neighbor::NeighborList;
@@ -162,8 +163,9 @@ impl Scene {
             4.0 * m.tensile_strength.max(m.shear_strength) * 2.0 * pl.specimen.rmax
         };
         let flow = pl.fluid.as_ref().map(|fl| {
-            let sides = match (pl.scene, fl.boundary) {
-                (SceneKind::Permeability, _) => [
+            let permeameter = pl.scene.spec().fluid == FluidUse::Permeameter;
+            let sides = match (permeameter, fl.boundary) {
+                (true, _) => [
                     Some(fl.inlet_pressure),
                     Some(fl.outlet_pressure),
                     None,
@@ -172,7 +174,6 @@ impl Scene {
                 (_, FluidBoundary::Drained) => [Some(0.0); 4],
                 (_, FluidBoundary::Sealed) => [None; 4],
             };
-            let permeameter = pl.scene == SceneKind::Permeability;
             let params = FlowParams {
                 viscosity: fl.viscosity / fl.time_compression,
                 bulk_modulus: fl.bulk_modulus,
@@ -237,7 +238,8 @@ impl Scene {
             pl.numerics.damping,
             fluid_k.as_deref(),
         );
-        let frozen = pl.scene == SceneKind::Permeability;
+        // The permeameter's grains stay at rest: only the network steps.
+        let frozen = pl.scene.spec().fluid == FluidUse::Permeameter;
         let (crit, worst) = match (&flow, frozen) {
             (Some(f), true) => {
                 let dt = match pl.numerics.fluid_solver {

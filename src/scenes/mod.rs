@@ -5,8 +5,8 @@
 //! Sits beside scene: the scene builder asks its test for the boundaries, the run loop for the
 //! readings, the stop and the results.
 //!
-//! Adding a test: a file here with a type implementing [`LabTest`], a `SceneKind` variant, and
-//! its line in [`of`].
+//! Adding a test: a file here with a type implementing [`LabTest`] and its line in [`of`], and
+//! in `config::scenes` its `SceneKind` variant and its row of names, shapes and defaults.
 
 mod biaxial;
 mod brazilian;
