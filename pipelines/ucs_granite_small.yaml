@@ -21,7 +21,7 @@ platen:
   friction: 0.5
 scene: ucs
 loading:
-  velocity: 0.1 m/s          # top platen, axial strain rate 0.5 /s
+  velocity: 0.1 m/s          # top platen, axial strain rate 1 /s
   stop_below_peak: 0.6
   max_strain: 0.01
 record:
