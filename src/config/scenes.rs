@@ -118,7 +118,7 @@ const CONFINED_SAND: SceneSpec = SceneSpec {
 };
 
 /// Every scene, in the order the documentation lists them.
-pub const SPECS: [SceneSpec; 9] = [
+pub const SPECS: &[SceneSpec] = &[
     ROCK,
     SceneSpec {
         kind: SceneKind::UcsRadialControl,
@@ -185,8 +185,8 @@ pub const SPECS: [SceneSpec; 9] = [
 
 impl SceneKind {
     /// Every scene, in the order the documentation lists them.
-    pub const ALL: [SceneKind; 9] = {
-        let mut all = [SceneKind::Ucs; 9];
+    pub const ALL: [SceneKind; SPECS.len()] = {
+        let mut all = [SceneKind::Ucs; SPECS.len()];
         let mut k = 0;
         while k < SPECS.len() {
             all[k] = SPECS[k].kind;
