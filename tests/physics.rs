@@ -390,6 +390,140 @@ fn young_modulus_scales_linearly_with_particle_modulus() {
     assert!(a.young > 1e10 && a.young < 2e11, "E = {}", a.young);
 }
 
+/// Least-squares slope of y on x.
+fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+/// Oedometric compression of an elastic specimen: the lateral stress and the constrained modulus
+/// are those of uniaxial strain for the elastic constants the same packing shows in uniaxial
+/// compression (2D Hooke: K0 = nu', M = E'/(1 - nu'^2); plane strain nu/(1 - nu) and
+/// E (1 - nu)/((1 + nu)(1 - 2 nu))). Both tests stay elastic (strong bonds); the slopes are
+/// least-squares fits between 10% and 50% of the last axial stress.
+///
+/// M agrees within 1% (seeds 3-6, 16 x 26, 20 x 32 and 24 x 24 mm). K0 reads 0.67-0.95 of the
+/// UCS's nu' taken at its sides, the same with the packing's axes swapped (so not its fabric)
+/// and further from it on the smaller specimens: a layer at the walls and free sides on
+/// specimens of 16-24 grains across, not traced further. The bounds catch a wrong wall, sign or
+/// length (the specimen is not square: width for height is 1.6x).
+#[test]
+fn oedometer_k0_and_constrained_modulus_follow_from_the_ucs_constants() {
+    use dempipe::pack::{pack, PackParams, Shape};
+    let packing = pack(&PackParams::new(
+        Shape::Rectangle {
+            width: 0.016,
+            height: 0.026,
+        },
+        0.5e-3,
+        1.0e-3,
+        3,
+    ))
+    .unwrap();
+    // Rows of (axial stress, lateral stress, axial strain, lateral strain).
+    let run = |scene_name: &str| -> Vec<[f64; 4]> {
+        let yaml = format!(
+            "scene: {scene_name}\nspecimen:\n  width: 16 mm\n  height: 26 mm\nmaterial:\n  \
+             tensile_strength: 10 GPa\n  shear_strength: 10 GPa\nloading:\n  velocity: 0.2\n"
+        );
+        let mut s = scene(&yaml, &packing);
+        // The lateral strain of the whole sides (the gauges' two particles scatter their nu'
+        // from 0.08 to 0.21 over seeds 3-6): the mean x of the particles within 2 rmax of each
+        // side, over the middle 80% of the height.
+        let p = &s.particles;
+        let (x0, x1) = (0..p.len()).fold((f64::MAX, f64::MIN), |(a, b), q| {
+            (
+                a.min(p.pos[q][0] - p.radius[q]),
+                b.max(p.pos[q][0] + p.radius[q]),
+            )
+        });
+        let (y0, y1) = (0..p.len()).fold((f64::MAX, f64::MIN), |(a, b), q| {
+            (a.min(p.pos[q][1]), b.max(p.pos[q][1]))
+        });
+        let side = |left: bool| -> Vec<usize> {
+            (0..p.len())
+                .filter(|&q| {
+                    let ([x, y], r) = (p.pos[q], p.radius[q]);
+                    let near = if left {
+                        x - r < x0 + 2e-3
+                    } else {
+                        x + r > x1 - 2e-3
+                    };
+                    near && y > y0 + 0.1 * (y1 - y0) && y < y1 - 0.1 * (y1 - y0)
+                })
+                .collect()
+        };
+        let (left, right) = (side(true), side(false));
+        assert!(
+            left.len() > 5 && right.len() > 5,
+            "side bands {} {}",
+            left.len(),
+            right.len()
+        );
+        let ids = p.id.clone();
+        let mean_x = |s: &Scene, set: &[usize]| {
+            set.iter().map(|&q| s.particles.pos[q][0]).sum::<f64>() / set.len() as f64
+        };
+        let span = |s: &Scene| mean_x(s, &right) - mean_x(s, &left);
+        let span0 = span(&s);
+        let mut rows = Vec::new();
+        // Past the platen's seating and the start-up wave, well inside the elastic range.
+        while rows.len() < 2 || s.reading().platen_strain < 1.6e-3 {
+            for _ in 0..400 {
+                integrate::step(&mut s).unwrap();
+            }
+            let r = s.reading();
+            // Compression positive, as the gauges.
+            let lateral = (span0 - span(&s)) / span0;
+            rows.push([r.stress, r.confining_x, r.axial_strain, lateral]);
+        }
+        assert_eq!(s.particles.id, ids, "storage order kept");
+        assert_eq!(
+            s.cracks_tensile + s.cracks_shear,
+            0,
+            "{scene_name} must stay elastic"
+        );
+        let last = rows.last().unwrap()[0];
+        rows.retain(|r| r[0] >= 0.1 * last && r[0] <= 0.5 * last);
+        assert!(
+            rows.len() >= 10,
+            "{scene_name}: {} rows in the window",
+            rows.len()
+        );
+        rows
+    };
+    let col = |rows: &[[f64; 4]], c: usize| rows.iter().map(|r| r[c]).collect::<Vec<f64>>();
+    let ucs = run("ucs");
+    let e2d = slope(&col(&ucs, 2), &col(&ucs, 0));
+    let nu2d = -slope(&col(&ucs, 2), &col(&ucs, 3));
+    let oed = run("oedometer");
+    let k0 = slope(&col(&oed, 0), &col(&oed, 1));
+    let m = slope(&col(&oed, 2), &col(&oed, 0));
+    let lateral = col(&oed, 3).iter().fold(0.0f64, |a, e| a.max(e.abs()));
+    let axial = col(&oed, 2).last().copied().unwrap();
+    eprintln!(
+        "ucs: E' {e2d:.4e} nu' {nu2d:.4}; oedometer: K0 {k0:.4} (nu' {nu2d:.4}), M {m:.4e} \
+         (E'/(1 - nu'^2) {:.4e}), lateral strain {lateral:.2e} at axial {axial:.2e}",
+        e2d / (1.0 - nu2d * nu2d)
+    );
+    assert!(nu2d > 0.05 && nu2d < 0.6, "nu' {nu2d}");
+    // The walls hold the specimen: its lateral strain is a small share of the axial.
+    assert!(
+        lateral < 0.1 * axial,
+        "lateral {lateral:e}, axial {axial:e}"
+    );
+    let ratio = k0 / nu2d;
+    assert!(ratio > 0.6 && ratio < 1.05, "K0 {k0} against nu' {nu2d}");
+    let m_expected = e2d / (1.0 - nu2d * nu2d);
+    assert!(
+        (m / m_expected - 1.0).abs() < 0.03,
+        "M {m:e} against {m_expected:e}"
+    );
+}
+
 /// Two pairs overlap beyond the limit in one step; the kernel visits the pair that touched at
 /// the last neighbour rebuild first, yet the error names the pair lowest in id order, so that
 /// the message does not depend on the neighbour list's history (as after a resume).

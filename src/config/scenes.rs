@@ -18,6 +18,8 @@ pub enum SceneKind {
     UcsRadialControl,
     /// Uniaxial tension by moving grip particles (fig 2.6b).
     Tension,
+    /// Uniaxial-strain compression in a rigid, lubricated cell: K0 and the constrained modulus.
+    Oedometer,
     /// Brazilian disc between two platens (fig 2.6c).
     Brazilian,
     /// No loading: the specimen is left to itself (relaxation, benchmarks, energy checks).
@@ -129,6 +131,12 @@ pub const SPECS: &[SceneSpec] = &[
     SceneSpec {
         kind: SceneKind::Tension,
         name: "tension",
+        ..ROCK
+    },
+    SceneSpec {
+        kind: SceneKind::Oedometer,
+        name: "oedometer",
+        shapes: &[ShapeKind::Rectangle],
         ..ROCK
     },
     SceneSpec {

@@ -12,6 +12,7 @@ mod biaxial;
 mod brazilian;
 mod hydrofrac_rock;
 mod hydrofrac_sand;
+mod oedometer;
 mod permeability;
 mod relax;
 mod tension;
@@ -89,6 +90,7 @@ pub fn of(kind: SceneKind) -> &'static dyn LabTest {
         SceneKind::Ucs => &ucs::Ucs,
         SceneKind::UcsRadialControl => &ucs_radial_control::UcsRadialControl,
         SceneKind::Tension => &tension::Tension,
+        SceneKind::Oedometer => &oedometer::Oedometer,
         SceneKind::Brazilian => &brazilian::Brazilian,
         SceneKind::Biaxial => &biaxial::Biaxial,
         SceneKind::Permeability => &permeability::Permeability,
