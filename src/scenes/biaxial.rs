@@ -4,7 +4,7 @@
 
 use super::{
     count, load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts,
-    AXIAL_STRAIN, RADIAL_STRAIN, VOLUMETRIC_STRAIN,
+    AXIAL_STRAIN, PLATEN_STRAIN, RADIAL_STRAIN, VOLUMETRIC_STRAIN,
 };
 use crate::config::Pipeline;
 use crate::flow::Flow;
@@ -86,7 +86,7 @@ impl LabTest for Biaxial {
             AXIAL_STRAIN,
             RADIAL_STRAIN,
             VOLUMETRIC_STRAIN,
-            real("platen_strain", "1", |r| r.platen_strain),
+            PLATEN_STRAIN,
             count("loading", |r| f64::from(u8::from(r.loading))),
         ];
         S

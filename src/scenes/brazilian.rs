@@ -1,7 +1,10 @@
 //! Brazilian test (thesis 2.3.2): a disc between two platens, the top one moving down at
 //! `loading.velocity`; indirect tensile stress T = 2F / (pi d).
 
-use super::{load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts};
+use super::{
+    load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts, PLATEN_FORCE,
+    PLATEN_STRAIN,
+};
 use crate::config::{Pipeline, SpecimenParams};
 use crate::flow::Flow;
 use crate::protocol::{measure, platens, Protocol, Reading, Stop};
@@ -40,8 +43,8 @@ impl LabTest for Brazilian {
     fn series(&self) -> &'static [Series] {
         const S: &[Series] = &[
             real("indirect_tensile_stress_pa", "Pa", |r| r.stress),
-            real("platen_strain", "1", |r| r.platen_strain),
-            real("platen_force_n_per_m", "N/m", |r| r.load),
+            PLATEN_STRAIN,
+            PLATEN_FORCE,
         ];
         S
     }

@@ -217,6 +217,10 @@ const VOLUMETRIC_STRAIN: Series = real("volumetric_strain", "1", |r| {
     r.axial_strain + r.radial_strain
 });
 
+/// The platen tests' platen strain (its displacement over the height) and the load on it.
+const PLATEN_STRAIN: Series = real("platen_strain", "1", |r| r.platen_strain);
+const PLATEN_FORCE: Series = real("platen_force_n_per_m", "N/m", |r| r.load);
+
 /// The hydraulic fracturing tests' series: borehole pressure, confining stresses, injecting.
 const HYDROFRAC: [Series; 4] = [
     real("borehole_pressure_pa", "Pa", |r| r.pressure),

@@ -7,7 +7,7 @@
 
 use super::{
     load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts, AXIAL_STRAIN,
-    RADIAL_STRAIN,
+    PLATEN_FORCE, PLATEN_STRAIN, RADIAL_STRAIN,
 };
 use crate::config::Pipeline;
 use crate::flow::Flow;
@@ -75,8 +75,8 @@ impl LabTest for Oedometer {
             real("lateral_stress_pa", "Pa", |r| r.confining_x),
             AXIAL_STRAIN,
             RADIAL_STRAIN,
-            real("platen_strain", "1", |r| r.platen_strain),
-            real("platen_force_n_per_m", "N/m", |r| r.load),
+            PLATEN_STRAIN,
+            PLATEN_FORCE,
         ];
         S
     }

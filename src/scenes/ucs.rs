@@ -3,7 +3,7 @@
 
 use super::{
     load_drop_or_strain_limit, real, LabTest, Numbers, Recorded, Series, Texts, AXIAL_STRAIN,
-    RADIAL_STRAIN, VOLUMETRIC_STRAIN,
+    PLATEN_FORCE, PLATEN_STRAIN, RADIAL_STRAIN, VOLUMETRIC_STRAIN,
 };
 use crate::config::Pipeline;
 use crate::flow::Flow;
@@ -18,8 +18,8 @@ pub(super) const SERIES: [Series; 6] = [
     AXIAL_STRAIN,
     RADIAL_STRAIN,
     VOLUMETRIC_STRAIN,
-    real("platen_strain", "1", |r| r.platen_strain),
-    real("platen_force_n_per_m", "N/m", |r| r.load),
+    PLATEN_STRAIN,
+    PLATEN_FORCE,
 ];
 
 impl LabTest for Ucs {
