@@ -169,8 +169,8 @@ impl Recorded<'_> {
     }
 }
 
-/// The platen tests' end (ucs, tension, brazilian, biaxial once loading): a load drop, or the
-/// platen strain reached `loading.max_strain`.
+/// The platen tests' end (ucs, tension, oedometer, brazilian, biaxial once loading): a load
+/// drop, or the platen strain reached `loading.max_strain`.
 fn load_drop_or_strain_limit(
     proto: &Protocol,
     r: &Reading,

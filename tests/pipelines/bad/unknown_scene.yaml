@@ -1,2 +1,2 @@
-# expect: scene: 'ucsx' is not one of: ucs, ucs_radial_control, tension, brazilian, relax
+# expect: scene: 'ucsx' is not one of: ucs, ucs_radial_control, tension, oedometer, brazilian, relax
 scene: ucsx
