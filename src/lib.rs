@@ -4,7 +4,8 @@
 //! cli -> config -> pack -> scene (asking scenes, one module per laboratory test) -> state /
 //! neighbor / physics -> protocol -> integrate -> run (the loop, and which stages are stale) ->
 //! record (the recorders) -> archive -> analyse and export (which read archives only); sweep and
-//! calibrate run many pipelines as child processes.
+//! calibrate run many pipelines as child processes; stats holds the least-squares fits both sides
+//! share.
 
 pub mod analyse;
 pub mod archive;
@@ -24,5 +25,6 @@ pub mod run;
 pub mod scene;
 pub mod scenes;
 pub mod state;
+pub mod stats;
 pub mod sweep;
 pub mod team;

@@ -299,15 +299,8 @@ pub fn correlation_dimension(
     if fit.len() < 2 {
         return Some((c, f64::NAN));
     }
-    let m = fit.len() as f64;
-    let (sx, sy) = fit.iter().fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
-    let (mx, my) = (sx / m, sy / m);
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for (x, y) in &fit {
-        sxy += (x - mx) * (y - my);
-        sxx += (x - mx) * (x - mx);
-    }
-    Some((c, sxy / sxx))
+    let (x, y): (Vec<f64>, Vec<f64>) = fit.into_iter().unzip();
+    Some((c, crate::stats::slope(&x, &y).unwrap_or(f64::NAN)))
 }
 
 #[cfg(test)]

@@ -69,20 +69,9 @@ pub fn unique_cracks(events: &[Event]) -> Vec<[f64; 2]> {
 /// Principal axes of a point set: the unit axis of largest spread `u` (pointing away from
 /// `origin` on average), and the spread along `u` and across it (max minus min projection).
 fn principal(points: &[[f64; 2]], origin: [f64; 2]) -> ([f64; 2], f64, f64) {
-    let n = points.len() as f64;
-    if points.is_empty() {
+    let Some(([mx, my], theta)) = crate::stats::principal_axis(points) else {
         return ([1.0, 0.0], 0.0, 0.0);
-    }
-    let mx = points.iter().map(|p| p[0]).sum::<f64>() / n;
-    let my = points.iter().map(|p| p[1]).sum::<f64>() / n;
-    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
-    for p in points {
-        let (dx, dy) = (p[0] - mx, p[1] - my);
-        sxx += dx * dx;
-        syy += dy * dy;
-        sxy += dx * dy;
-    }
-    let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    };
     let mut u = [theta.cos(), theta.sin()];
     if (mx - origin[0]) * u[0] + (my - origin[1]) * u[1] < 0.0 {
         u = [-u[0], -u[1]];
@@ -324,19 +313,7 @@ pub struct Curve {
 
 /// Least-squares slope of p against t over rows a..=b.
 fn slope(t: &[f64], p: &[f64], a: usize, b: usize) -> f64 {
-    let n = (b - a + 1) as f64;
-    let mt = t[a..=b].iter().sum::<f64>() / n;
-    let mp = p[a..=b].iter().sum::<f64>() / n;
-    let (mut num, mut den) = (0.0, 0.0);
-    for k in a..=b {
-        num += (t[k] - mt) * (p[k] - mp);
-        den += (t[k] - mt).powi(2);
-    }
-    if den > 0.0 {
-        num / den
-    } else {
-        0.0
-    }
+    crate::stats::slope(&t[a..=b], &p[a..=b]).unwrap_or(0.0)
 }
 
 /// The curve's shape from the rows while injecting. The kink ratio compares least-squares

@@ -113,51 +113,6 @@ mod tests {
     }
 }
 
-/// Orientation of the principal (major) axis of a point cloud [rad] from the x axis, in
-/// (-pi/2, pi/2]: the fracture direction of a set of crack locations. `None` below two points.
-pub fn principal_axis(points: impl Iterator<Item = [f64; 2]>) -> Option<f64> {
-    let pts: Vec<[f64; 2]> = points.collect();
-    if pts.len() < 2 {
-        return None;
-    }
-    let n = pts.len() as f64;
-    let mx = pts.iter().map(|p| p[0]).sum::<f64>() / n;
-    let my = pts.iter().map(|p| p[1]).sum::<f64>() / n;
-    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
-    for p in &pts {
-        let (dx, dy) = (p[0] - mx, p[1] - my);
-        sxx += dx * dx;
-        syy += dy * dy;
-        sxy += dx * dy;
-    }
-    // Major eigenvector of the covariance [[sxx, sxy], [sxy, syy]].
-    let mut a = 0.5 * (2.0 * sxy).atan2(sxx - syy);
-    if a <= -std::f64::consts::FRAC_PI_2 {
-        a += std::f64::consts::PI;
-    }
-    Some(a)
-}
-
-#[cfg(test)]
-mod axis_tests {
-    use super::principal_axis;
-
-    #[test]
-    fn principal_axis_of_a_line_is_its_direction() {
-        for deg in [-60.0f64, 0.0, 15.0, 45.0, 89.0] {
-            let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
-            // A line with a symmetric scatter across it.
-            let pts = (0..40).map(|k| {
-                let t = (k / 2) as f64 - 10.0;
-                let off = if k % 2 == 0 { 0.1 } else { -0.1 };
-                [t * c - off * s, t * s + off * c]
-            });
-            let a = principal_axis(pts).unwrap().to_degrees();
-            assert!((a - deg).abs() < 1e-6, "{a} vs {deg}");
-        }
-    }
-}
-
 /// A decrease of the gauge axial strain after the peak larger than this share of its value at
 /// the peak marks Class II (smaller ones are the gauges' noise).
 pub const CLASS_II_SHARE: f64 = 0.02;

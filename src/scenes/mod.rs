@@ -256,8 +256,8 @@ fn hydrofrac_results(rec: &Recorded, numbers: &mut Numbers) {
             .count();
         numbers.push(("injection_cracks_tensile", tensile as f64));
         numbers.push(("injection_cracks_shear", (cracks.len() - tensile) as f64));
-        if let Some(a) = crate::protocol::measure::principal_axis(cracks.iter().map(|e| [e.x, e.y]))
-        {
+        let pts: Vec<[f64; 2]> = cracks.iter().map(|e| [e.x, e.y]).collect();
+        if let Some((_, a)) = crate::stats::principal_axis(&pts).filter(|_| pts.len() >= 2) {
             numbers.push(("fracture_orientation_deg", a.to_degrees()));
         }
     }

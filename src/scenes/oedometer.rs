@@ -109,7 +109,8 @@ impl LabTest for Oedometer {
         let strain = rec.column("axial_strain");
         let pick = |c: &[f64]| rows.iter().map(|&k| c[k]).collect::<Vec<f64>>();
         let (sy, sx, ey) = (pick(&axial), pick(&lateral), pick(&strain));
-        if let (Some(k0), Some(m)) = (slope(&sy, &sx), slope(&ey, &sy)) {
+        if let (Some(k0), Some(m)) = (crate::stats::slope(&sy, &sx), crate::stats::slope(&ey, &sy))
+        {
             numbers.push(("k0", k0));
             numbers.push(("constrained_modulus_pa", m));
             // Plane strain: K0 = nu/(1 - nu) and M = E (1 - nu)/((1 + nu)(1 - 2 nu)).
@@ -128,19 +129,4 @@ impl LabTest for Oedometer {
                 .to_string(),
         ));
     }
-}
-
-/// Least-squares slope of y on x; `None` with fewer than two distinct x.
-fn slope(x: &[f64], y: &[f64]) -> Option<f64> {
-    let n = x.len() as f64;
-    if x.len() < 2 {
-        return None;
-    }
-    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for (a, b) in x.iter().zip(y) {
-        sxy += (a - mx) * (b - my);
-        sxx += (a - mx) * (a - mx);
-    }
-    (sxx > 0.0).then(|| sxy / sxx)
 }
