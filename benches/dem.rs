@@ -284,7 +284,7 @@ fn main() {
                 if case == "B1dry" {
                     s.flow = None;
                 } else if let Some(f) = &mut s.flow {
-                    f.injecting = true;
+                    f.ledger.injecting = true;
                 }
                 s
             }

@@ -346,7 +346,9 @@ fn w0_for_a_target_permeability_on_the_hexagonal_lattice_is_the_analytic_one() {
         for _ in 0..5000 {
             dempipe::integrate::step(&mut s).expect("step");
             let f = s.flow.as_ref().unwrap();
-            if f.boundary_in > 0.0 && (f.boundary_in - f.boundary_out).abs() < 1e-9 * f.boundary_in
+            if f.ledger.boundary_in > 0.0
+                && (f.ledger.boundary_in - f.ledger.boundary_out).abs()
+                    < 1e-9 * f.ledger.boundary_in
             {
                 return s.reading().permeability;
             }

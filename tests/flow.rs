@@ -115,7 +115,9 @@ fn lattice_permeability_matches_the_analytic_network_conductance() {
     for _ in 0..2000 {
         dempipe::integrate::step(&mut s).expect("step");
         let f = s.flow.as_ref().unwrap();
-        if f.boundary_in > 0.0 && (f.boundary_in - f.boundary_out).abs() < 1e-9 * f.boundary_in {
+        if f.ledger.boundary_in > 0.0
+            && (f.ledger.boundary_in - f.ledger.boundary_out).abs() < 1e-9 * f.ledger.boundary_in
+        {
             steady = true;
             break;
         }
@@ -131,7 +133,7 @@ fn lattice_permeability_matches_the_analytic_network_conductance() {
     for (t, v) in f.topo.tri.iter().enumerate() {
         let x = v.iter().map(|&q| p.pos[q as usize][0]).sum::<f64>() / 3.0;
         if x > lo[0] + 0.25 * (hi[0] - lo[0]) && x < lo[0] + 0.75 * (hi[0] - lo[0]) {
-            let pr = f.pressure[f.tri_domain[t] as usize];
+            let pr = f.dom.pressure[f.dom.tri_domain[t] as usize];
             sx += x;
             sy += pr;
             sxx += x * x;
@@ -141,7 +143,7 @@ fn lattice_permeability_matches_the_analytic_network_conductance() {
     }
     let slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
     let rows_height = (ny - 1) as f64 * 3f64.sqrt() * R;
-    let q = 0.5 * (f.boundary_in + f.boundary_out);
+    let q = 0.5 * (f.ledger.boundary_in + f.ledger.boundary_out);
     let k = 1e-3 * q / rows_height / slope.abs();
     let err = (k - k_exact).abs() / k_exact;
     assert!(
@@ -174,7 +176,7 @@ fn mass_balance_is_exact_across_network_rebuilds() {
     prm.max_pressure = f64::INFINITY;
     let contacts = Contacts::default();
     let mut f = Flow::build(prm, &p, None, &contacts, 0);
-    f.injecting = true;
+    f.ledger.injecting = true;
     let stored0 = f.stored();
     let mut rng = Lcg(7);
     let mut builds = 0u64;
@@ -192,15 +194,15 @@ fn mass_balance_is_exact_across_network_rebuilds() {
         }
         f.step(&p, None, &contacts, builds, dt, step, 1, 0)
             .expect("flow step");
-        let lhs = f.injected - f.drained;
+        let lhs = f.ledger.injected - f.ledger.drained;
         let rhs = f.stored() - stored0;
-        let scale = f.injected.max(stored0);
+        let scale = f.ledger.injected.max(stored0);
         assert!(
             (lhs - rhs).abs() <= 1e-9 * scale,
             "step {step}: injected - drained = {lhs:e}, stored change = {rhs:e}"
         );
-        regroups = f.domain_rebuilds;
-        retri = f.retriangulations;
+        regroups = f.counters.domain_rebuilds;
+        retri = f.counters.retriangulations;
     }
     assert!(
         regroups + retri > 10 && retri > 1,
@@ -219,8 +221,8 @@ fn an_unsaturated_domain_keeps_zero_pressure_until_full() {
     prm.injection = Some(Injection::FlowRate(2e-5));
     let contacts = Contacts::default();
     let mut f = Flow::build(prm, &p, None, &contacts, 0);
-    f.injecting = true;
-    let src = f.tri_domain[f.source_tri as usize] as usize;
+    f.ledger.injecting = true;
+    let src = f.dom.tri_domain[f.dom.source_tri as usize] as usize;
     let mut filled = 0;
     let mut was_dry = vec![false; f.domains()];
     for step in 0..3000u64 {
@@ -230,12 +232,15 @@ fn an_unsaturated_domain_keeps_zero_pressure_until_full() {
             if d == src {
                 continue;
             }
-            let s = f.fluid[d] / f.capacity[d];
+            let s = f.dom.fluid[d] / f.dom.capacity[d];
             if s < 1.0 - 1e-12 {
-                assert_eq!(f.pressure[d], 0.0, "domain {d} at S = {s} has pressure");
+                assert_eq!(f.dom.pressure[d], 0.0, "domain {d} at S = {s} has pressure");
                 *dry = true;
             } else if s > 1.0 + 1e-9 {
-                assert!(f.pressure[d] > 0.0, "domain {d} at S = {s} has no pressure");
+                assert!(
+                    f.dom.pressure[d] > 0.0,
+                    "domain {d} at S = {s} has no pressure"
+                );
                 if *dry {
                     filled += 1;
                     *dry = false;
@@ -248,7 +253,7 @@ fn an_unsaturated_domain_keeps_zero_pressure_until_full() {
         "only {filled} domains went from dry to pressurized (borehole {:e} Pa, {} saturated, injected {:e})",
         f.borehole_pressure(),
         f.saturated(),
-        f.injected
+        f.ledger.injected
     );
     assert!(f.borehole_pressure() > 0.0);
 }
@@ -275,14 +280,14 @@ fn borehole_history(
     prm.injection = Some(Injection::PressureRate(1e9));
     let contacts = Contacts::default();
     let mut f = Flow::build(prm, &p, None, &contacts, 0);
-    f.injecting = true;
+    f.ledger.injecting = true;
     let mut h = Vec::new();
     for step in 0..steps {
         f.step(&p, None, &contacts, 0, dt, step, 1, 0)
             .map_err(|e| e.to_string())?;
         h.push(f.borehole_pressure());
     }
-    Ok((h, f.substeps))
+    Ok((h, f.counters.substeps))
 }
 
 #[test]
@@ -367,7 +372,7 @@ fn uniform_pressure_in_a_ring_gives_zero_net_force_and_the_hoop_load() {
     let mut f = Flow::build(prm, &p, b.as_ref(), &Contacts::default(), 0);
     assert_eq!(f.domains(), 1, "the ring's inside is one domain");
     let pr = 5e6;
-    f.pressure[0] = pr;
+    f.dom.pressure[0] = pr;
     f.apply_forces(&mut p);
     let net = p
         .force
@@ -453,11 +458,11 @@ fn skipping_dry_edges_and_bonded_pairs_changes_nothing() {
             b.borehole_pressure().to_bits(),
             "step {step}"
         );
-        assert_eq!(a.fluid, b.fluid, "step {step}");
-        assert_eq!(a.flow_rate, b.flow_rate, "step {step}");
+        assert_eq!(a.dom.fluid, b.dom.fluid, "step {step}");
+        assert_eq!(a.edges.flow_rate, b.edges.flow_rate, "step {step}");
         assert_eq!(lazy.particles.pos, full.particles.pos, "step {step}");
         peak = peak.max(a.borehole_pressure());
-        let flowing = a.flow_rate.iter().filter(|&&q| q != 0.0).count();
+        let flowing = a.edges.flow_rate.iter().filter(|&&q| q != 0.0).count();
         if flowing > 0 && 4 * flowing < a.topo.edge.len() {
             partial_steps += 1;
         }
@@ -468,7 +473,7 @@ fn skipping_dry_edges_and_bonded_pairs_changes_nothing() {
     let f = lazy.flow.as_ref().unwrap();
     let cracks = lazy.cracks_tensile + lazy.cracks_shear;
     assert!(cracks >= 20, "{cracks} cracks, peak {peak:e} Pa");
-    assert!(f.domain_rebuilds > 0, "no regrouping");
+    assert!(f.counters.domain_rebuilds > 0, "no regrouping");
     assert!(
         partial_steps > 1000,
         "{partial_steps} steps with a partly wet network"
@@ -486,11 +491,11 @@ fn skipping_dry_edges_and_bonded_pairs_changes_nothing() {
         let d = [p.pos[j][0] - p.pos[i][0], p.pos[j][1] - p.pos[i][1]];
         let gap = (d[0] * d[0] + d[1] * d[1]).sqrt() - p.radius[i] - p.radius[j];
         assert_eq!(
-            f.channel[e],
+            f.edges.channel[e],
             intact || gap < f.params.gap_max,
             "edge {e} ({i}, {j})"
         );
-        if k.is_some() && !intact && !f.channel[e] {
+        if k.is_some() && !intact && !f.edges.channel[e] {
             broken_channels += 1;
         }
     }

@@ -134,10 +134,10 @@ fn assert_flow_only_through_slit(s: &Scene) {
     let casing = s.protocol.casing.as_ref().unwrap();
     let slit = casing.slit_pair();
     let is_casing = |q: u32| s.particles.group[q as usize] == group::CASING;
-    let bore = f.tri_domain[f.source_tri as usize];
+    let bore = f.dom.tri_domain[f.dom.source_tri as usize];
     let mut slit_channels = 0;
     for (e, &[i, j]) in f.topo.edge.iter().enumerate() {
-        if !f.channel[e] {
+        if !f.edges.channel[e] {
             continue;
         }
         if is_casing(i) || is_casing(j) {
@@ -155,11 +155,11 @@ fn assert_flow_only_through_slit(s: &Scene) {
         }
         let t = f.topo.edge_tri[e];
         let sides = [
-            f.tri_domain[t[0] as usize],
+            f.dom.tri_domain[t[0] as usize],
             if t[1] == u32::MAX {
                 u32::MAX
             } else {
-                f.tri_domain[t[1] as usize]
+                f.dom.tri_domain[t[1] as usize]
             },
         ];
         if sides.contains(&bore) && sides[0] != sides[1] {

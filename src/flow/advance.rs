@@ -6,8 +6,10 @@ use super::*;
 impl Flow {
     /// Injection into each domain this step [m^2/s].
     pub(super) fn injection_domain(&self) -> Option<usize> {
-        (self.injecting && self.source_tri != OUTSIDE && self.injection_rate > 0.0)
-            .then(|| self.tri_domain[self.source_tri as usize] as usize)
+        (self.ledger.injecting
+            && self.dom.source_tri != OUTSIDE
+            && self.ledger.injection_rate > 0.0)
+            .then(|| self.dom.tri_domain[self.dom.source_tri as usize] as usize)
     }
 
     /// The explicit stability limit V / (Kf sum C) over free domains [s].
@@ -15,11 +17,11 @@ impl Flow {
         let n = self.domains();
         let mut csum = vec![0.0f64; n];
         for e in 0..self.topo.edge.len() {
-            let c = self.conductance[e];
+            let c = self.edges.conductance[e];
             if c == 0.0 {
                 continue;
             }
-            let [da, db] = self.edge_dom[e];
+            let [da, db] = self.dom.edge_dom[e];
             let da = da as usize;
             if db == OUTSIDE {
                 if self.params.sides[self.topo.edge_side[e] as usize].is_some() {
@@ -35,8 +37,8 @@ impl Flow {
         }
         let kf = self.params.bulk_modulus;
         (0..n)
-            .filter(|&d| self.held[d].is_nan() && csum[d] > 0.0)
-            .map(|d| self.volume[d] / (kf * csum[d]))
+            .filter(|&d| self.dom.held[d].is_nan() && csum[d] > 0.0)
+            .map(|d| self.dom.volume[d] / (kf * csum[d]))
             .fold(f64::INFINITY, f64::min)
     }
 
@@ -45,43 +47,43 @@ impl Flow {
     pub(super) fn move_fluid(&mut self, h: f64) {
         let mut bin = 0.0;
         let mut bout = 0.0;
-        for &e in &self.moved {
-            self.flow_rate[e as usize] = 0.0;
+        for &e in &self.edges.moved {
+            self.edges.flow_rate[e as usize] = 0.0;
         }
-        for &e in &self.wet {
+        for &e in &self.edges.wet {
             let e = e as usize;
-            let c = self.conductance[e];
+            let c = self.edges.conductance[e];
             if c == 0.0 {
-                self.flow_rate[e] = 0.0;
+                self.edges.flow_rate[e] = 0.0;
                 continue;
             }
-            let [da, db] = self.edge_dom[e];
+            let [da, db] = self.dom.edge_dom[e];
             let da = da as usize;
             let (pb, db) = if db == OUTSIDE {
                 match self.params.sides[self.topo.edge_side[e] as usize] {
                     Some(ps) => (ps, usize::MAX),
                     None => {
-                        self.flow_rate[e] = 0.0;
+                        self.edges.flow_rate[e] = 0.0;
                         continue;
                     }
                 }
             } else {
                 let db = db as usize;
                 if db == da {
-                    self.flow_rate[e] = 0.0;
+                    self.edges.flow_rate[e] = 0.0;
                     continue;
                 }
-                (self.flux_p[db], db)
+                (self.solver.flux_p[db], db)
             };
-            let q = c * (self.flux_p[da] - pb);
-            self.flow_rate[e] = q;
-            let a_free = self.held[da].is_nan();
-            let b_free = db != usize::MAX && self.held[db].is_nan();
+            let q = c * (self.solver.flux_p[da] - pb);
+            self.edges.flow_rate[e] = q;
+            let a_free = self.dom.held[da].is_nan();
+            let b_free = db != usize::MAX && self.dom.held[db].is_nan();
             if a_free {
-                self.fluid[da] -= q * h;
+                self.dom.fluid[da] -= q * h;
             }
             if b_free {
-                self.fluid[db] += q * h;
+                self.dom.fluid[db] += q * h;
             }
             // Flow between the store and a held boundary or held domain.
             match (a_free, b_free) {
@@ -91,7 +93,7 @@ impl Flow {
                     } else {
                         bin -= q;
                     }
-                    self.drained += q * h;
+                    self.ledger.drained += q * h;
                 }
                 (false, true) => {
                     if q < 0.0 {
@@ -99,22 +101,22 @@ impl Flow {
                     } else {
                         bin += q;
                     }
-                    self.drained -= q * h;
+                    self.ledger.drained -= q * h;
                 }
                 _ => {}
             }
         }
-        self.moved.clone_from(&self.wet);
+        self.edges.moved.clone_from(&self.edges.wet);
         if let Some(d) = self.injection_domain() {
-            if self.held[d].is_nan() {
-                self.fluid[d] += self.injection_rate * h;
+            if self.dom.held[d].is_nan() {
+                self.dom.fluid[d] += self.ledger.injection_rate * h;
             } else {
-                self.drained += self.injection_rate * h;
+                self.ledger.drained += self.ledger.injection_rate * h;
             }
-            self.injected += self.injection_rate * h;
+            self.ledger.injected += self.ledger.injection_rate * h;
         }
-        self.boundary_in = bin;
-        self.boundary_out = bout;
+        self.ledger.boundary_in = bin;
+        self.ledger.boundary_out = bout;
     }
 
     pub(super) fn explicit(&mut self, dt: f64) {
@@ -128,10 +130,10 @@ impl Flow {
         } else {
             1
         };
-        self.substeps = n;
+        self.counters.substeps = n;
         let h = dt / n as f64;
         for _ in 0..n {
-            self.flux_p.clone_from(&self.pressure);
+            self.solver.flux_p.clone_from(&self.dom.pressure);
             self.move_fluid(h);
             self.derive_pressures();
         }
@@ -143,68 +145,75 @@ impl Flow {
         let inj = self.injection_domain();
         // Candidates: the live free domains that are saturated or pressurized (ascending). The
         // rest stay at zero pressure this step.
-        self.active.resize(n, false);
-        self.row_of.resize(n, NO_INDEX);
-        let mut cand = std::mem::take(&mut self.cand);
+        self.solver.active.resize(n, false);
+        self.solver.row_of.resize(n, NO_INDEX);
+        let mut cand = std::mem::take(&mut self.solver.cand);
         cand.clear();
-        for &d in &self.live_list {
+        for &d in &self.dom.live_list {
             let d = d as usize;
             let extra = if Some(d) == inj {
-                dt * self.injection_rate
+                dt * self.ledger.injection_rate
             } else {
                 0.0
             };
-            if self.held[d].is_nan()
-                && (self.fluid[d] + extra > self.capacity[d].max(0.0) || self.pressure[d] > 0.0)
+            if self.dom.held[d].is_nan()
+                && (self.dom.fluid[d] + extra > self.dom.capacity[d].max(0.0)
+                    || self.dom.pressure[d] > 0.0)
             {
                 cand.push(d as u32);
-                self.active[d] = true;
+                self.solver.active[d] = true;
             }
         }
-        let mut active = std::mem::take(&mut self.active);
+        let mut active = std::mem::take(&mut self.solver.active);
         for _pass in 0..if cand.is_empty() { 0 } else { 8 } {
             let mut rows = 0u32;
             for &d in &cand {
                 let d = d as usize;
-                self.row_of[d] = if active[d] {
+                self.solver.row_of[d] = if active[d] {
                     rows += 1;
                     rows - 1
                 } else {
                     NO_INDEX
                 };
             }
-            self.sys.clear(rows as usize);
-            self.x.clear();
+            self.solver.sys.clear(rows as usize);
+            self.solver.x.clear();
             for &d in &cand {
                 let d = d as usize;
                 if active[d] {
-                    let r = self.row_of[d] as usize;
-                    self.sys.diag[r] = self.volume[d] / kf;
-                    self.sys.rhs[r] = self.fluid[d] - self.capacity[d].max(0.0)
+                    let r = self.solver.row_of[d] as usize;
+                    self.solver.sys.diag[r] = self.dom.volume[d] / kf;
+                    self.solver.sys.rhs[r] = self.dom.fluid[d] - self.dom.capacity[d].max(0.0)
                         + if Some(d) == inj {
-                            dt * self.injection_rate
+                            dt * self.ledger.injection_rate
                         } else {
                             0.0
                         };
-                    self.x.push(self.pressure[d]);
+                    self.solver.x.push(self.dom.pressure[d]);
                 }
             }
-            let known = |s: &Self, d: usize| if s.held[d].is_nan() { 0.0 } else { s.held[d] };
-            for &e in &self.wet {
+            let known = |s: &Self, d: usize| {
+                if s.dom.held[d].is_nan() {
+                    0.0
+                } else {
+                    s.dom.held[d]
+                }
+            };
+            for &e in &self.edges.wet {
                 let e = e as usize;
-                let c = self.conductance[e];
+                let c = self.edges.conductance[e];
                 if c == 0.0 {
                     continue;
                 }
                 let g = dt * c;
-                let [da, db] = self.edge_dom[e];
+                let [da, db] = self.dom.edge_dom[e];
                 let da = da as usize;
                 if db == OUTSIDE {
                     if let Some(ps) = self.params.sides[self.topo.edge_side[e] as usize] {
                         if active[da] {
-                            let r = self.row_of[da] as usize;
-                            self.sys.diag[r] += g;
-                            self.sys.rhs[r] += g * ps;
+                            let r = self.solver.row_of[da] as usize;
+                            self.solver.sys.diag[r] += g;
+                            self.solver.sys.rhs[r] += g * ps;
                         }
                     }
                     continue;
@@ -215,56 +224,60 @@ impl Flow {
                 }
                 match (active[da], active[db]) {
                     (true, true) => {
-                        let (ra, rb) = (self.row_of[da], self.row_of[db]);
-                        self.sys.diag[ra as usize] += g;
-                        self.sys.diag[rb as usize] += g;
-                        self.sys.links.push((ra, rb, g));
+                        let (ra, rb) = (self.solver.row_of[da], self.solver.row_of[db]);
+                        self.solver.sys.diag[ra as usize] += g;
+                        self.solver.sys.diag[rb as usize] += g;
+                        self.solver.sys.links.push((ra, rb, g));
                     }
                     (true, false) => {
-                        let r = self.row_of[da] as usize;
-                        self.sys.diag[r] += g;
-                        self.sys.rhs[r] += g * known(self, db);
+                        let r = self.solver.row_of[da] as usize;
+                        self.solver.sys.diag[r] += g;
+                        self.solver.sys.rhs[r] += g * known(self, db);
                     }
                     (false, true) => {
-                        let r = self.row_of[db] as usize;
-                        self.sys.diag[r] += g;
-                        self.sys.rhs[r] += g * known(self, da);
+                        let r = self.solver.row_of[db] as usize;
+                        self.solver.sys.diag[r] += g;
+                        self.solver.sys.rhs[r] += g * known(self, da);
                     }
                     (false, false) => {}
                 }
             }
-            let mut x = std::mem::take(&mut self.x);
-            let st = self.sys.solve(&mut x, self.params.tolerance, 10_000);
-            self.solver_iterations += st.iterations as u64;
+            let mut x = std::mem::take(&mut self.solver.x);
+            let st = self.solver.sys.solve(&mut x, self.params.tolerance, 10_000);
+            self.counters.solver_iterations += st.iterations as u64;
             let mut dropped = false;
             for &d in &cand {
                 let d = d as usize;
-                if active[d] && x[self.row_of[d] as usize] < 0.0 {
+                if active[d] && x[self.solver.row_of[d] as usize] < 0.0 {
                     active[d] = false;
                     dropped = true;
                 }
             }
-            self.x = x;
+            self.solver.x = x;
             if !dropped {
                 break;
             }
         }
         // Flow pressures: held domains at their pressure, candidates at the solution, the rest
         // at zero (kept between steps; only the last candidates need resetting).
-        if self.flux_stale || self.flux_p.len() != n {
-            self.flux_p.clear();
-            self.flux_p
-                .extend(self.held.iter().map(|&h| if h.is_nan() { 0.0 } else { h }));
-            self.flux_stale = false;
+        if self.solver.flux_stale || self.solver.flux_p.len() != n {
+            self.solver.flux_p.clear();
+            self.solver.flux_p.extend(
+                self.dom
+                    .held
+                    .iter()
+                    .map(|&h| if h.is_nan() { 0.0 } else { h }),
+            );
+            self.solver.flux_stale = false;
         } else {
-            for &d in &self.flux_set {
-                self.flux_p[d as usize] = 0.0;
+            for &d in &self.solver.flux_set {
+                self.solver.flux_p[d as usize] = 0.0;
             }
         }
         for &d in &cand {
             let d = d as usize;
-            self.flux_p[d] = if active[d] {
-                self.x[self.row_of[d] as usize].max(0.0)
+            self.solver.flux_p[d] = if active[d] {
+                self.solver.x[self.solver.row_of[d] as usize].max(0.0)
             } else {
                 0.0
             };
@@ -272,10 +285,10 @@ impl Flow {
         for &d in &cand {
             active[d as usize] = false;
         }
-        self.active = active;
-        self.flux_set.clone_from(&cand);
-        self.cand = cand;
-        self.substeps = 1;
+        self.solver.active = active;
+        self.solver.flux_set.clone_from(&cand);
+        self.solver.cand = cand;
+        self.counters.substeps = 1;
         self.move_fluid(dt);
         self.derive_pressures();
     }
@@ -283,7 +296,8 @@ impl Flow {
     /// A domain whose pressure is not finite or above `max_pressure`.
     pub(super) fn unstable(&self) -> Option<usize> {
         let limit = self.params.max_pressure;
-        (0..self.domains()).find(|&d| !(self.pressure[d].is_finite() && self.pressure[d] <= limit))
+        (0..self.domains())
+            .find(|&d| !(self.dom.pressure[d].is_finite() && self.dom.pressure[d] <= limit))
     }
 
     pub(super) fn check(&self, p: &Particles, dt: f64, step: u64) -> Result<(), FlowError> {
@@ -294,12 +308,12 @@ impl Flow {
             None
         };
         if let Some(d) = bad {
-            let t = self.topo.tri[self.dom_tri[self.dom_offset[d] as usize] as usize];
+            let t = self.topo.tri[self.dom.dom_tri[self.dom.dom_offset[d] as usize] as usize];
             let x = p.pos[t[0] as usize];
             return Err(FlowError {
                 step,
                 domain: d,
-                pressure: self.pressure[d],
+                pressure: self.dom.pressure[d],
                 x: x[0],
                 y: x[1],
                 limit,
@@ -307,7 +321,7 @@ impl Flow {
                     FluidSolver::Explicit => "explicit",
                     FluidSolver::Implicit => "implicit",
                 },
-                substep: dt / self.substeps as f64,
+                substep: dt / self.counters.substeps as f64,
                 stable: self.explicit_limit(),
             });
         }

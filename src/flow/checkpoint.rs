@@ -7,7 +7,7 @@
 //! and the restored mechanics; the lazy paths give the same bits as a fresh evaluation (tested
 //! in `tests/flow.rs`).
 
-use super::{network, Flow};
+use super::{network, Domains, Edges, Flow, Ledger};
 pub use crate::archive::checkpoint::FlowState;
 use crate::state::{Bonds, Contacts, Particles, NO_INDEX};
 
@@ -29,7 +29,7 @@ macro_rules! columns {
     };
 }
 
-impl Flow {
+impl Edges {
     // Per edge: reference gap [m], aperture [m], conductance [m^2/(Pa s)], flow rate [m^2/s].
     columns!(
         edge_columns,
@@ -37,6 +37,9 @@ impl Flow {
         [Vec<f64>; 4],
         [gap_ref, aperture, conductance, flow_rate]
     );
+}
+
+impl Domains {
     // Per domain: volume, capacity, fluid [m^2], pressure, held pressure [Pa].
     columns!(
         domain_columns,
@@ -44,6 +47,9 @@ impl Flow {
         [Vec<f64>; 5],
         [volume, capacity, fluid, pressure, held]
     );
+}
+
+impl Ledger {
     // Injected, drained [m^2], boundary in, out, injection rate [m^2/s], borehole volume [m^2].
     columns!(
         scalars,
@@ -66,7 +72,7 @@ impl Flow {
         let ne = self.topo.edge.len();
         let value = |v: &[f64], e: usize| v.get(e).copied().unwrap_or(0.0);
         let flag = |v: &[bool], e: usize, bit: u8| if v.get(e) == Some(&true) { bit } else { 0 };
-        let [gap, rest @ ..] = self.edge_columns();
+        let [gap, rest @ ..] = self.edges.edge_columns();
         FlowState {
             tri_ref: self.tri_ref.clone(),
             edge_values: (0..ne)
@@ -80,29 +86,29 @@ impl Flow {
                 .collect(),
             edge_flags: (0..ne)
                 .map(|e| {
-                    flag(&self.forced_open, e, FORCED)
-                        | flag(&self.open, e, OPEN)
-                        | flag(&self.channel, e, CHANNEL)
+                    flag(&self.edges.forced_open, e, FORCED)
+                        | flag(&self.edges.open, e, OPEN)
+                        | flag(&self.edges.channel, e, CHANNEL)
                 })
                 .collect(),
-            edge_kind: self.edge_kind.clone(),
-            moved: self.moved.clone(),
-            tri_domain: self.tri_domain.clone(),
+            edge_kind: self.edges.edge_kind.clone(),
+            moved: self.edges.moved.clone(),
+            tri_domain: self.dom.tri_domain.clone(),
             domain_values: (0..self.domains())
-                .map(|d| self.domain_columns().map(|c| c[d]))
+                .map(|d| self.dom.domain_columns().map(|c| c[d]))
                 .collect(),
-            flux_p: self.flux_p.clone(),
-            flux_set: self.flux_set.clone(),
-            scalars: self.scalars().map(|x| *x),
+            flux_p: self.solver.flux_p.clone(),
+            flux_set: self.solver.flux_set.clone(),
+            scalars: self.ledger.scalars().map(|x| *x),
             counts: [
-                self.source_tri as u64,
-                self.injecting as u64,
-                self.neighbor_builds_seen,
-                self.domain_rebuilds,
-                self.retriangulations,
-                self.solver_iterations,
-                self.substeps as u64,
-                self.flux_stale as u64,
+                self.dom.source_tri as u64,
+                self.ledger.injecting as u64,
+                self.counters.neighbor_builds_seen,
+                self.counters.domain_rebuilds,
+                self.counters.retriangulations,
+                self.counters.solver_iterations,
+                self.counters.substeps as u64,
+                self.solver.flux_stale as u64,
             ],
         }
     }
@@ -141,39 +147,39 @@ impl Flow {
         self.topo = topo;
         self.locate = locate;
         self.tri_ref.clone_from(&st.tri_ref);
-        for (k, c) in self.edge_columns_mut().into_iter().enumerate() {
+        for (k, c) in self.edges.edge_columns_mut().into_iter().enumerate() {
             *c = st.edge_values.iter().map(|v| v[k]).collect();
         }
         let bit = |b: u8| st.edge_flags.iter().map(|f| f & b != 0).collect::<Vec<_>>();
-        self.forced_open = bit(FORCED);
-        self.open = bit(OPEN);
-        self.channel = bit(CHANNEL);
-        self.edge_kind.clone_from(&st.edge_kind);
-        self.moved.clone_from(&st.moved);
+        self.edges.forced_open = bit(FORCED);
+        self.edges.open = bit(OPEN);
+        self.edges.channel = bit(CHANNEL);
+        self.edges.edge_kind.clone_from(&st.edge_kind);
+        self.edges.moved.clone_from(&st.moved);
         // Edge maps and classes from the restored contacts; the next step classes afresh.
         self.attach(p, bonds, contacts);
         self.update_areas(p);
         self.set_domains(st.tri_domain.clone(), nd, p);
-        self.source_tri = st.counts[0] as u32;
-        for (k, c) in self.domain_columns_mut().into_iter().enumerate() {
+        self.dom.source_tri = st.counts[0] as u32;
+        for (k, c) in self.dom.domain_columns_mut().into_iter().enumerate() {
             *c = st.domain_values.iter().map(|v| v[k]).collect();
         }
-        self.flux_p.clone_from(&st.flux_p);
-        self.flux_set.clone_from(&st.flux_set);
-        self.flux_stale = st.counts[7] != 0;
-        self.live = vec![false; nd];
-        self.live_list.clear();
-        self.active = vec![false; nd];
-        self.row_of = vec![NO_INDEX; nd];
-        for (x, v) in self.scalars_mut().into_iter().zip(st.scalars) {
+        self.solver.flux_p.clone_from(&st.flux_p);
+        self.solver.flux_set.clone_from(&st.flux_set);
+        self.solver.flux_stale = st.counts[7] != 0;
+        self.dom.live = vec![false; nd];
+        self.dom.live_list.clear();
+        self.solver.active = vec![false; nd];
+        self.solver.row_of = vec![NO_INDEX; nd];
+        for (x, v) in self.ledger.scalars_mut().into_iter().zip(st.scalars) {
             *x = v;
         }
-        self.injecting = st.counts[1] != 0;
-        self.neighbor_builds_seen = st.counts[2];
-        self.domain_rebuilds = st.counts[3];
-        self.retriangulations = st.counts[4];
-        self.solver_iterations = st.counts[5];
-        self.substeps = st.counts[6] as u32;
+        self.ledger.injecting = st.counts[1] != 0;
+        self.counters.neighbor_builds_seen = st.counts[2];
+        self.counters.domain_rebuilds = st.counts[3];
+        self.counters.retriangulations = st.counts[4];
+        self.counters.solver_iterations = st.counts[5];
+        self.counters.substeps = st.counts[6] as u32;
         Ok(())
     }
 }

@@ -6,9 +6,9 @@ use super::*;
 impl Flow {
     /// Install a grouping: domain of each triangle, CSR of triangles, held pressures, volumes.
     pub(super) fn set_domains(&mut self, dom: Vec<u32>, n: usize, p: &Particles) {
-        self.tri_domain = dom;
-        self.flux_stale = true;
-        self.edge_dom = self
+        self.dom.tri_domain = dom;
+        self.solver.flux_stale = true;
+        self.dom.edge_dom = self
             .topo
             .edge_tri
             .iter()
@@ -16,50 +16,51 @@ impl Flow {
                 let b = if t[1] == OUTSIDE {
                     OUTSIDE
                 } else {
-                    self.tri_domain[t[1] as usize]
+                    self.dom.tri_domain[t[1] as usize]
                 };
-                [self.tri_domain[t[0] as usize], b]
+                [self.dom.tri_domain[t[0] as usize], b]
             })
             .collect();
         let mut offset = vec![0u32; n + 1];
-        for &d in &self.tri_domain {
+        for &d in &self.dom.tri_domain {
             offset[d as usize + 1] += 1;
         }
         for d in 0..n {
             offset[d + 1] += offset[d];
         }
         let mut fill = offset.clone();
-        let mut list = vec![0u32; self.tri_domain.len()];
-        for (t, &d) in self.tri_domain.iter().enumerate() {
+        let mut list = vec![0u32; self.dom.tri_domain.len()];
+        for (t, &d) in self.dom.tri_domain.iter().enumerate() {
             list[fill[d as usize] as usize] = t as u32;
             fill[d as usize] += 1;
         }
-        self.dom_offset = offset;
-        self.dom_tri = list;
+        self.dom.dom_offset = offset;
+        self.dom.dom_tri = list;
         // A domain open to the outside across a held side takes that side's pressure.
-        self.held = vec![f64::NAN; n];
+        self.dom.held = vec![f64::NAN; n];
         for e in 0..self.topo.edge.len() {
             let side = self.topo.edge_side[e];
-            if side != INTERIOR && self.open[e] {
+            if side != INTERIOR && self.edges.open[e] {
                 if let Some(ps) = self.params.sides[side as usize] {
-                    let d = self.tri_domain[self.topo.edge_tri[e][0] as usize] as usize;
-                    if self.held[d].is_nan() {
-                        self.held[d] = ps;
+                    let d = self.dom.tri_domain[self.topo.edge_tri[e][0] as usize] as usize;
+                    if self.dom.held[d].is_nan() {
+                        self.dom.held[d] = ps;
                     }
                 }
             }
         }
-        self.volume = (0..n)
+        self.dom.volume = (0..n)
             .map(|d| {
-                self.dom_tri[self.dom_offset[d] as usize..self.dom_offset[d + 1] as usize]
+                self.dom.dom_tri
+                    [self.dom.dom_offset[d] as usize..self.dom.dom_offset[d + 1] as usize]
                     .iter()
-                    .map(|&t| self.tri_area[t as usize].max(0.0))
+                    .map(|&t| self.dom.tri_area[t as usize].max(0.0))
                     .sum()
             })
             .collect();
         if let Some(x) = self.params.source {
-            if self.source_tri == OUTSIDE {
-                self.source_tri = self.topo.containing(&p.pos, x).unwrap_or(OUTSIDE);
+            if self.dom.source_tri == OUTSIDE {
+                self.dom.source_tri = self.topo.containing(&p.pos, x).unwrap_or(OUTSIDE);
             }
         }
     }
@@ -73,20 +74,20 @@ impl Flow {
         };
         let kf = self.params.bulk_modulus;
         for t in 0..nt {
-            let d = self.tri_domain[t] as usize;
-            let a = self.tri_area[t].max(0.0);
-            if self.held[d].is_nan() {
+            let d = self.dom.tri_domain[t] as usize;
+            let a = self.dom.tri_area[t].max(0.0);
+            if self.dom.held[d].is_nan() {
                 // A domain whose triangles all turned over has no area to split by: equal parts.
-                let frac = if self.volume[d] > 0.0 {
-                    a / self.volume[d]
+                let frac = if self.dom.volume[d] > 0.0 {
+                    a / self.dom.volume[d]
                 } else {
-                    1.0 / (self.dom_offset[d + 1] - self.dom_offset[d]) as f64
+                    1.0 / (self.dom.dom_offset[d + 1] - self.dom.dom_offset[d]) as f64
                 };
-                sh.fluid[t] = self.fluid[d] * frac;
-                sh.capacity[t] = self.capacity[d] * frac;
+                sh.fluid[t] = self.dom.fluid[d] * frac;
+                sh.capacity[t] = self.dom.capacity[d] * frac;
             } else {
                 sh.capacity[t] = self.params.porosity * a;
-                sh.fluid[t] = sh.capacity[t] + self.held[d] * a / kf;
+                sh.fluid[t] = sh.capacity[t] + self.dom.held[d] * a / kf;
             }
         }
         sh
@@ -95,33 +96,34 @@ impl Flow {
     /// Sum triangle shares into the current domains; fluid entering held domains leaves the store.
     pub(super) fn fill(&mut self, sh: &Shares) {
         let n = self.domains();
-        self.fluid = vec![0.0; n];
-        self.capacity = vec![0.0; n];
+        self.dom.fluid = vec![0.0; n];
+        self.dom.capacity = vec![0.0; n];
         for t in 0..self.topo.tri.len() {
-            let d = self.tri_domain[t] as usize;
-            if self.held[d].is_nan() {
-                self.fluid[d] += sh.fluid[t];
-                self.capacity[d] += sh.capacity[t];
+            let d = self.dom.tri_domain[t] as usize;
+            if self.dom.held[d].is_nan() {
+                self.dom.fluid[d] += sh.fluid[t];
+                self.dom.capacity[d] += sh.capacity[t];
             } else {
-                self.drained += sh.fluid[t];
+                self.ledger.drained += sh.fluid[t];
             }
         }
         for d in 0..n {
-            if !self.held[d].is_nan() {
-                let v = self.volume[d];
-                self.capacity[d] = self.params.porosity * v;
-                self.fluid[d] = self.capacity[d] + self.held[d] * v / self.params.bulk_modulus;
+            if !self.dom.held[d].is_nan() {
+                let v = self.dom.volume[d];
+                self.dom.capacity[d] = self.params.porosity * v;
+                self.dom.fluid[d] =
+                    self.dom.capacity[d] + self.dom.held[d] * v / self.params.bulk_modulus;
             }
         }
-        self.pressure.resize(n, 0.0);
+        self.dom.pressure.resize(n, 0.0);
     }
 
     /// Shares of held domains re-enter the store before a regrouping (they are counted out
     /// again by `fill` if they stay held).
     pub(super) fn release_held(&mut self, sh: &Shares) {
         for t in 0..self.topo.tri.len() {
-            if !self.held[self.tri_domain[t] as usize].is_nan() {
-                self.drained -= sh.fluid[t];
+            if !self.dom.held[self.dom.tri_domain[t] as usize].is_nan() {
+                self.ledger.drained -= sh.fluid[t];
             }
         }
     }
@@ -132,21 +134,22 @@ impl Flow {
         self.release_held(&sh);
         let old_p = self.pressure_by_triangle();
         self.install(p, &sh, &old_p);
-        self.domain_rebuilds += 1;
+        self.counters.domain_rebuilds += 1;
     }
 
     pub(super) fn pressure_by_triangle(&self) -> Vec<f64> {
-        self.tri_domain
+        self.dom
+            .tri_domain
             .iter()
-            .map(|&d| self.pressure[d as usize])
+            .map(|&d| self.dom.pressure[d as usize])
             .collect()
     }
 
     pub(super) fn warm_start_from(&mut self, tri_p: &[f64]) {
         let n = self.domains();
-        self.pressure = (0..n)
+        self.dom.pressure = (0..n)
             .map(|d| {
-                let t = self.dom_tri[self.dom_offset[d] as usize];
+                let t = self.dom.dom_tri[self.dom.dom_offset[d] as usize];
                 tri_p[t as usize]
             })
             .collect();
@@ -177,11 +180,11 @@ impl Flow {
             .collect();
         let old_p = self.pressure_by_triangle();
         let old_edges = std::mem::take(&mut self.topo.edge);
-        let old_ref = std::mem::take(&mut self.gap_ref);
+        let old_ref = std::mem::take(&mut self.edges.gap_ref);
         let (topo, locate) = network::triangulate(&p.pos, self.params.bounds);
         self.topo = topo;
         // Pairs that stay neighbours keep their reference gap.
-        self.gap_ref = self
+        self.edges.gap_ref = self
             .topo
             .edge
             .iter()
@@ -202,26 +205,26 @@ impl Flow {
             let t = (self.locate)(*c);
             if t == OUTSIDE {
                 // Outside the new hull: the fluid has left the specimen.
-                self.drained += sh.fluid[k];
+                self.ledger.drained += sh.fluid[k];
                 continue;
             }
             new.fluid[t as usize] += sh.fluid[k];
             new.capacity[t as usize] += sh.capacity[k];
             new_p[t as usize] = old_p[k];
         }
-        self.forced_open.clear();
+        self.edges.forced_open.clear();
         self.attach(p, bonds, contacts);
         self.update_areas(p);
-        self.update_channels(p, bonds, contacts, true, self.breaks_seen);
-        self.source_tri = OUTSIDE;
+        self.update_channels(p, bonds, contacts, true, self.edges.breaks_seen);
+        self.dom.source_tri = OUTSIDE;
         self.install(p, &new, &new_p);
-        self.retriangulations += 1;
+        self.counters.retriangulations += 1;
     }
 
     /// Group the triangles into domains and fill them with the triangles' shares (pressures of
     /// the triangles as the solver's warm start).
     pub(super) fn install(&mut self, p: &Particles, sh: &Shares, tri_p: &[f64]) {
-        let (dom, n) = group_domains(&self.topo, &self.open);
+        let (dom, n) = group_domains(&self.topo, &self.edges.open);
         self.set_domains(dom, n, p);
         self.fill(sh);
         self.warm_start_from(tri_p);
@@ -233,10 +236,14 @@ impl Flow {
     pub(super) fn derive_pressures(&mut self) {
         let kf = self.params.bulk_modulus;
         let limit = self.params.max_pressure;
-        let (held, fluid, capacity, volume) =
-            (&self.held, &self.fluid, &self.capacity, &self.volume);
+        let (held, fluid, capacity, volume) = (
+            &self.dom.held,
+            &self.dom.fluid,
+            &self.dom.capacity,
+            &self.dom.volume,
+        );
         let size = crate::physics::CHUNK;
-        let pr = Pieces::new(&mut self.pressure, size);
+        let pr = Pieces::new(&mut self.dom.pressure, size);
         let mut bad = vec![false; pr.count()];
         let bd = Pieces::new(&mut bad, 1);
         team::for_pieces(pr.count(), &|c| {
@@ -262,16 +269,17 @@ impl Flow {
     /// the live domains.
     pub(super) fn update_volumes(&mut self) {
         let n = self.domains();
-        self.live.resize(n, false);
+        self.dom.live.resize(n, false);
         let inj = self.injection_domain();
-        let (dom_offset, dom_tri, tri_area) = (&self.dom_offset, &self.dom_tri, &self.tri_area);
-        let (held, fluid, pressure) = (&self.held, &self.fluid, &self.pressure);
+        let (dom_offset, dom_tri, tri_area) =
+            (&self.dom.dom_offset, &self.dom.dom_tri, &self.dom.tri_area);
+        let (held, fluid, pressure) = (&self.dom.held, &self.dom.fluid, &self.dom.pressure);
         let size = crate::physics::CHUNK;
-        let vol = Pieces::new(&mut self.volume, size);
-        self.piece_live.resize_with(vol.count(), Vec::new);
-        let cap = Pieces::new(&mut self.capacity, size);
-        let live = Pieces::new(&mut self.live, size);
-        let ll = Pieces::new(&mut self.piece_live, 1);
+        let vol = Pieces::new(&mut self.dom.volume, size);
+        self.dom.piece_live.resize_with(vol.count(), Vec::new);
+        let cap = Pieces::new(&mut self.dom.capacity, size);
+        let live = Pieces::new(&mut self.dom.live, size);
+        let ll = Pieces::new(&mut self.dom.piece_live, 1);
         team::for_pieces(vol.count(), &|c| {
             let (vol, cap, live, list) = (vol.piece(c), cap.piece(c), live.piece(c), ll.slot(c));
             list.clear();
@@ -292,9 +300,9 @@ impl Flow {
                 }
             }
         });
-        self.live_list.clear();
-        for l in &self.piece_live[..vol.count()] {
-            self.live_list.extend_from_slice(l);
+        self.dom.live_list.clear();
+        for l in &self.dom.piece_live[..vol.count()] {
+            self.dom.live_list.extend_from_slice(l);
         }
     }
 }

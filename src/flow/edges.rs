@@ -7,9 +7,9 @@ impl Flow {
     /// Map edges to contact slots and bonds (after every neighbour-list rebuild).
     pub(super) fn attach(&mut self, _p: &Particles, bonds: Option<&Bonds>, contacts: &Contacts) {
         let ne = self.topo.edge.len();
-        self.edge_contact.clear();
-        self.edge_bond.clear();
-        self.classed = false;
+        self.edges.edge_contact.clear();
+        self.edges.edge_bond.clear();
+        self.edges.classed = false;
         for e in &self.topo.edge {
             let (i, j) = (e[0], e[1]);
             let c = bsearch_pair(&contacts.i, &contacts.j, i, j);
@@ -17,19 +17,21 @@ impl Flow {
                 Some(c) if contacts.bond[c] != NO_INDEX => contacts.bond[c],
                 _ => bonds.map_or(NO_INDEX, |b| find_bond(b, i, j)),
             };
-            self.edge_contact.push(c.map_or(NO_INDEX, |c| c as u32));
-            self.edge_bond.push(b);
+            self.edges
+                .edge_contact
+                .push(c.map_or(NO_INDEX, |c| c as u32));
+            self.edges.edge_bond.push(b);
         }
-        debug_assert_eq!(self.edge_contact.len(), ne);
+        debug_assert_eq!(self.edges.edge_contact.len(), ne);
     }
 
     /// Triangle areas at the current positions; true if any triangle turned over.
     pub(super) fn update_areas(&mut self, p: &Particles) -> bool {
-        self.tri_area.resize(self.topo.tri.len(), 0.0);
+        self.dom.tri_area.resize(self.topo.tri.len(), 0.0);
         let tri = &self.topo.tri;
         let size = crate::physics::CHUNK;
         let mut flips = vec![false; tri.len().div_ceil(size)];
-        let areas = Pieces::new(&mut self.tri_area, size);
+        let areas = Pieces::new(&mut self.dom.tri_area, size);
         let fl = Pieces::new(&mut flips, 1);
         team::for_pieces(fl.count(), &|c| {
             let (areas, f) = (areas.piece(c), fl.slot(c));
@@ -57,25 +59,25 @@ impl Flow {
         breaks: u64,
     ) -> bool {
         let ne = self.topo.edge.len();
-        if self.forced_open.len() != ne {
-            self.edge_kind = casing_edges(&self.topo, self.params.casing.as_ref(), &p.pos);
-            self.forced_open = sliver_edges(
+        if self.edges.forced_open.len() != ne {
+            self.edges.edge_kind = casing_edges(&self.topo, self.params.casing.as_ref(), &p.pos);
+            self.edges.forced_open = sliver_edges(
                 &self.topo,
-                &self.tri_area,
+                &self.dom.tri_area,
                 &p.pos,
                 self.params.rmin,
-                &self.edge_kind,
+                &self.edges.edge_kind,
             );
-            if self.gap_ref.len() != ne {
-                self.gap_ref = vec![f64::NAN; ne];
+            if self.edges.gap_ref.len() != ne {
+                self.edges.gap_ref = vec![f64::NAN; ne];
             }
-            self.open = vec![false; ne];
-            self.channel = vec![false; ne];
-            self.aperture = vec![0.0; ne];
-            self.conductance = vec![0.0; ne];
-            self.flow_rate = vec![0.0; ne];
-            self.moved.clear();
-            self.classed = false;
+            self.edges.open = vec![false; ne];
+            self.edges.channel = vec![false; ne];
+            self.edges.aperture = vec![0.0; ne];
+            self.edges.conductance = vec![0.0; ne];
+            self.edges.flow_rate = vec![0.0; ne];
+            self.edges.moved.clear();
+            self.edges.classed = false;
         }
         let flipped = self.update_flags(p, bonds, breaks);
         self.collect_wet(all);
@@ -94,37 +96,37 @@ impl Flow {
         breaks: u64,
     ) -> bool {
         let size = crate::physics::CHUNK;
-        if !self.classed {
-            self.breaks_seen = breaks;
+        if !self.edges.classed {
+            self.edges.breaks_seen = breaks;
             return self.classify(p, bonds);
         }
-        if breaks != self.breaks_seen {
-            self.breaks_seen = breaks;
-            let edge_bond = &self.edge_bond;
+        if breaks != self.edges.breaks_seen {
+            self.edges.breaks_seen = breaks;
+            let edge_bond = &self.edges.edge_bond;
             let intact = |e: &u32| {
                 let b = edge_bond[*e as usize];
                 bonds.is_some_and(|bs| bs.intact(b as usize))
             };
-            let before = self.free_edges.len();
-            for &e in &self.bonded_edges {
+            let before = self.edges.free_edges.len();
+            for &e in &self.edges.bonded_edges {
                 if !intact(&e) {
-                    self.free_edges.push(e);
+                    self.edges.free_edges.push(e);
                 }
             }
-            if self.free_edges.len() > before {
+            if self.edges.free_edges.len() > before {
                 // Sorted, the list serves as a scatter index without a scratch mask.
-                self.free_edges.sort_unstable();
-                self.bonded_edges.retain(intact);
+                self.edges.free_edges.sort_unstable();
+                self.edges.bonded_edges.retain(intact);
             }
         }
-        let free = &self.free_edges;
+        let free = &self.edges.free_edges;
         let pieces = free.len().div_ceil(size);
         let mut flips = vec![false; pieces];
         let edges = &self.topo.edge;
-        let forced = &self.forced_open;
+        let forced = &self.edges.forced_open;
         let gap_max = self.params.gap_max;
-        let ch = Scatter::new(&mut self.channel, free, size);
-        let op = Scatter::new(&mut self.open, free, size);
+        let ch = Scatter::new(&mut self.edges.channel, free, size);
+        let op = Scatter::new(&mut self.edges.open, free, size);
         let fl = Pieces::new(&mut flips, 1);
         team::for_pieces(pieces, &|c| {
             let mut any = false;
@@ -153,11 +155,15 @@ impl Flow {
         let mut flips = vec![false; pieces];
         let mut class = vec![CLASS_FIXED; ne];
         let edges = &self.topo.edge;
-        let (edge_bond, forced, kind) = (&self.edge_bond, &self.forced_open, &self.edge_kind);
+        let (edge_bond, forced, kind) = (
+            &self.edges.edge_bond,
+            &self.edges.forced_open,
+            &self.edges.edge_kind,
+        );
         let gap_max = self.params.gap_max;
-        let gr = Pieces::new(&mut self.gap_ref, size);
-        let ch = Pieces::new(&mut self.channel, size);
-        let op = Pieces::new(&mut self.open, size);
+        let gr = Pieces::new(&mut self.edges.gap_ref, size);
+        let ch = Pieces::new(&mut self.edges.channel, size);
+        let op = Pieces::new(&mut self.edges.open, size);
         let cl = Pieces::new(&mut class, size);
         let fl = Pieces::new(&mut flips, 1);
         team::for_pieces(pieces, &|c| {
@@ -198,16 +204,16 @@ impl Flow {
             }
             *f = any;
         });
-        self.bonded_edges.clear();
-        self.free_edges.clear();
+        self.edges.bonded_edges.clear();
+        self.edges.free_edges.clear();
         for (e, &c) in class.iter().enumerate() {
             match c {
-                CLASS_BONDED => self.bonded_edges.push(e as u32),
-                CLASS_FREE => self.free_edges.push(e as u32),
+                CLASS_BONDED => self.edges.bonded_edges.push(e as u32),
+                CLASS_FREE => self.edges.free_edges.push(e as u32),
                 _ => {}
             }
         }
-        self.classed = true;
+        self.edges.classed = true;
         flips.contains(&true)
     }
 
@@ -216,37 +222,43 @@ impl Flow {
     /// live), or those the flat test picks.
     pub(super) fn collect_wet(&mut self, all: bool) {
         let ne = self.topo.edge.len();
-        self.wet.clear();
+        self.edges.wet.clear();
         if all {
-            self.wet.extend(0..ne as u32);
+            self.edges.wet.extend(0..ne as u32);
             return;
         }
-        let live = &self.live_list;
+        let live = &self.dom.live_list;
         let side_live = self.params.sides.map(|s| s.is_some_and(|ps| ps != 0.0));
-        if live.len() * 8 <= self.live.len() {
+        if live.len() * 8 <= self.dom.live.len() {
             for &d in live {
-                let (lo, hi) = (self.dom_offset[d as usize], self.dom_offset[d as usize + 1]);
-                for &t in &self.dom_tri[lo as usize..hi as usize] {
-                    self.wet.extend_from_slice(&self.topo.tri_edge[t as usize]);
+                let (lo, hi) = (
+                    self.dom.dom_offset[d as usize],
+                    self.dom.dom_offset[d as usize + 1],
+                );
+                for &t in &self.dom.dom_tri[lo as usize..hi as usize] {
+                    self.edges
+                        .wet
+                        .extend_from_slice(&self.topo.tri_edge[t as usize]);
                 }
             }
             if side_live.contains(&true) {
                 for e in 0..ne {
                     let s = self.topo.edge_side[e];
                     if s != INTERIOR && side_live[s as usize] {
-                        self.wet.push(e as u32);
+                        self.edges.wet.push(e as u32);
                     }
                 }
             }
-            self.wet.sort_unstable();
-            self.wet.dedup();
+            self.edges.wet.sort_unstable();
+            self.edges.wet.dedup();
             return;
         }
         let size = crate::physics::CHUNK;
         let pieces = ne.div_ceil(size);
-        self.piece_wet.resize_with(pieces, Vec::new);
-        let (live, edge_dom, edge_side) = (&self.live, &self.edge_dom, &self.topo.edge_side);
-        let wl = Pieces::new(&mut self.piece_wet, 1);
+        self.edges.piece_wet.resize_with(pieces, Vec::new);
+        let (live, edge_dom, edge_side) =
+            (&self.dom.live, &self.dom.edge_dom, &self.topo.edge_side);
+        let wl = Pieces::new(&mut self.edges.piece_wet, 1);
         team::for_pieces(pieces, &|c| {
             let wet = wl.slot(c);
             wet.clear();
@@ -263,8 +275,8 @@ impl Flow {
                 }
             }
         });
-        for w in &self.piece_wet {
-            self.wet.extend_from_slice(w);
+        for w in &self.edges.piece_wet {
+            self.edges.wet.extend_from_slice(w);
         }
     }
 
@@ -276,12 +288,15 @@ impl Flow {
         contacts: &Contacts,
     ) {
         let size = crate::physics::CHUNK;
-        let (wet, edges, prm) = (&self.wet, &self.topo.edge, &self.params);
-        let (edge_bond, edge_contact, kind) =
-            (&self.edge_bond, &self.edge_contact, &self.edge_kind);
-        let (gref, channel) = (&self.gap_ref, &self.channel);
-        let apt = Scatter::new(&mut self.aperture, wet, size);
-        let co = Scatter::new(&mut self.conductance, wet, size);
+        let (wet, edges, prm) = (&self.edges.wet, &self.topo.edge, &self.params);
+        let (edge_bond, edge_contact, kind) = (
+            &self.edges.edge_bond,
+            &self.edges.edge_contact,
+            &self.edges.edge_kind,
+        );
+        let (gref, channel) = (&self.edges.gap_ref, &self.edges.channel);
+        let apt = Scatter::new(&mut self.edges.aperture, wet, size);
+        let co = Scatter::new(&mut self.edges.conductance, wet, size);
         team::for_pieces(apt.count(), &|c| {
             let (mut apt, mut co) = (apt.piece(c), co.piece(c));
             for (k, &e) in apt.positions().iter().enumerate() {

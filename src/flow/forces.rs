@@ -11,11 +11,12 @@ impl Flow {
         // The forces of the corners and channels are computed on the team, and then summed on
         // each particle in the serial order (its corners by triangle, then its channels in
         // `moved` order), so they are the same bits on any count of threads.
-        let (tri, pressure, tri_domain) = (&self.topo.tri, &self.pressure, &self.tri_domain);
+        let (tri, pressure, tri_domain) =
+            (&self.topo.tri, &self.dom.pressure, &self.dom.tri_domain);
         let (pos, radius) = (&p.pos, &p.radius);
-        self.corner_push.resize(tri.len(), [[0.0; 2]; 3]);
+        self.push.corner_push.resize(tri.len(), [[0.0; 2]; 3]);
         {
-            let push = Pieces::new(&mut self.corner_push, CHUNK);
+            let push = Pieces::new(&mut self.push.corner_push, CHUNK);
             team::for_pieces(push.count(), &|c| {
                 for (o, out) in push.piece(c).iter_mut().enumerate() {
                     let t = c * CHUNK + o;
@@ -35,7 +36,7 @@ impl Flow {
         // Local borrows: through `self` every store to `force` would reload the other fields.
         let force = &mut self.force[..];
         force.fill([0.0; 2]);
-        for ((v, push), &d) in tri.iter().zip(&self.corner_push).zip(tri_domain) {
+        for ((v, push), &d) in tri.iter().zip(&self.push.corner_push).zip(tri_domain) {
             // Triangles of domains without pressure add nothing (not even a zero).
             if pressure[d as usize] == 0.0 {
                 continue;
@@ -48,11 +49,17 @@ impl Flow {
         }
         // The drag of each channel that moved fluid (on the team), then added to its two
         // particles in `moved` order.
-        self.channel_push.resize(self.moved.len(), [0.0; 2]);
+        self.push
+            .channel_push
+            .resize(self.edges.moved.len(), [0.0; 2]);
         {
-            let (moved, flow_rate, flux_p) = (&self.moved, &self.flow_rate, &self.flux_p);
-            let (topo, aperture, sides) = (&self.topo, &self.aperture, &self.params.sides);
-            let push = Pieces::new(&mut self.channel_push, CHUNK);
+            let (moved, flow_rate, flux_p) = (
+                &self.edges.moved,
+                &self.edges.flow_rate,
+                &self.solver.flux_p,
+            );
+            let (topo, aperture, sides) = (&self.topo, &self.edges.aperture, &self.params.sides);
+            let push = Pieces::new(&mut self.push.channel_push, CHUNK);
             team::for_pieces(push.count(), &|c| {
                 for (o, out) in push.piece(c).iter_mut().enumerate() {
                     let e = moved[c * CHUNK + o] as usize;
@@ -86,8 +93,9 @@ impl Flow {
                 }
             });
         }
-        let (force, flow_rate, edge) = (&mut self.force[..], &self.flow_rate, &self.topo.edge);
-        for (&e, push) in self.moved.iter().zip(&self.channel_push) {
+        let (force, flow_rate, edge) =
+            (&mut self.force[..], &self.edges.flow_rate, &self.topo.edge);
+        for (&e, push) in self.edges.moved.iter().zip(&self.push.channel_push) {
             let e = e as usize;
             if flow_rate[e] == 0.0 {
                 continue;
@@ -116,7 +124,7 @@ impl Flow {
         let mut k = vec![0.0; p.len()];
         let kf = self.params.bulk_modulus;
         for (t, v) in self.topo.tri.iter().enumerate() {
-            let vol = self.volume[self.tri_domain[t] as usize];
+            let vol = self.dom.volume[self.dom.tri_domain[t] as usize];
             if vol <= 0.0 {
                 continue;
             }

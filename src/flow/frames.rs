@@ -7,14 +7,14 @@ impl Flow {
     pub fn frame(&self, p: &Particles) -> FlowFrame {
         let n = self.domains();
         let mut fr = FlowFrame {
-            pressure: self.pressure.clone(),
-            volume: self.volume.clone(),
+            pressure: self.dom.pressure.clone(),
+            volume: self.dom.volume.clone(),
             saturation: (0..n)
                 .map(|d| {
-                    if !self.held[d].is_nan() {
+                    if !self.dom.held[d].is_nan() {
                         1.0
-                    } else if self.capacity[d] > 0.0 {
-                        self.fluid[d] / self.capacity[d]
+                    } else if self.dom.capacity[d] > 0.0 {
+                        self.dom.fluid[d] / self.dom.capacity[d]
                     } else {
                         1.0
                     }
@@ -26,7 +26,9 @@ impl Flow {
         let mut verts: Vec<(u32, u32)> = Vec::new();
         for d in 0..n {
             verts.clear();
-            for &t in &self.dom_tri[self.dom_offset[d] as usize..self.dom_offset[d + 1] as usize] {
+            for &t in &self.dom.dom_tri
+                [self.dom.dom_offset[d] as usize..self.dom.dom_offset[d + 1] as usize]
+            {
                 verts.extend(
                     self.topo.tri[t as usize]
                         .iter()
@@ -46,12 +48,12 @@ impl Flow {
             fr.vertices.extend(verts.iter().map(|v| v.0));
         }
         for e in 0..self.topo.edge.len() {
-            if self.channel[e] {
+            if self.edges.channel[e] {
                 let [i, j] = self.topo.edge[e];
                 fr.channel_i.push(p.id[i as usize].0);
                 fr.channel_j.push(p.id[j as usize].0);
-                fr.aperture.push(self.aperture[e]);
-                fr.flow_rate.push(self.flow_rate[e]);
+                fr.aperture.push(self.edges.aperture[e]);
+                fr.flow_rate.push(self.edges.flow_rate[e]);
             }
         }
         fr

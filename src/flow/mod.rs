@@ -51,13 +51,32 @@ const CLASS_FIXED: u8 = 0;
 const CLASS_BONDED: u8 = 1;
 const CLASS_FREE: u8 = 2;
 
-/// The pore network and its fluid.
+/// The pore network and its fluid. The state is grouped by concept: the edges and the channel
+/// rule ([`Edges`]), the triangles and domains ([`Domains`]), the volume ledger ([`Ledger`]), the
+/// counters ([`Counters`]) and the scratch of the implicit solve and the fluid forces.
 pub struct Flow {
     pub params: FlowParams,
     pub topo: Topology,
     locate: Locator,
     /// Positions at the last triangulation [m].
     tri_ref: Vec<[f64; 2]>,
+    pub edges: Edges,
+    pub dom: Domains,
+    pub ledger: Ledger,
+    pub counters: Counters,
+    solver: SolverScratch,
+    push: ForceScratch,
+    /// Fluid force on each particle in the last step [N/m].
+    pub force: Vec<[f64; 2]>,
+    /// Every step whose network is recorded in a frame computes all apertures (0: none).
+    pub frame_every: u64,
+    /// A pressure of the last update is not finite or above `max_pressure`.
+    pressure_bad: bool,
+}
+
+/// Per-edge state of the network (indexed like `Topology::edge`) and the edge lists of the step.
+#[derive(Default)]
+pub struct Edges {
     /// Per edge: contact slot and bond of the pair (`NO_INDEX` if none).
     edge_contact: Vec<u32>,
     edge_bond: Vec<u32>,
@@ -89,15 +108,11 @@ pub struct Flow {
     classed: bool,
     breaks_seen: u64,
     moved: Vec<u32>,
-    /// Scratch of `apply_forces`: the pressure force on each corner of each triangle, and the
-    /// drag of each `moved` channel on its particles [N/m].
-    corner_push: Vec<[[f64; 2]; 3]>,
-    channel_push: Vec<[f64; 2]>,
-    /// Per domain: it has fluid under pressure, or could take some this step (free domains that
-    /// are saturated or pressurized, the injection domain, domains held above zero).
-    live: Vec<bool>,
-    /// Every step whose network is recorded in a frame computes all apertures (0: none).
-    pub frame_every: u64,
+}
+
+/// Per-triangle and per-domain state: the grouping of triangles into domains and each domain's
+/// volumes and pressure.
+pub struct Domains {
     pub tri_area: Vec<f64>,
     pub tri_domain: Vec<u32>,
     /// Per edge: the domains of its two triangles (OUTSIDE beyond the hull).
@@ -114,6 +129,17 @@ pub struct Flow {
     /// Triangles of each domain (CSR).
     dom_offset: Vec<u32>,
     dom_tri: Vec<u32>,
+    /// Per domain: it has fluid under pressure, or could take some this step (free domains that
+    /// are saturated or pressurized, the injection domain, domains held above zero).
+    live: Vec<bool>,
+    /// Live domains, ascending, and the pieces they were found in.
+    live_list: Vec<u32>,
+    piece_live: Vec<Vec<u32>>,
+}
+
+/// The fluid volume ledger of the mass balance.
+#[derive(Default)]
+pub struct Ledger {
     /// Cumulative injected volume and volume that left through held boundaries [m^2].
     pub injected: f64,
     pub drained: f64,
@@ -124,38 +150,48 @@ pub struct Flow {
     pub injection_rate: f64,
     pub borehole_volume: f64,
     pub injecting: bool,
+}
+
+/// What the network has done so far (reported in `/results` and the checkpoint).
+pub struct Counters {
+    /// The neighbour-list build the edge maps were attached at.
     neighbor_builds_seen: u64,
     pub domain_rebuilds: u64,
     pub retriangulations: u64,
     pub solver_iterations: u64,
+    /// Fluid substeps of the last step.
     pub substeps: u32,
-    /// Fluid force on each particle in the last step [N/m].
-    pub force: Vec<[f64; 2]>,
+}
+
+/// Scratch of the implicit solve: the linear system, candidate domains of this step, the
+/// domains whose flow pressure it set (reset next step), whether `flux_p` must be rebuilt (new
+/// domains), row of each domain and whether it is in the system (all false between steps).
+struct SolverScratch {
     sys: System,
-    /// Implicit solve: candidate domains of this step, the domains whose flow pressure it set
-    /// (reset next step), whether `flux_p` must be rebuilt (new domains), row of each domain and
-    /// whether it is in the system (all false between steps).
     cand: Vec<u32>,
     flux_set: Vec<u32>,
     flux_stale: bool,
     active: Vec<bool>,
-    /// Live domains, ascending, and the pieces they were found in.
-    live_list: Vec<u32>,
-    piece_live: Vec<Vec<u32>>,
-    /// A pressure of the last update is not finite or above `max_pressure`.
-    pressure_bad: bool,
     row_of: Vec<u32>,
     x: Vec<f64>,
     flux_p: Vec<f64>,
+}
+
+/// Scratch of `apply_forces`: the pressure force on each corner of each triangle, and the drag
+/// of each `moved` channel on its particles [N/m].
+#[derive(Default)]
+struct ForceScratch {
+    corner_push: Vec<[[f64; 2]; 3]>,
+    channel_push: Vec<[f64; 2]>,
 }
 
 impl std::fmt::Debug for Flow {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         f.debug_struct("Flow")
             .field("triangles", &self.topo.tri.len())
-            .field("domains", &self.volume.len())
-            .field("injected", &self.injected)
-            .field("drained", &self.drained)
+            .field("domains", &self.dom.volume.len())
+            .field("injected", &self.ledger.injected)
+            .field("drained", &self.ledger.drained)
             .finish()
     }
 }
@@ -174,80 +210,64 @@ impl Flow {
             topo,
             locate,
             tri_ref: p.pos.clone(),
-            edge_contact: Vec::new(),
-            edge_bond: Vec::new(),
-            forced_open: Vec::new(),
-            edge_kind: Vec::new(),
-            open: Vec::new(),
-            gap_ref: Vec::new(),
-            channel: Vec::new(),
-            aperture: Vec::new(),
-            conductance: Vec::new(),
-            flow_rate: Vec::new(),
-            wet: Vec::new(),
-            piece_wet: Vec::new(),
-            bonded_edges: Vec::new(),
-            free_edges: Vec::new(),
-            classed: false,
-            breaks_seen: 0,
-            moved: Vec::new(),
-            corner_push: Vec::new(),
-            channel_push: Vec::new(),
-            live: Vec::new(),
-            frame_every: 0,
-            tri_area: Vec::new(),
-            tri_domain: Vec::new(),
-            edge_dom: Vec::new(),
-            source_tri: OUTSIDE,
-            volume: Vec::new(),
-            capacity: Vec::new(),
-            fluid: Vec::new(),
-            pressure: Vec::new(),
-            held: Vec::new(),
-            dom_offset: Vec::new(),
-            dom_tri: Vec::new(),
-            injected: 0.0,
-            drained: 0.0,
-            boundary_in: 0.0,
-            boundary_out: 0.0,
-            injection_rate: 0.0,
-            borehole_volume: 0.0,
-            injecting: false,
-            neighbor_builds_seen: neighbor_builds,
-            domain_rebuilds: 0,
-            retriangulations: 0,
-            solver_iterations: 0,
-            substeps: 1,
+            edges: Edges::default(),
+            dom: Domains {
+                tri_area: Vec::new(),
+                tri_domain: Vec::new(),
+                edge_dom: Vec::new(),
+                source_tri: OUTSIDE,
+                volume: Vec::new(),
+                capacity: Vec::new(),
+                fluid: Vec::new(),
+                pressure: Vec::new(),
+                held: Vec::new(),
+                dom_offset: Vec::new(),
+                dom_tri: Vec::new(),
+                live: Vec::new(),
+                live_list: Vec::new(),
+                piece_live: Vec::new(),
+            },
+            ledger: Ledger::default(),
+            counters: Counters {
+                neighbor_builds_seen: neighbor_builds,
+                domain_rebuilds: 0,
+                retriangulations: 0,
+                solver_iterations: 0,
+                substeps: 1,
+            },
+            solver: SolverScratch {
+                sys: System::default(),
+                cand: Vec::new(),
+                flux_set: Vec::new(),
+                flux_stale: true,
+                active: Vec::new(),
+                row_of: Vec::new(),
+                x: Vec::new(),
+                flux_p: Vec::new(),
+            },
+            push: ForceScratch::default(),
             force: vec![[0.0; 2]; p.len()],
-            sys: System::default(),
-            cand: Vec::new(),
-            flux_set: Vec::new(),
-            flux_stale: true,
-            active: Vec::new(),
-            live_list: Vec::new(),
-            piece_live: Vec::new(),
+            frame_every: 0,
             pressure_bad: false,
-            row_of: Vec::new(),
-            x: Vec::new(),
-            flux_p: Vec::new(),
             params,
         };
         f.attach(p, bonds, contacts);
         f.update_areas(p);
         f.update_channels(p, bonds, contacts, true, 0);
-        let (dom, n) = group_domains(&f.topo, &f.open);
+        let (dom, n) = group_domains(&f.topo, &f.edges.open);
         f.set_domains(dom, n, p);
         // Initial fluid: the borehole full at zero pressure, the rock at its initial saturation.
         let kf = f.params.bulk_modulus;
-        let src_dom = (f.source_tri != OUTSIDE).then(|| f.tri_domain[f.source_tri as usize]);
+        let src_dom =
+            (f.dom.source_tri != OUTSIDE).then(|| f.dom.tri_domain[f.dom.source_tri as usize]);
         let nt = f.topo.tri.len();
         let mut sh = Shares {
             fluid: vec![0.0; nt],
             capacity: vec![0.0; nt],
         };
         for t in 0..nt {
-            let a = f.tri_area[t].max(0.0);
-            if Some(f.tri_domain[t]) == src_dom {
+            let a = f.dom.tri_area[t].max(0.0);
+            if Some(f.dom.tri_domain[t]) == src_dom {
                 sh.capacity[t] = a;
                 sh.fluid[t] = a;
             } else {
@@ -260,14 +280,14 @@ impl Flow {
         }
         f.fill(&sh);
         // Fluid of domains held at a boundary pressure is outside the store from the start.
-        f.drained = 0.0;
+        f.ledger.drained = 0.0;
         f.derive_pressures();
         if let Some(d) = src_dom {
-            f.borehole_volume = f.volume[d as usize];
+            f.ledger.borehole_volume = f.dom.volume[d as usize];
         }
-        f.injection_rate = match f.params.injection {
+        f.ledger.injection_rate = match f.params.injection {
             Some(Injection::PressureRate(q)) => {
-                q * f.params.time_compression * f.borehole_volume / kf
+                q * f.params.time_compression * f.ledger.borehole_volume / kf
             }
             Some(Injection::FlowRate(q)) => q * f.params.time_compression,
             None => 0.0,
@@ -276,15 +296,15 @@ impl Flow {
     }
 
     pub fn domains(&self) -> usize {
-        self.volume.len()
+        self.dom.volume.len()
     }
 
     /// Fluid held in free domains [m^2] (the store of the mass balance).
     pub fn stored(&self) -> f64 {
         let mut s = 0.0;
         for d in 0..self.domains() {
-            if self.held[d].is_nan() {
-                s += self.fluid[d];
+            if self.dom.held[d].is_nan() {
+                s += self.dom.fluid[d];
             }
         }
         s
@@ -292,17 +312,19 @@ impl Flow {
 
     /// Pressure of the domain holding the borehole [Pa] (0 without one).
     pub fn borehole_pressure(&self) -> f64 {
-        if self.source_tri == OUTSIDE {
+        if self.dom.source_tri == OUTSIDE {
             0.0
         } else {
-            self.pressure[self.tri_domain[self.source_tri as usize] as usize]
+            self.dom.pressure[self.dom.tri_domain[self.dom.source_tri as usize] as usize]
         }
     }
 
     /// Domains with S >= 1 and their share of all domains.
     pub fn saturated(&self) -> usize {
         (0..self.domains())
-            .filter(|&d| !self.held[d].is_nan() || self.fluid[d] >= self.capacity[d].max(0.0))
+            .filter(|&d| {
+                !self.dom.held[d].is_nan() || self.dom.fluid[d] >= self.dom.capacity[d].max(0.0)
+            })
             .count()
     }
 
@@ -321,8 +343,8 @@ impl Flow {
         covers: u64,
         breaks: u64,
     ) -> Result<(), FlowError> {
-        if neighbor_builds != self.neighbor_builds_seen {
-            self.neighbor_builds_seen = neighbor_builds;
+        if neighbor_builds != self.counters.neighbor_builds_seen {
+            self.counters.neighbor_builds_seen = neighbor_builds;
             self.attach(p, bonds, contacts);
             // Far from the triangulated positions the Delaunay property is lost: start afresh.
             let lim = (0.5 * self.params.rmin).powi(2);

@@ -66,15 +66,18 @@ pub(super) fn summarize(
         numbers.push(("casing_y_m", c.centre[1]));
     }
     if let Some(f) = &s.flow {
-        numbers.push(("injected_volume_m2", f.injected));
-        numbers.push(("drained_volume_m2", f.drained));
+        numbers.push(("injected_volume_m2", f.ledger.injected));
+        numbers.push(("drained_volume_m2", f.ledger.drained));
         numbers.push(("stored_volume_m2", f.stored()));
-        numbers.push(("injection_rate_m2_per_s", f.injection_rate));
-        numbers.push(("borehole_volume_m2", f.borehole_volume));
+        numbers.push(("injection_rate_m2_per_s", f.ledger.injection_rate));
+        numbers.push(("borehole_volume_m2", f.ledger.borehole_volume));
         numbers.push(("domains", f.domains() as f64));
-        numbers.push(("domain_rebuilds", f.domain_rebuilds as f64));
-        numbers.push(("retriangulations", f.retriangulations as f64));
-        numbers.push(("fluid_solver_iterations", f.solver_iterations as f64));
+        numbers.push(("domain_rebuilds", f.counters.domain_rebuilds as f64));
+        numbers.push(("retriangulations", f.counters.retriangulations as f64));
+        numbers.push((
+            "fluid_solver_iterations",
+            f.counters.solver_iterations as f64,
+        ));
         numbers.push(("time_compression", f.params.time_compression));
         if let Some(crate::config::Injection::PressureRate(q)) = f.params.injection {
             numbers.push(("pressurization_rate_pa_per_s", q));

@@ -31,10 +31,10 @@ const fn common(
 /// The pore network's volume ledger and domains (fluid scenes).
 const FLUID: [Common; 5] = [
     common("injected_volume_m2", "m2", false, |s| {
-        s.flow.as_ref().map_or(0.0, |f| f.injected)
+        s.flow.as_ref().map_or(0.0, |f| f.ledger.injected)
     }),
     common("drained_volume_m2", "m2", false, |s| {
-        s.flow.as_ref().map_or(0.0, |f| f.drained)
+        s.flow.as_ref().map_or(0.0, |f| f.ledger.drained)
     }),
     common("stored_volume_m2", "m2", false, |s| {
         s.flow.as_ref().map_or(0.0, |f| f.stored())

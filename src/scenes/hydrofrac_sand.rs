@@ -68,7 +68,8 @@ impl LabTest for HydrofracSand {
         r.pressure = flow.map_or(0.0, |f| f.borehole_pressure());
         r.stress = r.pressure;
         r.closed_rate = flow.map_or(0.0, |f| {
-            f.injection_rate * f.params.bulk_modulus / f.borehole_volume.max(f64::MIN_POSITIVE)
+            f.ledger.injection_rate * f.params.bulk_modulus
+                / f.ledger.borehole_volume.max(f64::MIN_POSITIVE)
         });
         r.time = time;
         r.injecting = proto.injection_step.is_some();

@@ -204,7 +204,7 @@ fn start_injection(proto: &mut Protocol, flow: Option<&mut Flow>, step: u64) {
         proto.injection_step = Some(step);
         proto.peak = 0.0;
         if let Some(f) = flow {
-            f.injecting = true;
+            f.ledger.injecting = true;
         }
     }
 }

@@ -39,8 +39,8 @@ impl LabTest for Permeability {
         r: &mut Reading,
     ) {
         if let Some(f) = flow {
-            r.inflow = f.boundary_in;
-            r.outflow = f.boundary_out;
+            r.inflow = f.ledger.boundary_in;
+            r.outflow = f.ledger.boundary_out;
             r.permeability = permeability(f, 0.5 * (r.inflow + r.outflow));
         }
     }
