@@ -204,7 +204,7 @@ pub fn run_cmd(
         summary.steps, summary.wall_seconds, summary.stop_reason
     );
     for (k, v) in &summary.numbers {
-        if k.ends_with("_pa") || k.starts_with("poisson") {
+        if is_headline(k) {
             line.push_str(&format!("; {k} = {v:.4e}"));
         }
     }
@@ -216,6 +216,17 @@ pub fn run_cmd(
         analyse_dir(&paths.dir, params, quiet)?;
     }
     Ok(())
+}
+
+/// The results the one-line run summary shows: stresses and moduli, Poisson's ratios, earth
+/// pressure coefficients, the permeability in mD and the fracture's orientation (the rest is in
+/// `/results`).
+fn is_headline(key: &str) -> bool {
+    key.ends_with("_pa")
+        || key.starts_with("poisson")
+        || key.starts_with("k0")
+        || key == "permeability_md"
+        || key == "fracture_orientation_deg"
 }
 
 /// `analyse PIPELINE | RUN_DIR`: a pipeline's run is made first when missing or stale (its
