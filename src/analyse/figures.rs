@@ -424,13 +424,8 @@ where
     DB::ErrorType: 'static,
 {
     let s = &r.archive.series;
-    let x = s.get(xname).unwrap_or(&[]);
-    let y: Vec<f64> = s
-        .get(stress_name)
-        .unwrap_or(&[])
-        .iter()
-        .map(|v| v / 1e6)
-        .collect();
+    let x = s.column(xname);
+    let y = s.mpa(stress_name);
     let panels = root.split_evenly((2, 1));
     let (x0, x1) = range(x.iter().copied());
     let (_, y1) = range(y.iter().copied());
@@ -444,7 +439,7 @@ where
         .y_label_area_size(60)
         .right_y_label_area_size(60)
         .build_cartesian_2d(x0..x1, 0.0..y1 * 1.05)?;
-    let (v0, v1) = range(s.get("volumetric_strain").unwrap_or(&[]).iter().copied());
+    let (v0, v1) = range(s.column("volumetric_strain").iter().copied());
     let mut top = top.set_secondary_coord(x0..x1, v0..v1);
     top.configure_mesh()
         .x_desc(xname)
@@ -543,14 +538,9 @@ where
     DB::ErrorType: 'static,
 {
     let s = &r.archive.series;
-    let ax = s.get("axial_strain").unwrap_or(&[]);
-    let ra = s.get("radial_strain").unwrap_or(&[]);
-    let st: Vec<f64> = s
-        .get("axial_stress_pa")
-        .unwrap_or(&[])
-        .iter()
-        .map(|v| v / 1e6)
-        .collect();
+    let ax = s.column("axial_strain");
+    let ra = s.column("radial_strain");
+    let st = s.mpa("axial_stress_pa");
     let pct = |v: &[f64]| -> Vec<f64> { v.iter().map(|e| 100.0 * e).collect() };
     let (ax, ra) = (pct(ax), pct(ra));
     let (x0, _) = range(ra.iter().copied());
@@ -818,13 +808,8 @@ where
     DB::ErrorType: 'static,
 {
     let s = &r.archive.series;
-    let t = s.get("time").unwrap_or(&[]);
-    let p: Vec<f64> = s
-        .get("borehole_pressure_pa")
-        .unwrap_or(&[])
-        .iter()
-        .map(|v| v / 1e6)
-        .collect();
+    let t = s.column("time");
+    let p = s.mpa("borehole_pressure_pa");
     let (t0, t1) = range(t.iter().copied());
     let (p0, p1) = range(p.iter().copied());
     let mut ch = ChartBuilder::on(root)

@@ -215,8 +215,8 @@ pub fn analyse(
         return Ok(None);
     }
     let series = &a.series;
-    let time = series.get("time").unwrap_or(&[]);
-    let p = series.get("borehole_pressure_pa").unwrap_or(&[]);
+    let time = series.column("time");
+    let p = series.column("borehole_pressure_pa");
     let injecting = series.get("injecting");
     let on = |k: usize| injecting.is_none_or(|c| c[k] > 0.0);
     let rows: Vec<usize> = (0..p.len().min(time.len())).filter(|&k| on(k)).collect();

@@ -72,6 +72,14 @@ impl Series {
             .position(|n| n == name)
             .map(|k| self.columns[k].as_slice())
     }
+    /// A column, empty when the series has none of that name.
+    pub fn column(&self, name: &str) -> &[f64] {
+        self.get(name).unwrap_or(&[])
+    }
+    /// A column of pascals in MPa (for figures), empty when the series has none of that name.
+    pub fn mpa(&self, name: &str) -> Vec<f64> {
+        self.column(name).iter().map(|v| v / 1e6).collect()
+    }
     pub fn len(&self) -> usize {
         self.columns.first().map_or(0, |c| c.len())
     }

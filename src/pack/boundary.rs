@@ -426,6 +426,9 @@ pub(crate) fn relay_stretch(
     rmax: f64,
     overlap_tol: f64,
 ) -> Option<Vec<Seed>> {
+    // The two walls differ in the row's path and in how far along it a disc lies.
+    let ends = Ends { a, b, a_out, b_out };
+    let limits = (rmin, rmax, overlap_tol);
     match *wall {
         Tangent::Line { n, d } => {
             let origin = scale(n, d);
@@ -438,62 +441,74 @@ pub(crate) fn relay_stretch(
                 along,
                 inward: n,
             };
-            let disc = |q: Seed| RowDisc {
-                p: q.0,
-                r: q.1,
-                s: dot(sub(q.0, origin), along),
-            };
-            let corners = Corners {
-                before_start: a_out.map(disc),
-                after_end: b_out.map(disc),
-            };
-            let row = lay_row(
+            relay_on(
                 &path,
-                disc(a),
-                disc(b),
-                corners,
+                |p| dot(sub(p, origin), along),
+                ends,
                 fixed,
                 draw,
-                rmin,
-                rmax,
-                overlap_tol,
+                limits,
             )
-            .ok()?;
-            Some(row.iter().map(|d| (d.p, d.r)).collect())
         }
         Tangent::Circle { c, rho, sigma } if sigma < 0.0 => {
             // Rings are laid counter-clockwise: start from whichever end lies clockwise.
-            let (a, b, a_out, b_out) = if cross(sub(a.0, c), sub(b.0, c)) > 0.0 {
-                (a, b, a_out, b_out)
+            let ends = if cross(sub(a.0, c), sub(b.0, c)) > 0.0 {
+                ends
             } else {
-                (b, a, b_out, a_out)
+                Ends {
+                    a: b,
+                    b: a,
+                    a_out: b_out,
+                    b_out: a_out,
+                }
             };
             let path = RimRing { c, rim: rho };
-            let disc = |q: Seed| RowDisc {
-                p: q.0,
-                r: q.1,
-                s: 0.0,
-            };
-            let corners = Corners {
-                before_start: a_out.map(disc),
-                after_end: b_out.map(disc),
-            };
-            let row = lay_row(
-                &path,
-                disc(a),
-                disc(b),
-                corners,
-                fixed,
-                draw,
-                rmin,
-                rmax,
-                overlap_tol,
-            )
-            .ok()?;
-            Some(row.iter().map(|d| (d.p, d.r)).collect())
+            relay_on(&path, |_| 0.0, ends, fixed, draw, limits)
         }
         Tangent::Circle { .. } => None,
     }
+}
+
+/// The two ends of a stretch to relay and the row particles beyond them.
+#[derive(Clone, Copy)]
+struct Ends {
+    a: Seed,
+    b: Seed,
+    a_out: Option<Seed>,
+    b_out: Option<Seed>,
+}
+
+/// `relay_stretch` on one path: `along(p)` is how far along the path a centre `p` lies.
+fn relay_on<P: RowPath>(
+    path: &P,
+    along: impl Fn(Vec2) -> f64,
+    ends: Ends,
+    fixed: &[Seed],
+    draw: &mut Draw,
+    (rmin, rmax, overlap_tol): (f64, f64, f64),
+) -> Option<Vec<Seed>> {
+    let disc = |q: Seed| RowDisc {
+        p: q.0,
+        r: q.1,
+        s: along(q.0),
+    };
+    let corners = Corners {
+        before_start: ends.a_out.map(disc),
+        after_end: ends.b_out.map(disc),
+    };
+    let row = lay_row(
+        path,
+        disc(ends.a),
+        disc(ends.b),
+        corners,
+        fixed,
+        draw,
+        rmin,
+        rmax,
+        overlap_tol,
+    )
+    .ok()?;
+    Some(row.iter().map(|d| (d.p, d.r)).collect())
 }
 
 /// Ring of boundary particles inside the rim of a disc of radius `rim` centred at `c`.
