@@ -33,5 +33,5 @@ loading:
   max_strain: 0.01           # of the radial strain under radial control
 record:
   series_every: 500
-  frame_every: 20000
+  frame_every: 5000           # fine enough for the local strains of figs 4.10-4.11
   checkpoint_every: 100000

@@ -4,8 +4,8 @@
 //! cli -> config -> pack -> scene (asking scenes, one module per laboratory test) -> state /
 //! neighbor / physics -> protocol -> integrate -> run (the loop, and which stages are stale) ->
 //! record (the recorders) -> archive -> analyse and export (which read archives only); sweep and
-//! calibrate run many pipelines as child processes; stats holds the least-squares fits both sides
-//! share.
+//! calibrate run many pipelines as child processes; stats (the least-squares fits)
+//! and gauge (the four-particle strain gauge) are leaves both sides share.
 
 pub mod analyse;
 pub mod archive;
@@ -14,6 +14,7 @@ pub mod cli;
 pub mod config;
 pub mod export;
 pub mod flow;
+pub mod gauge;
 pub mod integrate;
 pub mod neighbor;
 pub mod pack;

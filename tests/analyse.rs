@@ -120,6 +120,7 @@ fn run_with_an_analyse_section_writes_tables_figures_and_report() {
         "stress_strain_ae.svg",
         "crack_map.png",
         "complete_stress_strain.png",
+        "local_strain.parquet",
         "b_value.svg",
     ] {
         assert!(an.join(f).is_file(), "{f} missing");
@@ -162,6 +163,65 @@ fn run_with_an_analyse_section_writes_tables_figures_and_report() {
     for (k, e) in r.catalog.events.iter().enumerate() {
         assert_eq!(r.catalog.complete[k], e.energy >= emin && e.energy > 0.0);
     }
+}
+
+/// Thesis figs 4.10-4.11: before the peak the specimen deforms about uniformly, so the nine
+/// regions' local axial strains average to the specimen's own gauge; the table is read back
+/// through Polars.
+#[test]
+fn local_strains_of_the_nine_regions_average_to_the_specimen_gauge_before_the_peak() {
+    let run = ucs_run();
+    let a = input::open(run).unwrap();
+    assert!(a.frame_step.len() >= 3, "{} frames", a.frame_step.len());
+    let r = analyse::compute(a.clone(), &AnalyseParams::default()).unwrap();
+    let ls = r
+        .local
+        .as_ref()
+        .expect("no local strains for a UCS run with frames");
+    assert_eq!(ls.regions.len(), 9);
+    let st = a.series.column("axial_stress_pa");
+    let k_pk = (0..st.len()).fold(0, |b, k| if st[k] > st[b] { k } else { b });
+    let (peak, pk_time) = (st[k_pk], a.series.column("time")[k_pk]);
+    let mut checked = 0;
+    for f in 1..ls.frame.len() {
+        if ls.stress[f] > 0.8 * peak || ls.stress[f] < 0.2 * peak {
+            continue;
+        }
+        // Only frames on the rise: the peak comes later.
+        let t = ls.time[f];
+        if t > pk_time {
+            continue;
+        }
+        let mean = ls.axial[f].iter().sum::<f64>() / 9.0;
+        let specimen = a.series.at_time("axial_strain", t).unwrap();
+        assert!(
+            (mean - specimen).abs() < 0.15 * specimen,
+            "frame {}: mean local axial strain {mean:e} against the gauge's {specimen:e}",
+            ls.frame[f]
+        );
+        for g in 0..9 {
+            assert!(ls.axial[f][g] > 0.0, "region {} is not shortening", g + 1);
+        }
+        checked += 1;
+    }
+    assert!(
+        checked >= 1,
+        "no frame between 20% and 80% of the peak on the rise"
+    );
+    let an = run.join("analysis");
+    assert!(an.join("local_strain.png").is_file());
+    let text = py(&[
+        "-c",
+        "import sys, polars as pl\n\
+         t = pl.read_parquet(sys.argv[1])\n\
+         print(t.height, t['region'].n_unique(), t['frame'].n_unique())",
+        an.join("local_strain.parquet").to_str().unwrap(),
+    ]);
+    assert_eq!(
+        text.trim(),
+        format!("{} 9 {}", 9 * ls.frame.len(), ls.frame.len()),
+        "{text}"
+    );
 }
 
 #[test]

@@ -106,6 +106,11 @@ fn draw_inner(r: &Results, out: &Path, files: &mut Vec<String>) -> Fallible {
             complete_curve(root, r)
         });
     }
+    if let Some(ls) = &r.local {
+        both!(out, files, "local_strain", (1000, 700), |root| {
+            local_strain(root, r, ls)
+        });
+    }
     both!(out, files, "crack_map", (1200, 700), |root| {
         event_map(root, r, true)
     });
@@ -586,6 +591,64 @@ where
         .border_style(BLACK)
         .background_style(WHITE.mix(0.8))
         .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    Ok(())
+}
+
+/// Thesis fig 4.11: the axial stress against the local axial strain of each of the nine
+/// regions, beside the specimen's own gauge (black).
+fn local_strain<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    r: &Results,
+    ls: &crate::analyse::local_strain::LocalStrains,
+) -> Fallible
+where
+    DB::ErrorType: 'static,
+{
+    let s = &r.archive.series;
+    let gauge: Vec<f64> = s.column("axial_strain").iter().map(|e| 100.0 * e).collect();
+    let st = s.mpa("axial_stress_pa");
+    let local_pct = |g: usize| -> Vec<(f64, f64)> {
+        (0..ls.frame.len())
+            .map(|f| (100.0 * ls.axial[f][g], ls.stress[f] / 1e6))
+            .collect()
+    };
+    let all = (0..ls.regions.len()).flat_map(|g| local_pct(g).into_iter().map(|p| p.0));
+    let (x0, x1) = range(all.chain(gauge.iter().copied()));
+    let (_, y1) = range(st.iter().copied().chain(ls.stress.iter().map(|v| v / 1e6)));
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            "Local axial strain of regions 1-9 (row by row from the top left; thesis fig 4.11)",
+            ("sans-serif", 18),
+        )
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0.min(0.0)..x1.max(0.0), 0.0..y1 * 1.05)?;
+    chart
+        .configure_mesh()
+        .x_desc("local axial strain [%] (compression positive)")
+        .y_desc("axial stress [MPa]")
+        .draw()?;
+    chart
+        .draw_series(LineSeries::new(
+            gauge.iter().copied().zip(st.iter().copied()),
+            BLACK.stroke_width(2),
+        ))?
+        .label("specimen gauge")
+        .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], BLACK));
+    for (g, reg) in ls.regions.iter().enumerate() {
+        let colour = Palette99::pick(g).to_rgba();
+        chart
+            .draw_series(LineSeries::new(local_pct(g), colour.stroke_width(1)))?
+            .label(format!("region {}", reg.number))
+            .legend(move |(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], colour));
+    }
+    chart
+        .configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.8))
+        .position(SeriesLabelPosition::UpperRight)
         .draw()?;
     Ok(())
 }

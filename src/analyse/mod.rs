@@ -14,6 +14,7 @@ pub mod cluster;
 pub(crate) mod figures;
 pub mod fracture;
 pub mod input;
+pub mod local_strain;
 mod output;
 pub mod pattern;
 pub mod phases;
@@ -150,6 +151,8 @@ pub struct Results {
     pub flows: Vec<(usize, u64, input::FlowFrame)>,
     /// Fracture pattern, width and slit-axis profile (runs with a casing ring).
     pub hydrofrac: Option<fracture::Hydrofrac>,
+    /// Local strains of nine regions (compression tests with frames; thesis figs 4.10-4.11).
+    pub local: Option<local_strain::LocalStrains>,
     pub notes: Vec<String>,
     pub summary: Summary,
 }
@@ -164,6 +167,7 @@ pub fn analyse(dir: &Path, params: &AnalyseParams) -> Result<Results, AnalyseErr
     let mut files = output::write_tables(&res, &out)?;
     files.extend(output::write_fields(&res, &out)?);
     files.extend(output::write_hydrofrac(&res, &out)?);
+    files.extend(output::write_local_strain(&res, &out)?);
     if params.figures {
         match figures::draw_all(&res, &out) {
             Ok(f) => files.extend(f),
@@ -273,6 +277,7 @@ pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseErr
         }
     }
     let hydrofrac = fracture::analyse(&a, &params.pattern, &mut notes)?;
+    let local = local_strain::analyse(&a)?;
     let mut res = Results {
         archive: a,
         params: params.clone(),
@@ -293,6 +298,7 @@ pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseErr
         fields,
         flows,
         hydrofrac,
+        local,
         notes,
         summary: Summary::default(),
     };
@@ -543,6 +549,11 @@ fn summarize(r: &mut Results) {
     if let Some((name, col)) = r.archive.series.stress_column() {
         let pk = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         s.put(&format!("peak_{name}"), Some(pk), "Pa", "");
+    }
+    if let Some((region, growth)) = r.local.as_ref().and_then(|l| l.most_localized()) {
+        let note = "local_strain.parquet: the region whose axial strain grew most from the peak of stress to the last frame (thesis fig 4.11)";
+        s.put("local_strain_region", Some(f64::from(region)), "1", note);
+        s.put("local_strain_growth_after_peak", Some(growth), "1", note);
     }
     hydrofrac(r, &mut s);
     if let Some(h) = &r.hydrofrac {

@@ -450,6 +450,61 @@ fn pattern_meta(r: &Results, h: &super::fracture::Hydrofrac) -> BTreeMap<String,
     m
 }
 
+/// `local_strain.parquet` (thesis figs 4.10-4.11): one row per frame and region.
+pub fn write_local_strain(r: &Results, out: &Path) -> Result<Vec<String>, AnalyseError> {
+    let Some(ls) = &r.local else {
+        return Ok(Vec::new());
+    };
+    let mut m = provenance(r);
+    m.insert(
+        "measure".into(),
+        "thesis 4.4.3: the bounding box of the particle centres at frame 0 split into 3 x 3 regions, numbered 1-9 row by row from the top left; in each a four-particle gauge at 90% of the region's width and height (eqs 2.26-2.27, as the specimen's); strains against frame 0, compression positive; the axial stress is the series' at the frame's time".into(),
+    );
+    let regions: Vec<String> = ls
+        .regions
+        .iter()
+        .map(|g| {
+            format!(
+                "{{\"region\":{},\"bounds_m\":[{:e},{:e},{:e},{:e}],\"particles\":[{},{},{},{}]}}",
+                g.number,
+                g.bounds[0],
+                g.bounds[1],
+                g.bounds[2],
+                g.bounds[3],
+                g.particles[0],
+                g.particles[1],
+                g.particles[2],
+                g.particles[3]
+            )
+        })
+        .collect();
+    m.insert("regions".into(), format!("[{}]", regions.join(",")));
+    let n = ls.regions.len();
+    let rows = || (0..ls.frame.len()).flat_map(move |f| (0..n).map(move |g| (f, g)));
+    Table::default()
+        .u64("frame", "1", rows().map(|(f, _)| ls.frame[f] as u64))
+        .u64("step", "1", rows().map(|(f, _)| ls.step[f]))
+        .f64("time", "s", rows().map(|(f, _)| ls.time[f]))
+        .u64(
+            "region",
+            "1",
+            rows().map(|(_, g)| u64::from(ls.regions[g].number)),
+        )
+        .f64("axial_stress_pa", "Pa", rows().map(|(f, _)| ls.stress[f]))
+        .f64(
+            "local_axial_strain",
+            "1",
+            rows().map(|(f, g)| ls.axial[f][g]),
+        )
+        .f64(
+            "local_radial_strain",
+            "1",
+            rows().map(|(f, g)| ls.radial[f][g]),
+        )
+        .write(&out.join("local_strain.parquet"), "local_strain", &m)?;
+    Ok(vec!["local_strain.parquet".into()])
+}
+
 /// `pattern.parquet` (one row), `fracture_width.parquet`, `slit_profile.parquet`,
 /// `invaded_area.parquet` and the `/pattern` group of `analysis.h5`.
 pub fn write_hydrofrac(r: &Results, out: &Path) -> Result<Vec<String>, AnalyseError> {

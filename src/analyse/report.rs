@@ -95,6 +95,20 @@ pub fn write(r: &Results, out: &Path, files: &[String]) -> Result<String, Analys
         s.get("mean_energy_shear_j_per_m")
             .map_or("-".into(), |v| format!("{v:.3e}")),
     );
+    if let Some(ls) = &r.local {
+        let _ = writeln!(t, "## Local strains (thesis figs 4.10-4.11)\n");
+        let _ = writeln!(
+            t,
+            "{} frames of nine regions' four-particle gauges in `local_strain.parquet` (regions 1-9 row by row from the top left).{}\n",
+            ls.frame.len(),
+            match ls.most_localized() {
+                Some((g, d)) => format!(
+                    " From the peak of stress to the last frame the local axial strain grew most in region {g}, by {d:.3e}."
+                ),
+                None => String::new(),
+            }
+        );
+    }
     let _ = writeln!(t, "## Clustering\n");
     let _ = writeln!(
         t,

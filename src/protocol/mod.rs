@@ -27,36 +27,15 @@ pub struct Gauges {
 
 impl Gauges {
     pub fn place(p: &Particles, width: f64, height: f64, origin: [f64; 2]) -> Gauges {
-        let targets = [
-            [origin[0] + 0.05 * width, origin[1] + 0.5 * height],
-            [origin[0] + 0.5 * width, origin[1] + 0.05 * height],
-            [origin[0] + 0.95 * width, origin[1] + 0.5 * height],
-            [origin[0] + 0.5 * width, origin[1] + 0.95 * height],
-        ];
-        let mut particle = [0usize; 4];
-        for (g, t) in targets.iter().enumerate() {
-            let mut best = (f64::INFINITY, 0);
-            for q in 0..p.len() {
-                let d = (p.pos[q][0] - t[0]).powi(2) + (p.pos[q][1] - t[1]).powi(2);
-                if d < best.0 {
-                    best = (d, q);
-                }
-            }
-            particle[g] = best.1;
-        }
+        let particle =
+            crate::gauge::targets(origin, width, height).map(|t| crate::gauge::nearest(&p.pos, t));
         let start = particle.map(|q| p.pos[q]);
         Gauges { particle, start }
     }
 
     /// Axial strain eq 2.26 and radial strain eq 2.27 (compression positive).
     pub fn strains(&self, p: &Particles) -> (f64, f64) {
-        let y = |g: usize| p.pos[self.particle[g]][1];
-        let x = |g: usize| p.pos[self.particle[g]][0];
-        let l0 = self.start[3][1] - self.start[1][1];
-        let w0 = self.start[2][0] - self.start[0][0];
-        let e1 = (l0 - (y(3) - y(1))) / l0;
-        let e2 = (w0 - (x(2) - x(0))) / w0;
-        (e1, e2)
+        crate::gauge::strains(self.start, self.particle.map(|q| p.pos[q]))
     }
 }
 
