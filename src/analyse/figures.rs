@@ -333,11 +333,7 @@ where
         .label(format!("{:.0} mm from the slit", d * 1e3))
         .legend(move |(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], c));
     }
-    ch.configure_series_labels()
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
+    legend(&mut ch, SeriesLabelPosition::UpperLeft)?;
     let v = &h.invaded_series;
     let (a0, a1) = range(v.iter().map(|x| x.area * 1e4));
     let (s0, s1) = if v.is_empty() {
@@ -467,10 +463,7 @@ where
         .label("volumetric strain")
         .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], GREEN));
     }
-    top.configure_series_labels()
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
-        .draw()?;
+    legend(&mut top, SeriesLabelPosition::MiddleRight)?;
     // AE counts per bin of the x axis, stacked tensile / shear / slip.
     let bins = r.params.rate_bins as usize;
     let w = (x1 - x0) / bins as f64;
@@ -527,12 +520,7 @@ where
             )))?;
         }
     }
-    bottom
-        .configure_series_labels()
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
+    legend(&mut bottom, SeriesLabelPosition::UpperLeft)?;
     Ok(())
 }
 
@@ -586,12 +574,7 @@ where
             .label(name)
             .legend(move |(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], colour));
     }
-    chart
-        .configure_series_labels()
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     Ok(())
 }
 
@@ -644,11 +627,23 @@ where
             .label(format!("region {}", reg.number))
             .legend(move |(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], colour));
     }
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    Ok(())
+}
+
+/// The legend every figure uses: black border on a light background, at `pos`.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    pos: SeriesLabelPosition,
+) -> Fallible
+where
+    DB::ErrorType: 'static,
+{
     chart
         .configure_series_labels()
         .border_style(BLACK)
         .background_style(WHITE.mix(0.8))
-        .position(SeriesLabelPosition::UpperRight)
+        .position(pos)
         .draw()?;
     Ok(())
 }
@@ -758,10 +753,7 @@ where
             ))?;
         }
     }
-    fmd.configure_series_labels()
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
-        .draw()?;
+    legend(&mut fmd, SeriesLabelPosition::MiddleRight)?;
     let w: Vec<_> = r.windows.iter().filter(|w| w.value.is_some()).collect();
     let (t0, t1) = (
         r.catalog.time_start,
@@ -906,10 +898,7 @@ where
             .legend(move |(a, b)| Circle::new((a + 5, b), 4, colour.filled()));
         }
     }
-    ch.configure_series_labels()
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
-        .draw()?;
+    legend(&mut ch, SeriesLabelPosition::MiddleRight)?;
     Ok(())
 }
 
