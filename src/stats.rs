@@ -1,4 +1,4 @@
-//! Least-squares fits shared by the scenes (run time) and the analyses (archives only). A leaf
+//! Least-squares fits and bounding boxes shared by the scenes (run time) and the analyses (archives only). A leaf
 //! module: it imports nothing of the crate, so `analyse` may use it without the simulation.
 
 /// Least-squares slope of `y` against `x` (pairs by position). `None` below two points or when
@@ -16,6 +16,18 @@ pub fn slope(x: &[f64], y: &[f64]) -> Option<f64> {
         sxx += (a - mx) * (a - mx);
     }
     (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// The bounding box of points: lowest and highest x and y [m]. Infinite (lo > hi) without points.
+pub fn bounds<'a>(points: impl IntoIterator<Item = &'a [f64; 2]>) -> ([f64; 2], [f64; 2]) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    (lo, hi)
 }
 
 /// The centroid of a point cloud and the orientation [rad] of its major principal axis (the
@@ -52,6 +64,14 @@ mod tests {
         assert!((slope(&x, &y).unwrap() - 2.5).abs() < 1e-12);
         assert_eq!(slope(&[1.0], &[2.0]), None);
         assert_eq!(slope(&[1.0, 1.0], &[2.0, 3.0]), None);
+    }
+
+    #[test]
+    fn bounds_of_points() {
+        let (lo, hi) = bounds(&[[1.0, -2.0], [-3.0, 4.0], [0.5, 0.5]]);
+        assert_eq!((lo, hi), ([-3.0, -2.0], [1.0, 4.0]));
+        let (lo, hi) = bounds(&[]);
+        assert!(lo[0] > hi[0] && lo[1] > hi[1]);
     }
 
     #[test]

@@ -124,13 +124,7 @@ struct Grid {
 
 impl Grid {
     fn new(pts: &[[f64; 2]], h: f64) -> Grid {
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in pts {
-            for d in 0..2 {
-                lo[d] = lo[d].min(p[d]);
-                hi[d] = hi[d].max(p[d]);
-            }
-        }
+        let (mut lo, mut hi) = crate::stats::bounds(pts);
         if pts.is_empty() {
             lo = [0.0; 2];
             hi = [0.0; 2];

@@ -62,13 +62,7 @@ impl LocalStrains {
 
 /// Place the nine gauges on the first frame's positions `first`.
 pub fn place(first: &[[f64; 2]]) -> Vec<Region> {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in first {
-        for d in 0..2 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
+    let (lo, hi) = crate::stats::bounds(first);
     let (w, h) = ((hi[0] - lo[0]) / GRID as f64, (hi[1] - lo[1]) / GRID as f64);
     let mut out = Vec::with_capacity(REGIONS);
     for row in 0..GRID {

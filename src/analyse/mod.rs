@@ -253,13 +253,7 @@ pub fn compute(a: Archive, params: &AnalyseParams) -> Result<Results, AnalyseErr
     let hypo: Vec<[f64; 2]> = groups.iter().map(|g| [g.x, g.y]).collect();
     let dbscan_eps = params.dbscan_eps.unwrap_or(DBSCAN_EPS.of(rmax));
     let group_cluster = cluster::dbscan(&hypo, dbscan_eps, params.dbscan_min_points as usize);
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in &hypo {
-        for d in 0..2 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
+    let (lo, hi) = crate::stats::bounds(&hypo);
     let r_min = params
         .correlation_r_min
         .unwrap_or(CORRELATION_R_MIN.of(rmax));

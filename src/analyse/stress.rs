@@ -172,16 +172,12 @@ pub fn idw(
     mask: Option<&[bool]>,
 ) -> Field {
     let use_p = |k: usize| mask.is_none_or(|m| m[k]);
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for (k, p) in pos.iter().enumerate() {
-        if !use_p(k) {
-            continue;
-        }
-        for d in 0..2 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
+    let (mut lo, mut hi) = crate::stats::bounds(
+        pos.iter()
+            .enumerate()
+            .filter(|&(k, _)| use_p(k))
+            .map(|(_, p)| p),
+    );
     if !lo[0].is_finite() {
         lo = [0.0; 2];
         hi = [0.0; 2];

@@ -178,13 +178,7 @@ pub fn candidate_pairs(p: &Particles, skin: f64) -> Vec<(u32, u32)> {
     }
     let rmax = p.radius.iter().cloned().fold(0.0, f64::max);
     let cell = 2.0 * rmax + skin;
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for x in &p.pos {
-        for a in 0..2 {
-            lo[a] = lo[a].min(x[a]);
-            hi[a] = hi[a].max(x[a]);
-        }
-    }
+    let (lo, hi) = crate::stats::bounds(&p.pos);
     let nx = (((hi[0] - lo[0]) / cell) as usize + 1).min(1 << 15);
     let ny = (((hi[1] - lo[1]) / cell) as usize + 1).min(1 << 15);
     let cell_of = |x: [f64; 2]| -> (usize, usize) {

@@ -223,13 +223,7 @@ impl Saved {
 /// Particles far outside the specimen mean the run went wrong.
 fn guard_bounds(s: &Scene) -> ([f64; 2], [f64; 2]) {
     let p = &s.particles;
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for x in &p.pos {
-        for a in 0..2 {
-            lo[a] = lo[a].min(x[a]);
-            hi[a] = hi[a].max(x[a]);
-        }
-    }
+    let (lo, hi) = crate::stats::bounds(&p.pos);
     let size = (hi[0] - lo[0]).max(hi[1] - lo[1]);
     ([lo[0] - size, lo[1] - size], [hi[0] + size, hi[1] + size])
 }
