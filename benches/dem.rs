@@ -3,6 +3,8 @@
 //! `cargo bench --bench dem -- CASE THREADS [STEPS]` with CASE one of
 //! - `ucs`: the thesis UCS specimen of `pipelines/ucs_granite.yaml` (about 9,300 bonded discs;
 //!   with its calibration's fitted material if it is fitted, else its starting material);
+//!   `ucs@F`: the same specimen with its width and height times F (about 9,300 F^2 discs, the
+//!   same grains): the cost per particle-step against N (`benches/scaling.py`);
 //! - `A`, `B`: the peers' common start state (`PEERS_DATA`, default `../shared/bench/peers/data`):
 //!   10,000 spheres in the plane, linear contacts kn = 1e5 N/m, ks = 2/7 kn, friction 0.5,
 //!   dt = 7.5e-7 s, skin 0.15 mm; A: gravity and four walls, the top one moving down at 0.05 m/s;
@@ -16,10 +18,11 @@
 //!   injects; `sanddry` the same state with the pore network removed (the dry sand step, no
 //!   rotational springs), `sandfull` the thesis-size model (`hydrofrac_sand_full.yaml`).
 //!
-//! Prints one line: case, threads, particles, steps, wall seconds, particle-steps/s, and the heap
-//! the scene holds while it steps (bytes live at the start of the timed loop and the most live
-//! during it, per particle: what the simulation needs, without the binary's pages, thread stacks
-//! and the set-up's transient buffers that the peak RSS also counts).
+//! Prints one line: case, threads, particles, steps, wall seconds, particle-steps/s, the set-up's
+//! wall time (packing and scene build), and the heap per particle: the most live during the
+//! set-up (packing included), held at the start of the timed loop, and the most live during it
+//! (what the simulation needs, without the binary's pages and thread stacks that the peak RSS
+//! also counts).
 //! `benches/run_benches.sh` runs them all under `/usr/bin/time` for the peak RSS.
 
 use dempipe::config;
@@ -191,8 +194,11 @@ fn peers_scene(data: &Path, bonded: bool) -> Scene {
     s
 }
 
-fn pipeline_scene(path: &str) -> Scene {
+/// The pipeline's scene, its specimen's width and height times `scale`.
+fn pipeline_scene(path: &str, scale: f64) -> Scene {
     let mut pl = config::load(Path::new(path)).expect("pipeline");
+    pl.specimen.width *= scale;
+    pl.specimen.height *= scale;
     // A pipeline that names a calibration takes its fitted material if it is fitted, else the
     // calibration's starting material (the step costs the same): a calibration runs its trials
     // as `dempipe` processes, which this binary is not.
@@ -273,11 +279,13 @@ fn main() {
         .build()
         .expect("pool");
     pool.install(|| {
+        let setup = Instant::now();
+        PEAK.store(LIVE.load(Relaxed), Relaxed);
         let mut s = match case.as_str() {
             "A" => peers_scene(&data, false),
             "B" => peers_scene(&data, true),
             c if c == "B1" || c == "B1dry" || c.starts_with("B1/") => {
-                let mut s = pipeline_scene("pipelines/hydrofrac_granite_B1.yaml");
+                let mut s = pipeline_scene("pipelines/hydrofrac_granite_B1.yaml", 1.0);
                 if let Some(n) = c.strip_prefix("B1/") {
                     s.fluid_every = n.parse().expect("B1/N: N an integer");
                 }
@@ -294,7 +302,7 @@ fn main() {
                 } else {
                     "pipelines/hydrofrac_sand.yaml"
                 };
-                let mut s = pipeline_scene(file);
+                let mut s = pipeline_scene(file, 1.0);
                 // Relax and confine as the run does, until the injection has begun.
                 while s.protocol.injection_step.is_none() {
                     s.prepare_step();
@@ -306,8 +314,15 @@ fn main() {
                 }
                 s
             }
-            _ => pipeline_scene("pipelines/ucs_granite.yaml"),
+            c => {
+                let scale = c
+                    .strip_prefix("ucs@")
+                    .map_or(1.0, |f| f.parse().expect("ucs@F: F a number"));
+                pipeline_scene("pipelines/ucs_granite.yaml", scale)
+            }
         };
+        let setup_s = setup.elapsed().as_secs_f64();
+        let setup_peak = PEAK.load(Relaxed);
         let warm = 500;
         for _ in 0..warm {
             s.prepare_step();
@@ -326,13 +341,14 @@ fn main() {
         let peak = PEAK.load(Relaxed);
         let active = s.contacts.hist.iter().filter(|h| h.fn_ > 0.0).count();
         println!(
-            "case={case} threads={threads} particles={n} steps={steps} wall_s={wall:.2} particle_steps_per_s={:.3e} per_core={:.3e} neighbour_builds={} contacts_per_particle={:.2} pairs_per_particle={:.2} bonds_intact={} heap_held_b_per_particle={:.0} heap_peak_b_per_particle={:.0}",
+            "case={case} threads={threads} particles={n} steps={steps} wall_s={wall:.2} particle_steps_per_s={:.3e} per_core={:.3e} neighbour_builds={} contacts_per_particle={:.2} pairs_per_particle={:.2} bonds_intact={} setup_s={setup_s:.2} heap_setup_peak_b_per_particle={:.0} heap_held_b_per_particle={:.0} heap_peak_b_per_particle={:.0}",
             n as f64 * steps as f64 / wall,
             n as f64 * steps as f64 / wall / threads as f64,
             s.neighbors.builds - builds0,
             active as f64 / n as f64,
             s.contacts.len() as f64 / n as f64,
             s.bonds.as_ref().map_or(0, |b| b.intact_count()),
+            setup_peak as f64 / n as f64,
             held as f64 / n as f64,
             peak as f64 / n as f64,
         );

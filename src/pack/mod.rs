@@ -33,6 +33,7 @@
 
 mod assembly;
 mod boundary;
+mod curve;
 pub mod fabric;
 mod fill;
 mod geom;
@@ -634,27 +635,30 @@ fn holed_box(
     Ok((asm, width * height - std::f64::consts::PI * hole * hole))
 }
 
-/// Bonds and statistics of the finished assembly (particles removed during repair dropped).
+/// Bonds and statistics of the finished assembly (particles removed during repair dropped), the
+/// particles numbered along a Hilbert curve over cells of rmin (`curve`): neighbours in the
+/// specimen are neighbours in memory, whatever order the fill laid them in.
 fn finish(asm: Assembly, specimen_area: f64) -> Packing {
-    // New index of every alive particle, keeping the laying order.
+    let alive: Vec<u32> = (0..asm.len() as u32)
+        .filter(|&i| asm.alive[i as usize])
+        .collect();
+    let at: Vec<[f64; 2]> = alive.iter().map(|&i| asm.pos[i as usize]).collect();
+    let order: Vec<u32> = curve::hilbert_order(&at, asm.rmin)
+        .into_iter()
+        .map(|k| alive[k as usize])
+        .collect();
+    // New index of every alive particle.
     let mut index = vec![u32::MAX; asm.len()];
-    let mut n = 0u32;
-    for (i, slot) in index.iter_mut().enumerate() {
-        if asm.alive[i] {
-            *slot = n;
-            n += 1;
-        }
+    for (new, &old) in order.iter().enumerate() {
+        index[old as usize] = new as u32;
     }
-    let n = n as usize;
+    let n = order.len();
     let mut bonds: Vec<[u32; 2]> = Vec::new();
     let mut count = vec![0u32; n];
     let mut contacts = Vec::new();
     let casing = crate::state::group::CASING;
-    for i in 0..asm.len() as u32 {
-        if !asm.alive[i as usize] {
-            continue;
-        }
-        let a = index[i as usize];
+    for (a, &i) in order.iter().enumerate() {
+        let a = a as u32;
         asm.contacts(i, &mut contacts);
         let gi = asm.group[i as usize];
         // The casing is one rigid body: no bonds inside it.
@@ -671,28 +675,9 @@ fn finish(asm: Assembly, specimen_area: f64) -> Packing {
             count[b as usize] += 1;
         }
     }
-    let keep = |v: &[f64]| -> Vec<f64> {
-        v.iter()
-            .zip(&asm.alive)
-            .filter(|(_, &a)| a)
-            .map(|(x, _)| *x)
-            .collect()
-    };
-    let radius = keep(&asm.rad);
-    let position: Vec<[f64; 2]> = asm
-        .pos
-        .iter()
-        .zip(&asm.alive)
-        .filter(|(_, &a)| a)
-        .map(|(p, _)| *p)
-        .collect();
-    let group: Vec<u8> = asm
-        .group
-        .iter()
-        .zip(&asm.alive)
-        .filter(|(_, &a)| a)
-        .map(|(g, _)| *g)
-        .collect();
+    let radius: Vec<f64> = order.iter().map(|&i| asm.rad[i as usize]).collect();
+    let position: Vec<[f64; 2]> = order.iter().map(|&i| asm.pos[i as usize]).collect();
+    let group: Vec<u8> = order.iter().map(|&i| asm.group[i as usize]).collect();
     let solid: f64 = radius.iter().map(|r| std::f64::consts::PI * r * r).sum();
     let mean_coordination = if n == 0 {
         0.0

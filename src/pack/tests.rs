@@ -289,12 +289,26 @@ fn fixed_seed_fingerprint() {
     assert_eq!(
         got,
         [
-            (Order::Deposition, 183, 9_435_997_785_366_261_258),
-            (Order::Random, 186, 813_756_536_858_963_360),
-            (Order::Radial, 194, 12_532_111_188_218_040_592),
+            (Order::Deposition, 183, 13_712_491_672_168_063_960),
+            (Order::Random, 186, 17_058_389_880_131_346_273),
+            (Order::Radial, 194, 16_862_674_063_469_786_439),
         ],
         "fingerprint changed"
     );
+}
+
+/// Particles are numbered along the curve, not in laying order: a bond joins particles whose
+/// indices are close. On a 60 x 60 mm square (about 1,600 particles) the random fill's laying
+/// order puts bonded particles a tenth of the specimen apart in index on average; along the
+/// Hilbert curve most bonds join particles a few dozen indices apart.
+#[test]
+fn bonded_particles_are_numbered_close_together() {
+    let p = pack(&params(rect(60.0, 60.0), 3)).unwrap();
+    let n = p.radius.len() as f64;
+    let mut gaps: Vec<u32> = p.bonds.iter().map(|b| b[1] - b[0]).collect();
+    gaps.sort_unstable();
+    let median = gaps[gaps.len() / 2] as f64;
+    assert!(median < 0.02 * n, "median index distance {median} of {n} particles");
 }
 
 /// Touching pairs (gap below `gap` [m]) by a sweep along x, sorted.
