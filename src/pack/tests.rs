@@ -298,17 +298,17 @@ fn fixed_seed_fingerprint() {
 }
 
 /// Particles are numbered along the curve, not in laying order: a bond joins particles whose
-/// indices are close. On a 60 x 60 mm square (about 1,600 particles) the random fill's laying
-/// order puts bonded particles a tenth of the specimen apart in index on average; along the
-/// Hilbert curve most bonds join particles a few dozen indices apart.
+/// indices are close. On a 60 x 60 mm square (1,628 particles, seed 3) nine bonds in ten join
+/// particles within 2.5% of the count of each other along the Hilbert curve, against 18% in the
+/// random fill's laying order (measured; the laying order's median is small, its tail long).
 #[test]
 fn bonded_particles_are_numbered_close_together() {
     let p = pack(&params(rect(60.0, 60.0), 3)).unwrap();
     let n = p.radius.len() as f64;
     let mut gaps: Vec<u32> = p.bonds.iter().map(|b| b[1] - b[0]).collect();
     gaps.sort_unstable();
-    let median = gaps[gaps.len() / 2] as f64;
-    assert!(median < 0.02 * n, "median index distance {median} of {n} particles");
+    let p90 = gaps[gaps.len() * 9 / 10] as f64;
+    assert!(p90 < 0.06 * n, "90th percentile index distance {p90} of {n} particles");
 }
 
 /// Touching pairs (gap below `gap` [m]) by a sweep along x, sorted.
