@@ -1,7 +1,6 @@
 # Uniaxial compression under axial control (thesis chapter 4, table 4.2): the twin of
 # ucs_radial_diorite.yaml with a platen at constant speed; Class I past the peak.
-# From table 4.2: size, radii, density, frictions, wall and particle moduli, strengths.
-# Not in the table (our choice): stiffness_ratio 0.54 (the project default, as in chapter 3).
+# From table 4.2: size, radii, wall; the material from pipelines/calibrate_diorite.yaml.
 name: ucs_axial_diorite
 seed: 1
 specimen:
@@ -11,13 +10,10 @@ specimen:
   rmin: 0.3 mm
   rmax: 0.6 mm
 material:
-  density: 2742 kg/m3
-  young_modulus: 146 GPa     # Ep
-  stiffness_ratio: 0.54      # not in table 4.2
-  shear_strength: 245 MPa    # tau_c
-  tensile_strength: 60 MPa   # sigma_c
-  friction: 0.5
-  poisson_ratio: 0.2         # nu_p
+  # Table 4.2 with Ep, the stiffness ratio and the strengths fitted to table 4.3's E, nu and UCS
+  # (run first when stale). Table 4.2 as given: density 2742 kg/m3, Ep 146 GPa, stiffness
+  # ratio 0.54 (not in the table), tau_c 245 MPa, sigma_c 60 MPa, friction 0.5, nu_p 0.2.
+  calibration: calibrate_diorite.yaml
 platen:
   young_modulus: 200 GPa
   poisson_ratio: 0.3
