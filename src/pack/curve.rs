@@ -1,7 +1,7 @@
 //! The order of the packed particles along a Hilbert curve, so that particles near each other in
 //! the specimen are near each other in memory: the step's loops then read their neighbours'
 //! positions and forces from cache instead of from main memory (at 150,000 particles the laying
-//! order cost 40% of the step). A leaf: imports nothing of the crate.
+//! order made the step 37% slower). A leaf: imports nothing of the crate.
 
 /// Index of cell (x, y) along the Hilbert curve that fills a 2^bits x 2^bits grid.
 pub fn hilbert_index(bits: u32, mut x: u32, mut y: u32) -> u64 {
