@@ -308,7 +308,10 @@ fn bonded_particles_are_numbered_close_together() {
     let mut gaps: Vec<u32> = p.bonds.iter().map(|b| b[1] - b[0]).collect();
     gaps.sort_unstable();
     let p90 = gaps[gaps.len() * 9 / 10] as f64;
-    assert!(p90 < 0.06 * n, "90th percentile index distance {p90} of {n} particles");
+    assert!(
+        p90 < 0.06 * n,
+        "90th percentile index distance {p90} of {n} particles"
+    );
 }
 
 /// Touching pairs (gap below `gap` [m]) by a sweep along x, sorted.
