@@ -1,7 +1,7 @@
 //! The order of the packed particles along a Hilbert curve, so that particles near each other in
 //! the specimen are near each other in memory: the step's loops then read their neighbours'
 //! positions and forces from cache instead of from main memory (at 150,000 particles the laying
-//! order made the step 37% slower). A leaf: imports nothing of the crate.
+//! order made the step 37% slower). Imports only the leaf `stats`.
 
 /// Index of cell (x, y) along the Hilbert curve that fills a 2^bits x 2^bits grid.
 pub fn hilbert_index(bits: u32, mut x: u32, mut y: u32) -> u64 {
@@ -29,13 +29,7 @@ pub fn hilbert_index(bits: u32, mut x: u32, mut y: u32) -> u64 {
 /// particle that comes k-th. Ties (two centres in one cell) keep their given order, so the
 /// result depends on the positions alone.
 pub fn hilbert_order(position: &[[f64; 2]], cell: f64) -> Vec<u32> {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in position {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = crate::stats::bounds(position);
     let cells = ((hi[0] - lo[0]).max(hi[1] - lo[1]) / cell).max(1.0);
     let bits = (cells.log2().ceil() as u32 + 1).min(31);
     let top = (1u64 << bits) - 1;
