@@ -1,6 +1,6 @@
 //! Radial-strain control (thesis chapter 4): the servo and the roll-back follow the set radial
-//! strain rate, a roll-back leaves no trace, a brittle specimen turns back (Class II) under
-//! radial control and not under axial control.
+//! strain rate, a roll-back leaves no trace, a brittle specimen is Class I under axial control,
+//! and a radial control lost before the curve showed its class is reported as such.
 
 use crate::common;
 
@@ -154,10 +154,13 @@ fn an_interval_repeated_from_a_snapshot_equals_one_run_at_the_corrected_speed() 
     );
 }
 
-/// Fig 4.6: the same brittle specimen turns back past its peak under radial control (the axial
-/// strain falls: Class II) and keeps straining under axial control (Class I).
+/// Fig 4.6: a brittle specimen keeps straining past its peak under axial control (Class I). Under
+/// the radial servo its platen backs off past the peak and the axial strain falls, which alone
+/// would read as Class II; but on this small specimen the radial strain leaves its line before
+/// that (a burst of cracks, then the platen swinging), so the run must call the curve
+/// uncontrolled, at the interval an independent reading of the archive finds.
 #[test]
-fn a_brittle_specimen_is_class_ii_under_radial_control_and_class_i_under_axial_control() {
+fn a_brittle_specimen_is_class_i_under_axial_control_and_a_lost_radial_control_is_reported() {
     let radial = "name: br
 seed: 2
 scene: ucs_radial_control
@@ -179,11 +182,40 @@ s = pl.read_parquet(d + '/series.parquet')
 st, ax = s['axial_stress_pa'].to_numpy(), s['axial_strain'].to_numpy()
 k = int(np.argmax(st))
 assert 'below 30% of its peak' in r['stop_reason'], r['stop_reason']
-print(r['post_peak_class'], (ax[k] - ax[k:].min()) / ax[k])
+fall = (ax[k] - ax[k:].min()) / ax[k]
+if r['scene'] == 'ucs':
+    print(r['post_peak_class'], fall)
+    sys.exit()
+# The control's loss from the archive alone: the relative miss of the radial strain at each row
+# (of the ideal value, or of one interval's set change while smaller), averaged per interval;
+# lost at the first interval over twice the tolerance after one within it.
+step, e2, ideal = s['step'].to_numpy(), s['radial_strain'].to_numpy(), s['ideal_radial_strain'].to_numpy()
+n, tol = int(r['control_interval_steps']), r['control_tolerance']
+span = r['radial_strain_rate_per_s'] * n * r['dt_s']
+miss = np.abs(e2 - ideal) / np.maximum(np.abs(ideal), span)
+held, lost = False, None
+for i in np.unique(step // n):
+    rows = np.where(step // n == i)[0]
+    m = miss[rows].mean()
+    if not held:
+        held = m <= tol
+    elif m > 2 * tol:
+        lost = rows[0]
+        break
+assert lost is not None and r['control_lost_step'] == step[lost], (lost, r.get('control_lost_step'))
+turned = lost > k and (ax[k] - ax[k:lost].min()) / ax[k] > 0.02
+print(r['post_peak_class'], fall, 'lost at', step[lost], 'peak at', step[k], 'turned before', turned)
 "#;
     let r = check(&run(tmp.path(), radial), script);
     let a = check(&run(tmp.path(), &axial), script);
-    assert!(r.starts_with("Class II"), "radial: {r}");
+    // The axial strain fell after the peak by more than the 2% that marks Class II, but the
+    // control was lost before it could show it.
+    let fall: f64 = r.split_whitespace().nth(1).unwrap().parse().unwrap();
+    assert!(fall > 0.02, "radial: {r}");
+    assert!(
+        r.starts_with("uncontrolled ") && r.trim_end().ends_with("turned before False"),
+        "radial: {r}"
+    );
     assert!(a.starts_with("Class I "), "axial: {a}");
     // `analyse` draws the complete curve of an archived run.
     let d = tmp.path().join("out/br");

@@ -574,6 +574,17 @@ where
             .label(name)
             .legend(move |(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], colour));
     }
+    // Where radial control was lost: past it the curve is not the controlled one.
+    let steps = s.column("step");
+    let lost = (r.archive.results.get("control_lost_step"))
+        .and_then(|&n| steps.iter().position(|&k| k >= n));
+    if let Some(k) = lost {
+        let at = [(ax[k], st[k]), (ra[k], st[k])];
+        chart
+            .draw_series(at.map(|p| Cross::new(p, 8, RED.stroke_width(3))))?
+            .label(format!("control lost ({:.1} MPa)", st[k]))
+            .legend(|(a, b)| Cross::new((a + 10, b), 6, RED.stroke_width(3)));
+    }
     legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     Ok(())
 }

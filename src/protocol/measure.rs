@@ -130,6 +130,83 @@ pub fn post_peak_class(axial: &[f64], peak: usize) -> &'static str {
     }
 }
 
+/// A control interval whose mean absolute error of the radial strain exceeds this many times the
+/// control tolerance, once an interval has been within the tolerance, marks the control lost.
+pub const CONTROL_LOST_FACTOR: f64 = 2.0;
+
+/// Where radial control was lost: the first row of the first control interval (`interval` steps;
+/// rows grouped by `steps`) whose mean absolute relative error `errors` exceeds
+/// `CONTROL_LOST_FACTOR` x `tolerance`, counted from the first interval within the tolerance
+/// (before it, the gauges still wait for the platen's first wave). `Some(0)` when no interval
+/// came within the tolerance; `None` when the control held throughout.
+pub fn control_lost(steps: &[u64], errors: &[f64], interval: u64, tolerance: f64) -> Option<usize> {
+    let mut held = false;
+    let mut start = 0;
+    while start < steps.len() {
+        let k = steps[start] / interval.max(1);
+        let end = start + steps[start..].partition_point(|&s| s / interval.max(1) == k);
+        let mean = errors[start..end].iter().map(|e| e.abs()).sum::<f64>() / (end - start) as f64;
+        if !held {
+            held = mean <= tolerance;
+        } else if mean > CONTROL_LOST_FACTOR * tolerance {
+            return Some(start);
+        }
+        start = end;
+    }
+    (!held).then_some(0)
+}
+
+/// The post-peak class of a radially controlled test whose control was lost at row `lost`: the
+/// class of the rows before it when they already show Class II, else `UNCONTROLLED` (the peak or
+/// the turn back came after the control was lost, so the curve does not say).
+pub fn controlled_class(axial: &[f64], peak: usize, lost: Option<usize>) -> &'static str {
+    match lost {
+        None => post_peak_class(axial, peak),
+        Some(n) if peak < n && post_peak_class(&axial[..n], peak) == "Class II" => "Class II",
+        Some(_) => UNCONTROLLED,
+    }
+}
+
+/// The post-peak class of a curve whose control was lost before it showed its class.
+pub const UNCONTROLLED: &str = "uncontrolled";
+
+#[cfg(test)]
+mod control_tests {
+    use super::*;
+
+    /// A start-up lag, then a held control: not lost. A later interval off by more than twice
+    /// the tolerance on average: lost at its first row. A single row's excursion within an
+    /// interval whose mean stays within twice the tolerance is not a loss.
+    #[test]
+    fn control_is_lost_at_the_first_interval_far_off_its_line() {
+        let steps: Vec<u64> = (0..40).map(|k| k * 250).collect(); // 4 rows per 1,000 steps
+        let mut err = vec![0.01; 40];
+        err[..4].copy_from_slice(&[0.0, 0.9, 0.6, 0.3]); // the first wave's transit
+        assert_eq!(control_lost(&steps, &err, 1000, 0.05), None);
+        err[21] = 0.3; // one row: interval mean 0.0825 < 0.1
+        assert_eq!(control_lost(&steps, &err, 1000, 0.05), None);
+        err[28..32].copy_from_slice(&[0.08, -0.15, 0.2, -0.1]); // mean 0.1325
+        assert_eq!(control_lost(&steps, &err, 1000, 0.05), Some(28));
+        // Never within the tolerance: lost from the start.
+        assert_eq!(control_lost(&steps, &[0.2; 40], 1000, 0.05), Some(0));
+    }
+
+    #[test]
+    fn a_curve_that_turned_back_before_the_control_was_lost_stays_class_ii() {
+        let axial = [0.0, 1.0, 2.0, 3.0, 2.5, 2.0, 2.6, 4.0];
+        assert_eq!(controlled_class(&axial, 3, None), "Class II");
+        assert_eq!(controlled_class(&axial, 3, Some(6)), "Class II");
+        // Lost before the turn back, or before the peak: the curve does not say.
+        assert_eq!(controlled_class(&axial, 3, Some(4)), UNCONTROLLED);
+        assert_eq!(controlled_class(&axial, 3, Some(2)), UNCONTROLLED);
+        // Lost after a Class I peak that never turned back: uncontrolled, not Class I.
+        assert_eq!(
+            controlled_class(&[0.0, 1.0, 2.0, 3.0, 4.0], 3, Some(4)),
+            UNCONTROLLED
+        );
+    }
+}
+
 /// The Mohr-Coulomb line tangent to two Mohr circles at failure.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MohrCoulomb {

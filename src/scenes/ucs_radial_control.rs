@@ -9,7 +9,7 @@ use super::{
 use crate::config::{ControlMethod, Pipeline};
 use crate::flow::Flow;
 use crate::protocol::radial::RadialControl;
-use crate::protocol::{Protocol, Reading, Stop};
+use crate::protocol::{measure, Protocol, Reading, Stop};
 use crate::state::{Particles, Walls};
 
 pub struct UcsRadialControl;
@@ -53,7 +53,7 @@ impl LabTest for UcsRadialControl {
         // The platen moves both ways: its strain is its displacement, not velocity x time.
         r.platen_strain = (proto.top_start - top.point[1]) / proto.height;
         if let Some(c) = &proto.radial {
-            r.platen_velocity = c.speed;
+            r.platen_velocity = -top.velocity[1];
             r.ideal_radial_strain = c.ideal(time);
             r.control_error = c.error;
         }
@@ -93,8 +93,36 @@ impl LabTest for UcsRadialControl {
         if let Some(c) = &rec.protocol.radial {
             numbers.push(("radial_strain_rate_per_s", c.rate));
             numbers.push(("control_interval_steps", c.interval as f64));
+            numbers.push(("control_tolerance", c.tolerance));
             numbers.push(("control_rollbacks", c.rollbacks as f64));
             numbers.push(("control_misses", c.misses as f64));
+            // The curve shows its class only where the radial strain followed its line.
+            // The time of a row from its ideal strain (-rate x time), the step from the last row.
+            let (ideal, e2) = (
+                rec.column("ideal_radial_strain"),
+                rec.column("radial_strain"),
+            );
+            let time: Vec<f64> = ideal.iter().map(|i| -i / c.rate).collect();
+            let dt = time
+                .last()
+                .zip(rec.steps.last())
+                .map_or(0.0, |(t, &n)| t / n.max(1) as f64);
+            let errors: Vec<f64> = (time.iter().zip(&e2))
+                .map(|(&t, &e)| c.relative_error(e, t, dt))
+                .collect();
+            let lost = measure::control_lost(rec.steps, &errors, c.interval, c.tolerance);
+            if let Some(k) = lost {
+                numbers.push(("control_lost_step", rec.steps[k] as f64));
+                numbers.push(("control_lost_stress_pa", rec.column("axial_stress_pa")[k]));
+            }
+            let stress = rec.column("axial_stress_pa");
+            if let (Some((_, pk)), Some(t)) = (
+                measure::peak(&stress),
+                texts.iter_mut().find(|t| t.0 == "post_peak_class"),
+            ) {
+                let class = measure::controlled_class(&rec.column("axial_strain"), pk, lost);
+                t.1 = class.to_string();
+            }
             texts.push((
                 "control_method",
                 match c.method {
