@@ -33,19 +33,27 @@ impl Flow {
                 }
             });
         }
-        // Local borrows: through `self` every store to `force` would reload the other fields.
-        let force = &mut self.force[..];
-        force.fill([0.0; 2]);
-        for ((v, push), &d) in tri.iter().zip(&self.push.corner_push).zip(tri_domain) {
-            // Triangles of domains without pressure add nothing (not even a zero).
-            if pressure[d as usize] == 0.0 {
-                continue;
-            }
-            for k in 0..3 {
-                let f = &mut force[v[k] as usize];
-                f[0] -= push[k][0];
-                f[1] -= push[k][1];
-            }
+        // Each particle gathers its corners' forces in triangle order (on the team).
+        {
+            let (start, corners) = (&self.topo.corner_start, &self.topo.corners);
+            let corner_push = &self.push.corner_push;
+            let force = Pieces::new(&mut self.force, CHUNK);
+            team::for_pieces(force.count(), &|c| {
+                for (o, f) in force.piece(c).iter_mut().enumerate() {
+                    let i = c * CHUNK + o;
+                    let mut sum = [0.0; 2];
+                    for &cn in &corners[start[i] as usize..start[i + 1] as usize] {
+                        let (t, k) = (cn as usize / 3, cn as usize % 3);
+                        // Triangles of domains without pressure add nothing (not even a zero).
+                        if pressure[tri_domain[t] as usize] == 0.0 {
+                            continue;
+                        }
+                        sum[0] -= corner_push[t][k][0];
+                        sum[1] -= corner_push[t][k][1];
+                    }
+                    *f = sum;
+                }
+            });
         }
         // The drag of each channel that moved fluid (on the team), then added to its two
         // particles in `moved` order.

@@ -44,6 +44,11 @@ pub struct Topology {
     pub edge_side: Vec<u8>,
     /// The three edges of each triangle (edge k is opposite vertex k).
     pub tri_edge: Vec<[u32; 3]>,
+    /// Each particle's triangle corners (3 t + k), by triangle: particle i's are
+    /// `corners[corner_start[i]..corner_start[i + 1]]`, in the order of a sweep over the
+    /// triangles, so a sum gathered per particle adds in the same order as that sweep.
+    pub corner_start: Vec<u32>,
+    pub corners: Vec<u32>,
 }
 
 pub type Locator = Box<dyn Fn([f64; 2]) -> u32 + Send + Sync>;
@@ -103,6 +108,25 @@ pub fn signed_area(pos: &[[f64; 2]], t: [u32; 3]) -> f64 {
     0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
 }
 
+/// The corners (3 t + k) of the triangles `tri` at each of `n` particles, in triangle order
+/// (a counting sort): the start of each particle's run, and the runs.
+fn corners_by_particle(tri: &[[u32; 3]], n: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; n + 1];
+    for v in tri.iter().flatten() {
+        start[*v as usize + 1] += 1;
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut next = start.clone();
+    let mut corners = vec![0u32; 3 * tri.len()];
+    for (c, v) in tri.iter().flatten().enumerate() {
+        corners[next[*v as usize] as usize] = c as u32;
+        next[*v as usize] += 1;
+    }
+    (start, corners)
+}
+
 impl Topology {
     /// Edges and adjacency of a triangle list (also used to restore a checkpointed network).
     pub fn from_triangles(
@@ -158,12 +182,15 @@ impl Topology {
                 best as u8
             })
             .collect();
+        let (corner_start, corners) = corners_by_particle(&tri, pos.len());
         Topology {
             tri,
             edge,
             edge_tri,
             edge_side,
             tri_edge,
+            corner_start,
+            corners,
         }
     }
 
@@ -262,5 +289,34 @@ mod tests {
         // Everything open: one domain; nothing open: four.
         assert_eq!(group_domains(&topo, &[true; 8]).1, 1);
         assert_eq!(group_domains(&topo, &[false; 8]).1, 4);
+        // The centre is a corner of all four triangles, each hull vertex of two.
+        let runs: Vec<&[u32]> = (0..5)
+            .map(|i| {
+                &topo.corners[topo.corner_start[i] as usize..topo.corner_start[i + 1] as usize]
+            })
+            .collect();
+        assert_eq!(
+            runs.iter().map(|r| r.len()).collect::<Vec<_>>(),
+            [2, 2, 2, 2, 4]
+        );
+    }
+
+    /// Every corner is listed once, at its own vertex, and each particle's corners come in
+    /// triangle order (the order of the serial sweep the gathered sums must repeat).
+    #[test]
+    fn each_particle_lists_its_corners_in_triangle_order() {
+        let tri = [[0, 1, 2], [2, 1, 3], [3, 4, 2], [0, 2, 4]];
+        let (start, corners) = corners_by_particle(&tri, 6);
+        assert_eq!(start, [0, 2, 4, 8, 10, 12, 12]);
+        let mut seen = corners.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..12).collect::<Vec<u32>>());
+        for i in 0..6 {
+            let run = &corners[start[i] as usize..start[i + 1] as usize];
+            assert!(run.windows(2).all(|w| w[0] < w[1]));
+            assert!(run
+                .iter()
+                .all(|&c| tri[c as usize / 3][c as usize % 3] as usize == i));
+        }
     }
 }
