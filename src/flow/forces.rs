@@ -3,14 +3,16 @@
 
 use super::*;
 
+/// `moved_slot` of an edge that is not in `moved`.
+const NOT_MOVED: u32 = u32::MAX;
+
 impl Flow {
     /// Pressure on each particle bounding a domain, 2 P r sin(phi) along the corner bisector
     /// (eq 5.9), and viscous drag (w/2) dP on both particles of a channel, along the flow
     /// (eq 5.8). Added to `p.force`; also kept in `self.force`.
     pub fn apply_forces(&mut self, p: &mut Particles) {
-        // The forces of the corners and channels are computed on the team, and then summed on
-        // each particle in the serial order (its corners by triangle, then its channels in
-        // `moved` order), so they are the same bits on any count of threads.
+        // The forces of the corners and channels are computed on the team, and then gathered by
+        // each particle.
         let (tri, pressure, tri_domain) =
             (&self.topo.tri, &self.dom.pressure, &self.dom.tri_domain);
         let (pos, radius) = (&p.pos, &p.radius);
@@ -33,30 +35,7 @@ impl Flow {
                 }
             });
         }
-        // Each particle gathers its corners' forces in triangle order (on the team).
-        {
-            let (start, corners) = (&self.topo.corner_start, &self.topo.corners);
-            let corner_push = &self.push.corner_push;
-            let force = Pieces::new(&mut self.force, CHUNK);
-            team::for_pieces(force.count(), &|c| {
-                for (o, f) in force.piece(c).iter_mut().enumerate() {
-                    let i = c * CHUNK + o;
-                    let mut sum = [0.0; 2];
-                    for &cn in &corners[start[i] as usize..start[i + 1] as usize] {
-                        let (t, k) = (cn as usize / 3, cn as usize % 3);
-                        // Triangles of domains without pressure add nothing (not even a zero).
-                        if pressure[tri_domain[t] as usize] == 0.0 {
-                            continue;
-                        }
-                        sum[0] -= corner_push[t][k][0];
-                        sum[1] -= corner_push[t][k][1];
-                    }
-                    *f = sum;
-                }
-            });
-        }
-        // The drag of each channel that moved fluid (on the team), then added to its two
-        // particles in `moved` order.
+        // The drag of each channel that moved fluid (on the team).
         self.push
             .channel_push
             .resize(self.edges.moved.len(), [0.0; 2]);
@@ -101,26 +80,59 @@ impl Flow {
                 }
             });
         }
-        let (force, flow_rate, edge) =
-            (&mut self.force[..], &self.edges.flow_rate, &self.topo.edge);
-        for (&e, push) in self.edges.moved.iter().zip(&self.push.channel_push) {
-            let e = e as usize;
-            if flow_rate[e] == 0.0 {
-                continue;
-            }
-            for q in edge[e] {
-                let f = &mut force[q as usize];
-                f[0] += push[0];
-                f[1] += push[1];
-            }
+        // Each edge's place in `moved`, which is sorted: every piece of edges finds its run.
+        let ne = self.topo.edge.len();
+        self.push.moved_slot.resize(ne, NOT_MOVED);
+        {
+            let moved = &self.edges.moved;
+            let slot = Pieces::new(&mut self.push.moved_slot, CHUNK);
+            team::for_pieces(slot.count(), &|c| {
+                let (lo, out) = (c * CHUNK, slot.piece(c));
+                out.fill(NOT_MOVED);
+                let mut m = moved.partition_point(|&e| (e as usize) < lo);
+                while m < moved.len() && (moved[m] as usize) < lo + out.len() {
+                    out[moved[m] as usize - lo] = m as u32;
+                    m += 1;
+                }
+            });
         }
-        let force = &self.force;
+        // Each particle sums its corners in triangle order, then its channels in `moved` order
+        // (ascending edges), on the team: the order of a serial sweep over triangles and then
+        // over channels, so the same bits on any count of threads.
+        let (start, corners) = (&self.topo.corner_start, &self.topo.corners);
+        let (edge_start, edges_of) = (&self.topo.edge_start, &self.topo.edges_of);
+        let (corner_push, channel_push, slot) = (
+            &self.push.corner_push,
+            &self.push.channel_push,
+            &self.push.moved_slot,
+        );
+        let flow_rate = &self.edges.flow_rate;
+        let kept = Pieces::new(&mut self.force, CHUNK);
         let total = Pieces::new(&mut p.force, CHUNK);
         team::for_pieces(total.count(), &|c| {
-            for (o, t) in total.piece(c).iter_mut().enumerate() {
-                let f = force[c * CHUNK + o];
-                t[0] += f[0];
-                t[1] += f[1];
+            for (o, (f, t)) in kept.piece(c).iter_mut().zip(total.piece(c)).enumerate() {
+                let i = c * CHUNK + o;
+                let mut sum = [0.0; 2];
+                for &cn in &corners[start[i] as usize..start[i + 1] as usize] {
+                    let (t, k) = (cn as usize / 3, cn as usize % 3);
+                    // Triangles of domains without pressure add nothing (not even a zero).
+                    if pressure[tri_domain[t] as usize] == 0.0 {
+                        continue;
+                    }
+                    sum[0] -= corner_push[t][k][0];
+                    sum[1] -= corner_push[t][k][1];
+                }
+                for &e in &edges_of[edge_start[i] as usize..edge_start[i + 1] as usize] {
+                    let m = slot[e as usize];
+                    if m == NOT_MOVED || flow_rate[e as usize] == 0.0 {
+                        continue;
+                    }
+                    sum[0] += channel_push[m as usize][0];
+                    sum[1] += channel_push[m as usize][1];
+                }
+                *f = sum;
+                t[0] += sum[0];
+                t[1] += sum[1];
             }
         });
     }

@@ -183,6 +183,8 @@ struct SolverScratch {
 struct ForceScratch {
     corner_push: Vec<[[f64; 2]; 3]>,
     channel_push: Vec<[f64; 2]>,
+    /// Each edge's place in `moved` (`NOT_MOVED` if absent), for the particles' gather.
+    moved_slot: Vec<u32>,
 }
 
 impl std::fmt::Debug for Flow {

@@ -49,6 +49,10 @@ pub struct Topology {
     /// triangles, so a sum gathered per particle adds in the same order as that sweep.
     pub corner_start: Vec<u32>,
     pub corners: Vec<u32>,
+    /// Each particle's edges, ascending: particle i's are
+    /// `edges_of[edge_start[i]..edge_start[i + 1]]`.
+    pub edge_start: Vec<u32>,
+    pub edges_of: Vec<u32>,
 }
 
 pub type Locator = Box<dyn Fn([f64; 2]) -> u32 + Send + Sync>;
@@ -108,23 +112,30 @@ pub fn signed_area(pos: &[[f64; 2]], t: [u32; 3]) -> f64 {
     0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
 }
 
-/// The corners (3 t + k) of the triangles `tri` at each of `n` particles, in triangle order
-/// (a counting sort): the start of each particle's run, and the runs.
+/// The corners (3 t + k) of the triangles `tri` at each of `n` particles, in triangle order:
+/// the start of each particle's run, and the runs.
 fn corners_by_particle(tri: &[[u32; 3]], n: usize) -> (Vec<u32>, Vec<u32>) {
+    incidence(tri.as_flattened(), 1, n)
+}
+
+/// Items of `stride` particles each, listed flat in `items`, grouped by particle (a counting
+/// sort, so each particle's items keep their order): the start of each of the `n` particles'
+/// runs, and the runs of item positions divided by `stride`.
+fn incidence(items: &[u32], stride: usize, n: usize) -> (Vec<u32>, Vec<u32>) {
     let mut start = vec![0u32; n + 1];
-    for v in tri.iter().flatten() {
-        start[*v as usize + 1] += 1;
+    for &v in items {
+        start[v as usize + 1] += 1;
     }
     for i in 0..n {
         start[i + 1] += start[i];
     }
     let mut next = start.clone();
-    let mut corners = vec![0u32; 3 * tri.len()];
-    for (c, v) in tri.iter().flatten().enumerate() {
-        corners[next[*v as usize] as usize] = c as u32;
-        next[*v as usize] += 1;
+    let mut runs = vec![0u32; items.len()];
+    for (c, &v) in items.iter().enumerate() {
+        runs[next[v as usize] as usize] = (c / stride) as u32;
+        next[v as usize] += 1;
     }
-    (start, corners)
+    (start, runs)
 }
 
 impl Topology {
@@ -183,6 +194,7 @@ impl Topology {
             })
             .collect();
         let (corner_start, corners) = corners_by_particle(&tri, pos.len());
+        let (edge_start, edges_of) = incidence(edge.as_flattened(), 2, pos.len());
         Topology {
             tri,
             edge,
@@ -191,6 +203,8 @@ impl Topology {
             tri_edge,
             corner_start,
             corners,
+            edge_start,
+            edges_of,
         }
     }
 
@@ -299,6 +313,13 @@ mod tests {
             runs.iter().map(|r| r.len()).collect::<Vec<_>>(),
             [2, 2, 2, 2, 4]
         );
+        // Each hull vertex has three edges, the centre four; each edge is at both its ends.
+        for i in 0..5 {
+            let run = &topo.edges_of[topo.edge_start[i] as usize..topo.edge_start[i + 1] as usize];
+            assert_eq!(run.len(), if i == 4 { 4 } else { 3 });
+            assert!(run.windows(2).all(|w| w[0] < w[1]));
+            assert!(run.iter().all(|&e| topo.edge[e as usize].contains(&(i as u32))));
+        }
     }
 
     /// Every corner is listed once, at its own vertex, and each particle's corners come in
