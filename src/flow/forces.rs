@@ -3,16 +3,16 @@
 
 use super::*;
 
-/// `moved_slot` of an edge that is not in `moved`.
-const NOT_MOVED: u32 = u32::MAX;
-
 impl Flow {
     /// Pressure on each particle bounding a domain, 2 P r sin(phi) along the corner bisector
     /// (eq 5.9), and viscous drag (w/2) dP on both particles of a channel, along the flow
     /// (eq 5.8). Added to `p.force`; also kept in `self.force`.
     pub fn apply_forces(&mut self, p: &mut Particles) {
         // The forces of the corners and channels are computed on the team, and then gathered by
-        // each particle.
+        // each particle. A corner without pressure and a channel that moved no fluid push +0.0,
+        // which leaves any sum that is not -0.0 as it was, and a sum that starts at +0.0 and
+        // adds finite values never is: so the gather gives the bits of a sweep that skipped
+        // them.
         let (tri, pressure, tri_domain) =
             (&self.topo.tri, &self.dom.pressure, &self.dom.tri_domain);
         let (pos, radius) = (&p.pos, &p.radius);
@@ -24,6 +24,7 @@ impl Flow {
                     let t = c * CHUNK + o;
                     let pr = pressure[tri_domain[t] as usize];
                     if pr == 0.0 {
+                        *out = [[0.0; 2]; 3];
                         continue;
                     }
                     let v = tri[t];
@@ -35,10 +36,9 @@ impl Flow {
                 }
             });
         }
-        // The drag of each channel that moved fluid (on the team).
-        self.push
-            .channel_push
-            .resize(self.edges.moved.len(), [0.0; 2]);
+        // The drag of each channel that moved fluid, by edge; `moved` is sorted, so each piece
+        // of edges finds its run of it.
+        self.push.edge_push.resize(self.topo.edge.len(), [0.0; 2]);
         {
             let (moved, flow_rate, flux_p) = (
                 &self.edges.moved,
@@ -46,10 +46,14 @@ impl Flow {
                 &self.solver.flux_p,
             );
             let (topo, aperture, sides) = (&self.topo, &self.edges.aperture, &self.params.sides);
-            let push = Pieces::new(&mut self.push.channel_push, CHUNK);
+            let push = Pieces::new(&mut self.push.edge_push, CHUNK);
             team::for_pieces(push.count(), &|c| {
-                for (o, out) in push.piece(c).iter_mut().enumerate() {
-                    let e = moved[c * CHUNK + o] as usize;
+                let (lo, out) = (c * CHUNK, push.piece(c));
+                out.fill([0.0; 2]);
+                let hi = lo + out.len();
+                let first = moved.partition_point(|&e| (e as usize) < lo);
+                for &e in moved[first..].iter().take_while(|&&e| (e as usize) < hi) {
+                    let e = e as usize;
                     if flow_rate[e] == 0.0 {
                         continue;
                     }
@@ -76,37 +80,17 @@ impl Flow {
                         n = [-n[0], -n[1]];
                     }
                     let f = 0.5 * aperture[e] * (pa - pb);
-                    *out = [f * n[0], f * n[1]];
+                    out[e - lo] = [f * n[0], f * n[1]];
                 }
             });
         }
-        // Each edge's place in `moved`, which is sorted: every piece of edges finds its run.
-        let ne = self.topo.edge.len();
-        self.push.moved_slot.resize(ne, NOT_MOVED);
-        {
-            let moved = &self.edges.moved;
-            let slot = Pieces::new(&mut self.push.moved_slot, CHUNK);
-            team::for_pieces(slot.count(), &|c| {
-                let (lo, out) = (c * CHUNK, slot.piece(c));
-                out.fill(NOT_MOVED);
-                let mut m = moved.partition_point(|&e| (e as usize) < lo);
-                while m < moved.len() && (moved[m] as usize) < lo + out.len() {
-                    out[moved[m] as usize - lo] = m as u32;
-                    m += 1;
-                }
-            });
-        }
-        // Each particle sums its corners in triangle order, then its channels in `moved` order
-        // (ascending edges), on the team: the order of a serial sweep over triangles and then
-        // over channels, so the same bits on any count of threads.
+        // Each particle sums its corners in triangle order, then its channels in edge order
+        // (that of `moved`), on the team: the bits of a serial sweep over the triangles and
+        // then over `moved`, on any count of threads.
         let (start, corners) = (&self.topo.corner_start, &self.topo.corners);
         let (edge_start, edges_of) = (&self.topo.edge_start, &self.topo.edges_of);
-        let (corner_push, channel_push, slot) = (
-            &self.push.corner_push,
-            &self.push.channel_push,
-            &self.push.moved_slot,
-        );
-        let flow_rate = &self.edges.flow_rate;
+        let corner_push = self.push.corner_push.as_flattened();
+        let edge_push = &self.push.edge_push;
         let kept = Pieces::new(&mut self.force, CHUNK);
         let total = Pieces::new(&mut p.force, CHUNK);
         team::for_pieces(total.count(), &|c| {
@@ -114,21 +98,14 @@ impl Flow {
                 let i = c * CHUNK + o;
                 let mut sum = [0.0; 2];
                 for &cn in &corners[start[i] as usize..start[i + 1] as usize] {
-                    let (t, k) = (cn as usize / 3, cn as usize % 3);
-                    // Triangles of domains without pressure add nothing (not even a zero).
-                    if pressure[tri_domain[t] as usize] == 0.0 {
-                        continue;
-                    }
-                    sum[0] -= corner_push[t][k][0];
-                    sum[1] -= corner_push[t][k][1];
+                    let push = corner_push[cn as usize];
+                    sum[0] -= push[0];
+                    sum[1] -= push[1];
                 }
                 for &e in &edges_of[edge_start[i] as usize..edge_start[i + 1] as usize] {
-                    let m = slot[e as usize];
-                    if m == NOT_MOVED || flow_rate[e as usize] == 0.0 {
-                        continue;
-                    }
-                    sum[0] += channel_push[m as usize][0];
-                    sum[1] += channel_push[m as usize][1];
+                    let push = edge_push[e as usize];
+                    sum[0] += push[0];
+                    sum[1] += push[1];
                 }
                 *f = sum;
                 t[0] += sum[0];

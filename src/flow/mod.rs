@@ -178,13 +178,11 @@ struct SolverScratch {
 }
 
 /// Scratch of `apply_forces`: the pressure force on each corner of each triangle, and the drag
-/// of each `moved` channel on its particles [N/m].
+/// of each channel on its particles (+0.0 for channels that moved no fluid) [N/m].
 #[derive(Default)]
 struct ForceScratch {
     corner_push: Vec<[[f64; 2]; 3]>,
-    channel_push: Vec<[f64; 2]>,
-    /// Each edge's place in `moved` (`NOT_MOVED` if absent), for the particles' gather.
-    moved_slot: Vec<u32>,
+    edge_push: Vec<[f64; 2]>,
 }
 
 impl std::fmt::Debug for Flow {
