@@ -47,9 +47,11 @@ pub struct Checkpoint {
 }
 
 /// The checkpoint layout this build writes and reads (`/checkpoint@format`): 2 since schema
-/// 1.6.0, every value by name (attributes) and every table's columns named (`columns`).
-/// A checkpoint of another layout is refused, never read by position.
-pub const CHECKPOINT_FORMAT: u64 = 2;
+/// 1.6.0, every value by name (attributes) and every table's columns named (`columns`); 3 since
+/// the pore network lists its triangles in the order of their vertices (a fluid checkpoint's
+/// per-triangle tables are in that order). A checkpoint of another layout is refused, never
+/// read by position.
+pub const CHECKPOINT_FORMAT: u64 = 3;
 
 super::named_scalars! {
     /// The run's scalars in a checkpoint.

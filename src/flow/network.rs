@@ -70,16 +70,29 @@ pub fn triangulate(pos: &[[f64; 2]], bounds: ([f64; 2], [f64; 2])) -> (Topology,
         .collect();
     let dt: DelaunayTriangulation<Site> =
         DelaunayTriangulation::bulk_load(sites).expect("finite, distinct particle centres");
-    let mut tri = Vec::with_capacity(dt.num_inner_faces());
+    let mut faces: Vec<([u32; 3], usize)> = dt
+        .inner_faces()
+        .map(|f| {
+            let v = f.vertices();
+            let mut t = [v[0].data().index, v[1].data().index, v[2].data().index];
+            if signed_area(pos, t) < 0.0 {
+                t.swap(1, 2);
+            }
+            (t, f.fix().index())
+        })
+        .collect();
+    // Triangles in the order of their vertices (the particles are numbered along a curve, so
+    // this keeps a particle's triangles near each other in memory); the key is unique.
+    faces.sort_unstable_by_key(|(t, _)| {
+        let mut k = *t;
+        k.sort_unstable();
+        k
+    });
     // spade face index -> our triangle index
     let mut face_map = vec![OUTSIDE; dt.num_all_faces()];
-    for f in dt.inner_faces() {
-        let v = f.vertices();
-        let mut t = [v[0].data().index, v[1].data().index, v[2].data().index];
-        if signed_area(pos, t) < 0.0 {
-            t.swap(1, 2);
-        }
-        face_map[f.fix().index()] = tri.len() as u32;
+    let mut tri = Vec::with_capacity(faces.len());
+    for (t, f) in faces {
+        face_map[f] = tri.len() as u32;
         tri.push(t);
     }
     let topo = Topology::from_triangles(tri, pos, bounds);
@@ -318,7 +331,9 @@ mod tests {
             let run = &topo.edges_of[topo.edge_start[i] as usize..topo.edge_start[i + 1] as usize];
             assert_eq!(run.len(), if i == 4 { 4 } else { 3 });
             assert!(run.windows(2).all(|w| w[0] < w[1]));
-            assert!(run.iter().all(|&e| topo.edge[e as usize].contains(&(i as u32))));
+            assert!(run
+                .iter()
+                .all(|&e| topo.edge[e as usize].contains(&(i as u32))));
         }
     }
 
