@@ -187,15 +187,17 @@ if r['scene'] == 'ucs':
     print(r['post_peak_class'], fall)
     sys.exit()
 # The control's loss from the archive alone: the relative miss of the radial strain at each row
-# (of the ideal value, or of one interval's set change while smaller), averaged per interval;
-# lost at the first interval over twice the tolerance after one within it.
+# (of the ideal value, or of one interval's set change while smaller), averaged per interval
+# (steps in (k n, (k + 1) n], the start's row in none); lost at the first interval over twice
+# the tolerance after one within it.
 step, e2, ideal = s['step'].to_numpy(), s['radial_strain'].to_numpy(), s['ideal_radial_strain'].to_numpy()
 n, tol = int(r['control_interval_steps']), r['control_tolerance']
 span = r['radial_strain_rate_per_s'] * n * r['dt_s']
 miss = np.abs(e2 - ideal) / np.maximum(np.abs(ideal), span)
 held, lost = False, None
-for i in np.unique(step // n):
-    rows = np.where(step // n == i)[0]
+group = (step + n - 1) // n
+for i in np.unique(group[step > 0]):
+    rows = np.where((group == i) & (step > 0))[0]
     m = miss[rows].mean()
     if not held:
         held = m <= tol

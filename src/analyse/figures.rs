@@ -577,12 +577,16 @@ where
     // Where radial control was lost: past it the curve is not the controlled one.
     let steps = s.column("step");
     let lost = (r.archive.results.get("control_lost_step"))
-        .and_then(|&n| steps.iter().position(|&k| k >= n));
-    if let Some(k) = lost {
-        let at = [(ax[k], st[k]), (ra[k], st[k])];
+        .and_then(|&n| steps.iter().position(|&s| s >= n));
+    if let (Some(&a), Some(&e), Some(&sk)) = (
+        lost.and_then(|k| ax.get(k)),
+        lost.and_then(|k| ra.get(k)),
+        lost.and_then(|k| st.get(k)),
+    ) {
+        let at = [(a, sk), (e, sk)];
         chart
             .draw_series(at.map(|p| Cross::new(p, 8, RED.stroke_width(3))))?
-            .label(format!("control lost ({:.1} MPa)", st[k]))
+            .label(format!("control lost ({sk:.1} MPa)"))
             .legend(|(a, b)| Cross::new((a + 10, b), 6, RED.stroke_width(3)));
     }
     legend(&mut chart, SeriesLabelPosition::UpperLeft)?;

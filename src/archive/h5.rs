@@ -1107,12 +1107,13 @@ impl Checkpoint {
 
     fn read(g: &Group) -> hdf5::Result<Checkpoint> {
         use super::checkpoint::{flow as fc, protocol as pc};
-        // Layouts before 2 stored their scalars by position; they are refused, not misread.
+        // Layout 1 stored its scalars by position, layout 2 a fluid network's triangles in
+        // another order; other layouts are refused, not misread.
         let format: u64 = g.attr("format").and_then(|a| a.read_scalar()).unwrap_or(1);
         if format != CHECKPOINT_FORMAT {
             return Err(hdf5::Error::from(
                 format!(
-                    "checkpoint layout {format} (written by a dempipe before archive schema 1.6.0); \
+                    "checkpoint layout {format} (written by an older dempipe); \
                      this dempipe continues layout {CHECKPOINT_FORMAT} only: run again without --resume"
                 )
                 .as_str(),
@@ -1341,6 +1342,17 @@ mod tests {
             "{message}"
         );
         assert!(message.contains("run again without --resume"), "{message}");
+        // Layout 2: a pore network's triangles in the order before this one.
+        let f = File::create(&path).unwrap();
+        write_provenance(&f, &provenance()).unwrap();
+        let g = f.create_group("checkpoint").unwrap();
+        num_attr(&g, "format", 2u64).unwrap();
+        drop(g);
+        drop(f);
+        let message = read_checkpoint(&path, "dempipe.run")
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("layout 2"), "{message}");
     }
 
     #[test]

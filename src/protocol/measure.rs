@@ -117,6 +117,10 @@ mod tests {
 /// the peak marks Class II (smaller ones are the gauges' noise).
 pub const CLASS_II_SHARE: f64 = 0.02;
 
+/// The post-peak classes of fig 4.1.
+pub const CLASS_I: &str = "Class I";
+pub const CLASS_II: &str = "Class II";
+
 /// The post-peak class of a compression test (fig 4.1): Class II when the axial strain falls,
 /// anywhere after the peak at row `peak`, below its value at the peak by more than
 /// `CLASS_II_SHARE` of it; Class I otherwise.
@@ -124,9 +128,9 @@ pub fn post_peak_class(axial: &[f64], peak: usize) -> &'static str {
     let at_peak = axial[peak];
     let least = axial[peak..].iter().fold(f64::INFINITY, |m, &e| m.min(e));
     if at_peak > 0.0 && at_peak - least > CLASS_II_SHARE * at_peak {
-        "Class II"
+        CLASS_II
     } else {
-        "Class I"
+        CLASS_I
     }
 }
 
@@ -134,17 +138,23 @@ pub fn post_peak_class(axial: &[f64], peak: usize) -> &'static str {
 /// control tolerance, once an interval has been within the tolerance, marks the control lost.
 pub const CONTROL_LOST_FACTOR: f64 = 2.0;
 
-/// Where radial control was lost: the first row of the first control interval (`interval` steps;
-/// rows grouped by `steps`) whose mean absolute relative error `errors` exceeds
-/// `CONTROL_LOST_FACTOR` x `tolerance`, counted from the first interval within the tolerance
-/// (before it, the gauges still wait for the platen's first wave). `Some(0)` when no interval
-/// came within the tolerance; `None` when the control held throughout.
+/// Where radial control was lost: the first row of the first control interval whose mean
+/// absolute relative error `errors` exceeds `CONTROL_LOST_FACTOR` x `tolerance`, counted from
+/// the first interval within the tolerance (before it, the gauges still wait for the platen's
+/// first wave). Interval k holds the rows at steps in (k `interval`, (k + 1) `interval`]: the
+/// row at an interval's last step reads the state the controller judged. The row at step 0 (no
+/// strain yet) is in none. The rule needs a few rows per interval: with one, a row is an
+/// interval. The first row when no interval came within the tolerance; `None` when the control
+/// held throughout (or there are no rows).
 pub fn control_lost(steps: &[u64], errors: &[f64], interval: u64, tolerance: f64) -> Option<usize> {
+    let n = interval.max(1);
+    let group = |s: u64| s.div_ceil(n);
     let mut held = false;
-    let mut start = 0;
+    let mut start = steps.partition_point(|&s| s == 0);
+    let first = start;
     while start < steps.len() {
-        let k = steps[start] / interval.max(1);
-        let end = start + steps[start..].partition_point(|&s| s / interval.max(1) == k);
+        let k = group(steps[start]);
+        let end = start + steps[start..].partition_point(|&s| group(s) == k);
         let mean = errors[start..end].iter().map(|e| e.abs()).sum::<f64>() / (end - start) as f64;
         if !held {
             held = mean <= tolerance;
@@ -153,7 +163,7 @@ pub fn control_lost(steps: &[u64], errors: &[f64], interval: u64, tolerance: f64
         }
         start = end;
     }
-    (!held).then_some(0)
+    (!held && first < steps.len()).then_some(first)
 }
 
 /// The post-peak class of a radially controlled test whose control was lost at row `lost`: the
@@ -162,7 +172,7 @@ pub fn control_lost(steps: &[u64], errors: &[f64], interval: u64, tolerance: f64
 pub fn controlled_class(axial: &[f64], peak: usize, lost: Option<usize>) -> &'static str {
     match lost {
         None => post_peak_class(axial, peak),
-        Some(n) if peak < n && post_peak_class(&axial[..n], peak) == "Class II" => "Class II",
+        Some(n) if peak < n && post_peak_class(&axial[..n], peak) == CLASS_II => CLASS_II,
         Some(_) => UNCONTROLLED,
     }
 }
@@ -179,16 +189,25 @@ mod control_tests {
     /// interval whose mean stays within twice the tolerance is not a loss.
     #[test]
     fn control_is_lost_at_the_first_interval_far_off_its_line() {
-        let steps: Vec<u64> = (0..40).map(|k| k * 250).collect(); // 4 rows per 1,000 steps
-        let mut err = vec![0.01; 40];
-        err[..4].copy_from_slice(&[0.0, 0.9, 0.6, 0.3]); // the first wave's transit
+        // Rows every 250 steps: step 0 alone, then four per interval of 1,000 steps, rows
+        // 4k + 1 to 4k + 4 in interval k + 1 (its last row at its last step).
+        let steps: Vec<u64> = (0..41).map(|k| k * 250).collect();
+        let mut err = vec![0.01; 41];
+        err[..5].copy_from_slice(&[0.0, 0.9, 0.6, 0.3, 0.2]); // the first wave's transit
         assert_eq!(control_lost(&steps, &err, 1000, 0.05), None);
-        err[21] = 0.3; // one row: interval mean 0.0825 < 0.1
+        err[22] = 0.3; // one row: interval mean 0.0825 < 0.1
         assert_eq!(control_lost(&steps, &err, 1000, 0.05), None);
-        err[28..32].copy_from_slice(&[0.08, -0.15, 0.2, -0.1]); // mean 0.1325
-        assert_eq!(control_lost(&steps, &err, 1000, 0.05), Some(28));
-        // Never within the tolerance: lost from the start.
-        assert_eq!(control_lost(&steps, &[0.2; 40], 1000, 0.05), Some(0));
+        err[29..33].copy_from_slice(&[0.08, -0.15, 0.2, -0.1]); // mean 0.1325
+        assert_eq!(control_lost(&steps, &err, 1000, 0.05), Some(29));
+        // Never within the tolerance: lost from the first row after the start.
+        assert_eq!(control_lost(&steps, &[0.2; 41], 1000, 0.05), Some(1));
+        // The start alone is no interval, and no rows are no loss.
+        assert_eq!(control_lost(&[0], &[0.0], 1000, 0.05), None);
+        assert_eq!(control_lost(&[], &[], 1000, 0.05), None);
+        // One row per interval: each row is judged alone.
+        let sparse: Vec<u64> = (0..6).map(|k| k * 1000).collect();
+        let e = [0.0, 0.5, 0.01, 0.02, 0.15, 0.01];
+        assert_eq!(control_lost(&sparse, &e, 1000, 0.05), Some(4));
     }
 
     #[test]

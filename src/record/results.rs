@@ -55,6 +55,7 @@ pub(super) fn summarize(
             rows: &log.rows,
             events: &log.events,
             protocol: &s.protocol,
+            dt: s.dt,
         },
         &mut numbers,
         &mut texts,

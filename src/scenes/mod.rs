@@ -157,6 +157,8 @@ pub struct Recorded<'a> {
     pub rows: &'a [Vec<f64>],
     pub events: &'a [Event],
     pub protocol: &'a Protocol,
+    /// The time step [s] (a row's time is its step times it).
+    pub dt: f64,
 }
 
 impl Recorded<'_> {

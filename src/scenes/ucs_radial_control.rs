@@ -97,25 +97,16 @@ impl LabTest for UcsRadialControl {
             numbers.push(("control_rollbacks", c.rollbacks as f64));
             numbers.push(("control_misses", c.misses as f64));
             // The curve shows its class only where the radial strain followed its line.
-            // The time of a row from its ideal strain (-rate x time), the step from the last row.
-            let (ideal, e2) = (
-                rec.column("ideal_radial_strain"),
-                rec.column("radial_strain"),
-            );
-            let time: Vec<f64> = ideal.iter().map(|i| -i / c.rate).collect();
-            let dt = time
-                .last()
-                .zip(rec.steps.last())
-                .map_or(0.0, |(t, &n)| t / n.max(1) as f64);
-            let errors: Vec<f64> = (time.iter().zip(&e2))
-                .map(|(&t, &e)| c.relative_error(e, t, dt))
+            let e2 = rec.column("radial_strain");
+            let errors: Vec<f64> = (rec.steps.iter().zip(&e2))
+                .map(|(&n, &e)| c.relative_error(e, n as f64 * rec.dt, rec.dt))
                 .collect();
             let lost = measure::control_lost(rec.steps, &errors, c.interval, c.tolerance);
+            let stress = rec.column("axial_stress_pa");
             if let Some(k) = lost {
                 numbers.push(("control_lost_step", rec.steps[k] as f64));
-                numbers.push(("control_lost_stress_pa", rec.column("axial_stress_pa")[k]));
+                numbers.push(("control_lost_stress_pa", stress[k]));
             }
-            let stress = rec.column("axial_stress_pa");
             if let (Some((_, pk)), Some(t)) = (
                 measure::peak(&stress),
                 texts.iter_mut().find(|t| t.0 == "post_peak_class"),
