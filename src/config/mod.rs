@@ -1827,6 +1827,17 @@ fn resolve_with(
         }
         (_, Control::Axial) => scene,
     };
+    // The range is shared with the scenes that ignore the key; radial control needs a rate.
+    if scene == SceneKind::UcsRadialControl && !(loading.radial_strain_rate > 0.0) {
+        let loc = l.radial_strain_rate.as_ref().map(|s| s.referenced);
+        r.err(
+            "loading.radial_strain_rate",
+            loc,
+            "radial control needs a rate of lateral expansion above 0 (allowed: above 0 to 1e6 1/s; \
+             by default a quarter of velocity / specimen.height)"
+                .into(),
+        );
+    }
     let n = &raw.numerics;
     let numerics = NumericsParams {
         safety: r.q(
