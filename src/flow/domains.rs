@@ -21,21 +21,7 @@ impl Flow {
                 [self.dom.tri_domain[t[0] as usize], b]
             })
             .collect();
-        let mut offset = vec![0u32; n + 1];
-        for &d in &self.dom.tri_domain {
-            offset[d as usize + 1] += 1;
-        }
-        for d in 0..n {
-            offset[d + 1] += offset[d];
-        }
-        let mut fill = offset.clone();
-        let mut list = vec![0u32; self.dom.tri_domain.len()];
-        for (t, &d) in self.dom.tri_domain.iter().enumerate() {
-            list[fill[d as usize] as usize] = t as u32;
-            fill[d as usize] += 1;
-        }
-        self.dom.dom_offset = offset;
-        self.dom.dom_tri = list;
+        (self.dom.dom_offset, self.dom.dom_tri) = network::incidence(&self.dom.tri_domain, 1, n);
         // A domain open to the outside across a held side takes that side's pressure.
         self.dom.held = vec![f64::NAN; n];
         for e in 0..self.topo.edge.len() {

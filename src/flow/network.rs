@@ -125,16 +125,11 @@ pub fn signed_area(pos: &[[f64; 2]], t: [u32; 3]) -> f64 {
     0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
 }
 
-/// The corners (3 t + k) of the triangles `tri` at each of `n` particles, in triangle order:
-/// the start of each particle's run, and the runs.
-fn corners_by_particle(tri: &[[u32; 3]], n: usize) -> (Vec<u32>, Vec<u32>) {
-    incidence(tri.as_flattened(), 1, n)
-}
-
-/// Items of `stride` particles each, listed flat in `items`, grouped by particle (a counting
-/// sort, so each particle's items keep their order): the start of each of the `n` particles'
-/// runs, and the runs of item positions divided by `stride`.
-fn incidence(items: &[u32], stride: usize, n: usize) -> (Vec<u32>, Vec<u32>) {
+/// Items of `stride` members each (particles of a triangle or an edge, the domain of a
+/// triangle), listed flat in `items`, grouped by member (a counting sort, so each member's items
+/// keep their order): the start of each of the `n` members' runs, and the runs of item positions
+/// divided by `stride`.
+pub(super) fn incidence(items: &[u32], stride: usize, n: usize) -> (Vec<u32>, Vec<u32>) {
     let mut start = vec![0u32; n + 1];
     for &v in items {
         start[v as usize + 1] += 1;
@@ -206,7 +201,8 @@ impl Topology {
                 best as u8
             })
             .collect();
-        let (corner_start, corners) = corners_by_particle(&tri, pos.len());
+        // Corner 3 t + k of triangle t at each particle, in triangle order.
+        let (corner_start, corners) = incidence(tri.as_flattened(), 1, pos.len());
         let (edge_start, edges_of) = incidence(edge.as_flattened(), 2, pos.len());
         Topology {
             tri,
@@ -342,7 +338,7 @@ mod tests {
     #[test]
     fn each_particle_lists_its_corners_in_triangle_order() {
         let tri = [[0, 1, 2], [2, 1, 3], [3, 4, 2], [0, 2, 4]];
-        let (start, corners) = corners_by_particle(&tri, 6);
+        let (start, corners) = incidence(tri.as_flattened(), 1, 6);
         assert_eq!(start, [0, 2, 4, 8, 10, 12, 12]);
         let mut seen = corners.clone();
         seen.sort_unstable();
