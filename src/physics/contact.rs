@@ -18,7 +18,7 @@ pub enum NormalLaw {
 impl NormalLaw {
     /// Elastic normal force [N/m] for an overlap [m] (> 0), with the last force as a start.
     /// `None` when the overlap is beyond what the law describes.
-    #[inline]
+    #[inline(always)]
     pub fn force(&self, overlap: f64, last: f64) -> Option<f64> {
         match self {
             NormalLaw::Hertz(h) => h.force(overlap, last),
@@ -98,7 +98,7 @@ impl Hertz {
 
     /// Solve overlap(F) = delta for F by Newton's method. The map is concave, so after one step the
     /// iterates approach the root from below and cannot overshoot it.
-    #[inline]
+    #[inline(always)]
     pub fn force(&self, delta: f64, last: f64) -> Option<f64> {
         if delta <= 0.0 {
             return Some(0.0);
@@ -120,8 +120,7 @@ impl Hertz {
             let dg = self.a * (self.p - self.q + self.q * l);
             if dg <= 0.0 {
                 // Start lay beyond the turning point: restart from below.
-                f = 0.5 * self.max_force();
-                l = (self.b / f).ln();
+                (f, l) = self.restart();
                 continue;
             }
             // The step relative to F: next = F (1 - r).
@@ -142,6 +141,16 @@ impl Hertz {
             f = next;
         }
         Some(f)
+    }
+
+    /// The Newton restart below the turning point, with its logarithm. Out of line: inlined,
+    /// the compiler hoists this loop-invariant logarithm out of the loop and takes it on every
+    /// solve, though a restart is rare.
+    #[cold]
+    #[inline(never)]
+    fn restart(&self) -> (f64, f64) {
+        let f = 0.5 * self.max_force();
+        (f, (self.b / f).ln())
     }
 
     #[inline]
