@@ -224,3 +224,83 @@ print(r['post_peak_class'], fall, 'lost at', step[lost], 'peak at', step[k], 'tu
     run_ok(Command::new(bin()).args(["--quiet", "analyse"]).arg(&d));
     assert!(d.join("analysis/complete_stress_strain.png").is_file());
 }
+
+/// Under roll-back an attempt's rows are provisional, so a stop one of them meets waits for the
+/// interval's end: the brittle specimen's burst stops the run at an interval's end (inside an
+/// attempt it stopped at step 113,000, of intervals of 2,469 steps), and its events and rows
+/// are those of judged intervals only.
+#[test]
+fn under_rollback_a_run_stops_only_at_an_intervals_end() {
+    let yaml = "name: brr
+seed: 2
+scene: ucs_radial_control
+specimen: {width: 16 mm, height: 32 mm, rmin: 0.5 mm, rmax: 1.0 mm}
+loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 400000, max_strain: 0.05, stop_below_peak: 0.3, control_method: rollback}
+record: {series_every: 1000, frame_every: 50000, checkpoint_every: 100000}
+";
+    let tmp = tempfile::tempdir().unwrap();
+    let script = r#"
+import sys, h5py, polars as pl
+d = sys.argv[1]
+with h5py.File(d + '/run.h5') as f:
+    r = dict(f['results'].attrs)
+assert 'below 30% of its peak' in r['stop_reason'], r['stop_reason']
+n, steps = int(r['control_interval_steps']), int(r['steps'])
+assert steps % n == 0, (steps, n)
+s = pl.read_parquet(d + '/series.parquet')
+assert s['step'].max() <= steps, (s['step'].max(), steps)
+ev = pl.read_parquet(d + '/events.parquet')
+assert ev.height == r['cracks_tensile'] + r['cracks_shear'] + r['slips'], (ev.height, r)
+print(steps, n)
+"#;
+    check(&run(tmp.path(), yaml), script);
+}
+
+/// Continuous checks (thesis 4.2.2, "the error ... is calculated every loading step"): on the
+/// elastic specimen with intervals of several wave transits and a 1.5% tolerance, every series
+/// row from one transit into an interval (once an interval ended within the tolerance) is within
+/// the tolerance; judged at interval ends only, the same rows wander past it.
+#[test]
+fn continuous_checks_hold_every_row_after_the_wave_within_the_tolerance() {
+    let script = r#"
+import sys, h5py, polars as pl, numpy as np
+d = sys.argv[1]
+with h5py.File(d + '/run.h5') as f:
+    r = dict(f['results'].attrs)
+s = pl.read_parquet(d + '/series.parquet')
+n, transit, tol = int(r['control_interval_steps']), int(r['control_transit_steps']), r['control_tolerance']
+assert n >= 3 * transit, (n, transit)
+span = r['radial_strain_rate_per_s'] * n * r['dt_s']
+st, e2, ide = s['step'].to_numpy(), s['radial_strain'].to_numpy(), s['ideal_radial_strain'].to_numpy()
+miss = np.abs(e2 - ide) / np.maximum(np.abs(ide), span)
+armed = st[np.where((st % n == 0) & (st > 0) & (miss <= tol))[0][0]]
+rows = (st > armed) & ((st % n >= transit) | (st % n == 0))
+assert rows.sum() > 50, rows.sum()
+print(r['control_check'], miss[rows].max() / tol, r['control_misses'], r['control_rollbacks'])
+"#;
+    let tmp = tempfile::tempdir().unwrap();
+    let mut worst = Vec::new();
+    for check_at in ["continuous", "end"] {
+        let yaml = ELASTIC
+            .replace("name: el", &format!("name: el_{check_at}"))
+            .replace(
+                "max_strain: 0.5}",
+                &format!("max_strain: 0.5, control_method: rollback, control_interval: 8000, control_check: {check_at}, control_tolerance: 0.015}}"),
+            );
+        let out = check(&run(tmp.path(), &yaml), script);
+        let f: Vec<&str> = out.split_whitespace().collect();
+        assert_eq!(f[0], check_at, "{out}");
+        worst.push((
+            f[1].parse::<f64>().unwrap(),
+            f[2].parse::<f64>().unwrap(),
+            out.clone(),
+        ));
+    }
+    // Continuous: no miss accepted, every row within the tolerance; at the ends only, not.
+    assert!(
+        worst[0].1 == 0.0 && worst[0].0 <= 1.0,
+        "continuous: {}",
+        worst[0].2
+    );
+    assert!(worst[1].0 > 1.0, "end: {}", worst[1].2);
+}

@@ -291,6 +291,10 @@ pub struct RawLoading {
     pub control_gain: Q,
     /// Rollback: repeats of one interval before the run stops with an error.
     pub control_attempts: U,
+    /// Rollback: when the radial strain is judged: `end` (at the interval's end only) or
+    /// `continuous` (at every step from one wave transit into the interval, when the platen's
+    /// speed has reached the gauges, to its end; thesis 4.2.2 "calculated every loading step").
+    pub control_check: S,
     /// Radial control: the platen's speed limit either way [m/s].
     pub control_max_velocity: Q,
 }
@@ -523,6 +527,16 @@ pub enum ControlMethod {
     Rollback,
 }
 
+/// When roll-back control judges the radial strain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControlCheck {
+    /// At the end of each interval only.
+    End,
+    /// At every step from one wave transit into the interval to its end: a miss inside the
+    /// interval repeats it at once.
+    Continuous,
+}
+
 /// How the confining walls are held once the confining stresses are reached.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WallSupport {
@@ -740,6 +754,8 @@ pub struct LoadingParams {
     pub control_gain: f64,
     /// Rollback: repeats of one interval before the run stops with an error.
     pub control_attempts: u64,
+    /// Rollback: at the interval's end only, or at every step from one wave transit into it.
+    pub control_check: ControlCheck,
     /// Radial control: the platen's speed limit either way [m/s].
     pub control_max_velocity: f64,
 }
@@ -1764,6 +1780,15 @@ fn resolve_with(
             Range::new(0.0, true, 100.0, false),
         ),
         control_attempts: r.u(&l.control_attempts, "loading.control_attempts", 20, 1),
+        control_check: r.choice(
+            &l.control_check,
+            "loading.control_check",
+            ControlCheck::End,
+            &[
+                ("end", ControlCheck::End),
+                ("continuous", ControlCheck::Continuous),
+            ],
+        ),
         control_max_velocity: 0.0,
     };
     let mut loading = loading;
@@ -1828,7 +1853,9 @@ fn resolve_with(
         (_, Control::Axial) => scene,
     };
     // The range is shared with the scenes that ignore the key; radial control needs a rate.
-    if scene == SceneKind::UcsRadialControl && !(loading.radial_strain_rate > 0.0) {
+    if scene == SceneKind::UcsRadialControl
+        && (loading.radial_strain_rate.is_nan() || loading.radial_strain_rate <= 0.0)
+    {
         let loc = l.radial_strain_rate.as_ref().map(|s| s.referenced);
         r.err(
             "loading.radial_strain_rate",
@@ -1985,6 +2012,17 @@ fn resolve_with(
             "record.mcap",
             rc.mcap.as_ref().map(|s| s.referenced),
             "true is not available under roll-back control (a stream cannot take back a repeated interval); use control_method: servo or leave it off".into(),
+        );
+    }
+    // The check inside an interval repeats it, which only roll-back does.
+    if scene == SceneKind::UcsRadialControl
+        && !rollback
+        && loading.control_check == ControlCheck::Continuous
+    {
+        r.err(
+            "loading.control_check",
+            raw.loading.control_check.as_ref().map(|s| s.referenced),
+            "continuous is available under roll-back control only (control_method: rollback); the servo adjusts every control_interval steps".into(),
         );
     }
     if !r.errors.is_empty() {

@@ -75,7 +75,15 @@ impl Protocol {
                 ]
             }),
             control: self.radial.as_ref().map_or(Vec::new(), |c| {
-                vec![c.speed, c.lag, c.error, c.rollbacks as f64, c.misses as f64]
+                let armed = f64::from(u8::from(c.armed));
+                vec![
+                    c.speed,
+                    c.lag,
+                    c.error,
+                    c.rollbacks as f64,
+                    c.misses as f64,
+                    armed,
+                ]
             }),
         }
     }
@@ -137,13 +145,18 @@ impl Protocol {
             .map(|v| (v[0] as u64, v[1], v[2]))
             .collect();
         if let Some(c) = &mut self.radial {
-            let [speed, lag, error, rollbacks, misses] = st.control[..] else {
-                return Err(format!(
-                    "radial control state of {} values, 5 expected",
-                    st.control.len()
-                ));
+            // Five values before the check inside an interval came, which `armed` serves.
+            let (speed, lag, error, rollbacks, misses, armed) = match st.control[..] {
+                [s, l, e, r, m] => (s, l, e, r, m, 0.0),
+                [s, l, e, r, m, a] => (s, l, e, r, m, a),
+                _ => {
+                    return Err(format!(
+                        "radial control state of {} values, 5 or 6 expected",
+                        st.control.len()
+                    ))
+                }
             };
-            (c.speed, c.lag, c.error) = (speed, lag, error);
+            (c.speed, c.lag, c.error, c.armed) = (speed, lag, error, armed != 0.0);
             (c.rollbacks, c.misses) = (rollbacks as u64, misses as u64);
             // Checkpoints fall on accepted interval ends.
             (c.repeats, c.last_try, c.best, c.final_try) = (0, None, None, false);

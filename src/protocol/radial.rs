@@ -3,7 +3,7 @@
 //! Two methods: a proportional-integral servo, and the thesis's roll-back (an interval repeated
 //! from its start with a corrected velocity; the run loop keeps the saved state).
 
-use crate::config::{ControlMethod, LoadingParams};
+use crate::config::{ControlCheck, ControlMethod, LoadingParams};
 
 /// The controller's settings and state.
 #[derive(Debug, Clone)]
@@ -19,6 +19,13 @@ pub struct RadialControl {
     pub gain: f64,
     pub tolerance: f64,
     pub attempts: u64,
+    /// Roll-back: judged at the interval's end only, or at every step from one wave transit in.
+    pub check: ControlCheck,
+    /// Steps of one elastic wave's transit of the specimen height.
+    pub transit: u64,
+    /// Roll-back: an interval has ended within the tolerance (before that the gauges still wait
+    /// for the platen's first wave, and a check inside an interval would only chase it).
+    pub armed: bool,
     /// The platen's speed, positive down [m/s].
     pub speed: f64,
     /// Lag of the last adjustment, in intervals of the set change (the servo's memory).
@@ -58,6 +65,9 @@ impl RadialControl {
             gain: l.control_gain,
             tolerance: l.control_tolerance,
             attempts: l.control_attempts,
+            check: l.control_check,
+            transit: 0,
+            armed: false,
             speed: l.velocity,
             lag: 0.0,
             error: 0.0,
@@ -73,9 +83,41 @@ impl RadialControl {
     /// Without a set interval: one elastic wave's transit of `height` [m] at `wave_speed` [m/s]
     /// in steps of `dt` [s].
     pub fn set_interval(&mut self, height: f64, wave_speed: f64, dt: f64) {
+        self.transit = ((height / wave_speed / dt).round() as u64).max(1);
         if self.interval == 0 {
-            self.interval = ((height / wave_speed / dt).round() as u64).max(1);
+            self.interval = self.transit;
         }
+    }
+
+    /// Roll-back with `continuous` checks: whether the radial strain is judged at `elapsed`
+    /// steps into an interval (short of its end, which `judge` takes): once armed, from one wave
+    /// transit in, and not in the last run at the best speed, which is accepted whatever it does.
+    pub fn checks_inside(&self, elapsed: u64) -> bool {
+        self.check == ControlCheck::Continuous
+            && self.armed
+            && !self.final_try
+            && elapsed >= self.transit
+            && elapsed < self.interval
+    }
+
+    /// Roll-back, `elapsed` steps into an interval that began at the radial strain `e2_start`:
+    /// `None` while the radial strain `e2` is within the tolerance, else repeat the interval at
+    /// a speed corrected from the expansion so far, scaled to the whole interval.
+    pub fn judge_inside(
+        &mut self,
+        e2_start: f64,
+        e2: f64,
+        time: f64,
+        dt: f64,
+        elapsed: u64,
+    ) -> Option<Verdict> {
+        let rel = self.relative_error(e2, time, dt);
+        if rel.abs() <= self.tolerance {
+            return None;
+        }
+        // An attempt that fails early is worse than one that fails late by the same miss.
+        let score = rel.abs() * self.interval as f64 / elapsed as f64;
+        Some(self.repeat(score, e2_start, e2, self.ideal(time), elapsed))
     }
 
     /// The ideal radial strain at `time` [s] (compression positive: expansion is negative).
@@ -113,12 +155,20 @@ impl RadialControl {
         let within = rel.abs() <= self.tolerance;
         if within || self.final_try {
             self.misses += u64::from(!within);
+            self.armed |= within;
             self.error = rel;
             (self.repeats, self.last_try, self.best, self.final_try) = (0, None, None, false);
             return Verdict::Accept;
         }
-        if self.best.is_none_or(|(b, _)| rel.abs() < b) {
-            self.best = Some((rel.abs(), self.speed));
+        self.repeat(rel.abs(), e2_start, e2, self.ideal(time), self.interval)
+    }
+
+    /// A repeat of the interval after an attempt that missed by `score` (its relative miss,
+    /// scaled up if it failed inside the interval), `elapsed` steps in: at a corrected speed, or
+    /// after `attempts` repeats at the best attempt's speed.
+    fn repeat(&mut self, score: f64, e2_start: f64, e2: f64, ideal: f64, elapsed: u64) -> Verdict {
+        if self.best.is_none_or(|(b, _)| score < b) {
+            self.best = Some((score, self.speed));
         }
         self.rollbacks += 1;
         self.repeats += 1;
@@ -126,7 +176,17 @@ impl RadialControl {
             self.final_try = true;
             return Verdict::Repeat(self.best.map_or(self.speed, |b| b.1));
         }
-        Verdict::Repeat(self.corrected_speed(e2_start, e2, self.ideal(time)))
+        let (e2, ideal) = if elapsed == self.interval {
+            (e2, ideal)
+        } else {
+            // The expansion so far and the one wanted by now, carried on to the interval's end.
+            let k = self.interval as f64 / elapsed as f64;
+            (
+                e2_start + (e2 - e2_start) * k,
+                e2_start + (ideal - e2_start) * k,
+            )
+        };
+        Verdict::Repeat(self.corrected_speed(e2_start, e2, ideal))
     }
 
     /// Roll-back: the speed for a repeat of the interval that began at the radial strain
@@ -144,5 +204,63 @@ impl RadialControl {
         };
         self.last_try = Some((v, got));
         next.clamp(-self.max_speed, self.max_speed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn rollback(check: &str) -> RadialControl {
+        let yaml = format!(
+            "scene: ucs_radial_control\nloading: {{velocity: 1 m/s, radial_strain_rate: 1 1/s, control_method: rollback, control_check: {check}, control_interval: 100}}\n"
+        );
+        let pl = crate::config::parse(&yaml, Path::new("t.yaml")).unwrap();
+        let mut c = RadialControl::new(&pl.loading);
+        c.transit = 10;
+        c
+    }
+
+    #[test]
+    fn continuous_checks_wait_for_an_interval_on_its_line_and_for_the_wave() {
+        let mut c = rollback("continuous");
+        assert!(
+            !c.checks_inside(50),
+            "not before an interval ended within the tolerance"
+        );
+        // An interval that ends on its line arms the checks: from one transit in, short of the end.
+        let dt = 1e-3;
+        assert_eq!(c.judge(0.0, -0.1, 0.1, dt), Verdict::Accept);
+        assert!(c.armed);
+        assert!(!c.checks_inside(9) && c.checks_inside(10) && c.checks_inside(99));
+        assert!(!c.checks_inside(100), "the end is judge's");
+        c.final_try = true;
+        assert!(
+            !c.checks_inside(50),
+            "the last run at the best speed is accepted as it is"
+        );
+        assert!(!rollback("end").checks_inside(50));
+    }
+
+    #[test]
+    fn a_miss_inside_an_interval_corrects_the_speed_from_the_expansion_so_far() {
+        let mut c = rollback("continuous");
+        let dt = 1e-3;
+        c.armed = true;
+        // Half-way through an interval that began on the line at t = 1 s: the ideal strain is
+        // -1.05; within 5% nothing happens.
+        assert_eq!(c.judge_inside(-1.0, -1.07, 1.05, dt, 50), None);
+        // Expanding four times too fast: repeat at a quarter of the speed (the expansion so far,
+        // carried to the end, against the expansion wanted by then).
+        let v = match c.judge_inside(-1.0, -1.2, 1.05, dt, 50) {
+            Some(Verdict::Repeat(v)) => v,
+            other => panic!("{other:?}"),
+        };
+        assert!((v - 0.25).abs() < 1e-12, "{v}");
+        assert_eq!((c.rollbacks, c.repeats), (1, 1));
+        // Its score is the miss scaled by how early it failed.
+        let (score, speed) = c.best.unwrap();
+        assert!((score - 2.0 * 0.15 / 1.05).abs() < 1e-12 && speed == 1.0);
     }
 }

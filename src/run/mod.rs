@@ -64,6 +64,9 @@ pub fn run(
         .as_ref()
         .is_some_and(|c| c.method == ControlMethod::Rollback);
     let mut saved: Option<Saved> = None;
+    // Under roll-back, a stop that an attempt reaches inside its interval waits for the
+    // interval's end: a repeat may not reach it.
+    let mut pending: Option<Stop> = None;
     let mut due = Due::default();
     let outcome: Result<(), RunError> = (|| {
         if !opts.resume {
@@ -83,6 +86,13 @@ pub fn run(
             scene
                 .protocol
                 .note_initiation(broke, step, || flow.map_or(0.0, |f| f.borehole_pressure()));
+            if let Some(speed) = saved.as_ref().and_then(|sv| sv.judge_inside(scene)) {
+                // Roll-back with continuous checks: a miss inside the interval repeats it now.
+                let sv = saved.as_ref().expect("judged on a saved state");
+                sv.repeat(scene, &mut recorders.log, speed);
+                pending = None;
+                continue;
+            }
             if let Some(sv) = saved
                 .as_ref()
                 .filter(|_| step.is_multiple_of(sv_interval(scene)))
@@ -92,9 +102,13 @@ pub fn run(
                 match sv.judge(scene) {
                     Some(speed) => {
                         sv.repeat(scene, &mut recorders.log, speed);
+                        pending = None;
                         continue;
                     }
-                    None => saved = None,
+                    None => {
+                        saved = None;
+                        stop = pending.take();
+                    }
                 }
             }
             if step.is_multiple_of(pl.numerics.guard_every) {
@@ -105,7 +119,10 @@ pub fn run(
                 let cracks = scene.cracks_tensile + scene.cracks_shear;
                 scene.protocol.update_peak(&reading, step, cracks);
                 if let Some(why) = test.stop(&mut scene.protocol, &reading, step, cracks) {
-                    stop = Some(why);
+                    match saved {
+                        Some(_) => _ = pending.get_or_insert(why),
+                        None => _ = stop.get_or_insert(why),
+                    }
                 }
                 bar.set_position(step.min(expected));
                 bar.set_message(format!(
@@ -129,7 +146,12 @@ pub fn run(
                 break;
             }
         }
-        stop.get_or_insert(Stop::MaxSteps { steps: max_steps });
+        // The step cap inside an interval ends its attempt unjudged; a stop it reached stands.
+        stop.get_or_insert(
+            pending
+                .take()
+                .unwrap_or(Stop::MaxSteps { steps: max_steps }),
+        );
         Ok(())
     })();
     bar.finish_and_clear();
@@ -201,6 +223,27 @@ impl Saved {
         let e2 = scene.reading().radial_strain;
         let (time, dt) = (scene.time, scene.dt);
         match scene.protocol.radial.as_mut()?.judge(self.e2, e2, time, dt) {
+            Verdict::Accept => None,
+            Verdict::Repeat(speed) => Some(speed),
+        }
+    }
+
+    /// Inside an interval, under continuous checks: `None` to go on, or the speed to repeat it
+    /// with.
+    fn judge_inside(&self, scene: &mut Scene) -> Option<f64> {
+        let elapsed = scene.step - self.scene.step;
+        let c = scene.protocol.radial.as_ref()?;
+        if !c.checks_inside(elapsed) {
+            return None;
+        }
+        let (_, e2) = scene.protocol.gauges.as_ref()?.strains(&scene.particles);
+        let (time, dt) = (scene.time, scene.dt);
+        match scene
+            .protocol
+            .radial
+            .as_mut()?
+            .judge_inside(self.e2, e2, time, dt, elapsed)?
+        {
             Verdict::Accept => None,
             Verdict::Repeat(speed) => Some(speed),
         }

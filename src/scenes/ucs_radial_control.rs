@@ -6,7 +6,7 @@
 use super::{
     load_drop, real, ucs::Ucs, ucs::SERIES as UCS, LabTest, Numbers, Recorded, Series, Texts,
 };
-use crate::config::{ControlMethod, Pipeline};
+use crate::config::{ControlCheck, ControlMethod, Pipeline};
 use crate::flow::Flow;
 use crate::protocol::radial::RadialControl;
 use crate::protocol::{measure, Protocol, Reading, Stop};
@@ -93,6 +93,7 @@ impl LabTest for UcsRadialControl {
         if let Some(c) = &rec.protocol.radial {
             numbers.push(("radial_strain_rate_per_s", c.rate));
             numbers.push(("control_interval_steps", c.interval as f64));
+            numbers.push(("control_transit_steps", c.transit as f64));
             numbers.push(("control_tolerance", c.tolerance));
             numbers.push(("control_rollbacks", c.rollbacks as f64));
             numbers.push(("control_misses", c.misses as f64));
@@ -122,6 +123,16 @@ impl LabTest for UcsRadialControl {
                 }
                 .to_string(),
             ));
+            if c.method == ControlMethod::Rollback {
+                texts.push((
+                    "control_check",
+                    match c.check {
+                        ControlCheck::End => "end",
+                        ControlCheck::Continuous => "continuous",
+                    }
+                    .to_string(),
+                ));
+            }
         }
     }
 }
