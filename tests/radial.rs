@@ -227,7 +227,7 @@ print(r['post_peak_class'], fall, 'lost at', step[lost], 'peak at', step[k], 'tu
 
 /// Under roll-back an attempt's rows are provisional, so a stop one of them meets waits for the
 /// interval's end: the brittle specimen's burst stops the run at an interval's end (inside an
-/// attempt it stopped at step 113,000, of intervals of 2,469 steps), and its events and rows
+/// attempt it stopped at step 113,000, of intervals of 2,469 steps, one transit), and its events and rows
 /// are those of judged intervals only.
 #[test]
 fn under_rollback_a_run_stops_only_at_an_intervals_end() {
@@ -235,7 +235,7 @@ fn under_rollback_a_run_stops_only_at_an_intervals_end() {
 seed: 2
 scene: ucs_radial_control
 specimen: {width: 16 mm, height: 32 mm, rmin: 0.5 mm, rmax: 1.0 mm}
-loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 400000, max_strain: 0.05, stop_below_peak: 0.3, control_method: rollback}
+loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 400000, max_strain: 0.05, stop_below_peak: 0.3, control_method: rollback, control_interval: 2469}
 record: {series_every: 1000, frame_every: 50000, checkpoint_every: 100000}
 ";
     let tmp = tempfile::tempdir().unwrap();

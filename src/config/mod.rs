@@ -278,9 +278,9 @@ pub struct RawLoading {
     /// Radial control: servo (a PI servo every `control_interval` steps) or rollback (the thesis's
     /// method, fig 4.4: an interval is repeated from its start with a corrected speed).
     pub control_method: S,
-    /// Radial control: steps between adjustments of the platen speed (by default one elastic wave's
-    /// transit of the specimen's height, which a change of speed needs to reach the gauges; the
-    /// thesis used 20,000 steps on 9,457 particles).
+    /// Radial control: steps between adjustments of the platen speed (by default, servo: one
+    /// elastic wave's transit of the specimen's height, which a change of speed needs to reach
+    /// the gauges; rollback: three transits; the thesis used 20,000 steps on 9,457 particles).
     pub control_interval: U,
     /// Rollback: an interval is repeated while its final radial strain is off its ideal value by
     /// more than this fraction (of the ideal value, or of one interval's set change if that is
@@ -1805,7 +1805,7 @@ fn resolve_with(
     loading.control_interval = r.opt_u(
         &l.control_interval,
         "loading.control_interval",
-        "the steps of one elastic wave's transit of the specimen's height, H / sqrt(Ep / rho)",
+        "servo: the steps of one elastic wave's transit of the specimen's height, H / sqrt(Ep / rho); rollback: three transits",
         1,
     );
     loading.control_max_velocity = r.q(

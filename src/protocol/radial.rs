@@ -5,6 +5,13 @@
 
 use crate::config::{ControlCheck, ControlMethod, LoadingParams};
 
+/// The roll-back's default interval in wave transits. Its end reading carries the noise of the
+/// last change's waves and of cracks near a gauge, about the same whatever the interval, while
+/// the set change of radial strain grows with it: on the calibrated half-size diorite one transit
+/// lost the control at 83 MPa of a 191 MPa strength, three held it to 188 MPa
+/// (`docs/results.md`, "The control interval").
+pub const ROLLBACK_TRANSITS: u64 = 3;
+
 /// The controller's settings and state.
 #[derive(Debug, Clone)]
 pub struct RadialControl {
@@ -81,11 +88,14 @@ impl RadialControl {
     }
 
     /// Without a set interval: one elastic wave's transit of `height` [m] at `wave_speed` [m/s]
-    /// in steps of `dt` [s].
+    /// in steps of `dt` [s] for the servo, `ROLLBACK_TRANSITS` of them for the roll-back.
     pub fn set_interval(&mut self, height: f64, wave_speed: f64, dt: f64) {
         self.transit = ((height / wave_speed / dt).round() as u64).max(1);
         if self.interval == 0 {
-            self.interval = self.transit;
+            self.interval = match self.method {
+                ControlMethod::Servo => self.transit,
+                ControlMethod::Rollback => ROLLBACK_TRANSITS * self.transit,
+            };
         }
     }
 
@@ -220,6 +230,19 @@ mod tests {
         let mut c = RadialControl::new(&pl.loading);
         c.transit = 10;
         c
+    }
+
+    #[test]
+    fn the_default_interval_is_one_transit_for_the_servo_and_three_for_the_rollback() {
+        for (method, transits) in [("servo", 1), ("rollback", ROLLBACK_TRANSITS)] {
+            let yaml =
+                format!("scene: ucs_radial_control\nloading: {{control_method: {method}}}\n");
+            let pl = crate::config::parse(&yaml, Path::new("t.yaml")).unwrap();
+            let mut c = RadialControl::new(&pl.loading);
+            // 0.1 m at 5,000 m/s in steps of 1 us: 20 steps.
+            c.set_interval(0.1, 5000.0, 1e-6);
+            assert_eq!((c.transit, c.interval), (20, 20 * transits), "{method}");
+        }
     }
 
     #[test]
