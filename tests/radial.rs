@@ -154,6 +154,16 @@ fn an_interval_repeated_from_a_snapshot_equals_one_run_at_the_corrected_speed() 
     );
 }
 
+/// A small brittle specimen (16 x 32 mm, 228 particles, the default material) under the radial
+/// servo at its defaults.
+const BRITTLE: &str = "name: br
+seed: 2
+scene: ucs_radial_control
+specimen: {width: 16 mm, height: 32 mm, rmin: 0.5 mm, rmax: 1.0 mm}
+loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 400000, max_strain: 0.05, stop_below_peak: 0.3}
+record: {series_every: 1000, frame_every: 50000, checkpoint_every: 100000}
+";
+
 /// Fig 4.6: a brittle specimen keeps straining past its peak under axial control (Class I). Under
 /// the radial servo its platen backs off past the peak and the axial strain falls, which alone
 /// would read as Class II; but on this small specimen the radial strain leaves its line before
@@ -161,13 +171,7 @@ fn an_interval_repeated_from_a_snapshot_equals_one_run_at_the_corrected_speed() 
 /// uncontrolled, at the interval an independent reading of the archive finds.
 #[test]
 fn a_brittle_specimen_is_class_i_under_axial_control_and_a_lost_radial_control_is_reported() {
-    let radial = "name: br
-seed: 2
-scene: ucs_radial_control
-specimen: {width: 16 mm, height: 32 mm, rmin: 0.5 mm, rmax: 1.0 mm}
-loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 400000, max_strain: 0.05, stop_below_peak: 0.3}
-record: {series_every: 1000, frame_every: 50000, checkpoint_every: 100000}
-";
+    let radial = BRITTLE;
     let axial = radial
         .replace("name: br", "name: br_axial")
         .replace("scene: ucs_radial_control", "scene: ucs")
@@ -231,13 +235,10 @@ print(r['post_peak_class'], fall, 'lost at', step[lost], 'peak at', step[k], 'tu
 /// are those of judged intervals only.
 #[test]
 fn under_rollback_a_run_stops_only_at_an_intervals_end() {
-    let yaml = "name: brr
-seed: 2
-scene: ucs_radial_control
-specimen: {width: 16 mm, height: 32 mm, rmin: 0.5 mm, rmax: 1.0 mm}
-loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 400000, max_strain: 0.05, stop_below_peak: 0.3, control_method: rollback, control_interval: 2469}
-record: {series_every: 1000, frame_every: 50000, checkpoint_every: 100000}
-";
+    let yaml = BRITTLE.replace("name: br", "name: brr").replace(
+        "stop_below_peak: 0.3}",
+        "stop_below_peak: 0.3, control_method: rollback, control_interval: 2469}",
+    );
     let tmp = tempfile::tempdir().unwrap();
     let script = r#"
 import sys, h5py, polars as pl
@@ -253,7 +254,7 @@ ev = pl.read_parquet(d + '/events.parquet')
 assert ev.height == r['cracks_tensile'] + r['cracks_shear'] + r['slips'], (ev.height, r)
 print(steps, n)
 "#;
-    check(&run(tmp.path(), yaml), script);
+    check(&run(tmp.path(), &yaml), script);
 }
 
 /// Continuous checks (thesis 4.2.2, "the error ... is calculated every loading step"): on the
