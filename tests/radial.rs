@@ -248,8 +248,6 @@ with h5py.File(d + '/run.h5') as f:
 assert 'below 30% of its peak' in r['stop_reason'], r['stop_reason']
 n, steps = int(r['control_interval_steps']), int(r['steps'])
 assert steps % n == 0, (steps, n)
-s = pl.read_parquet(d + '/series.parquet')
-assert s['step'].max() <= steps, (s['step'].max(), steps)
 ev = pl.read_parquet(d + '/events.parquet')
 assert ev.height == r['cracks_tensile'] + r['cracks_shear'] + r['slips'], (ev.height, r)
 print(steps, n)

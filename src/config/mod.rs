@@ -282,14 +282,16 @@ pub struct RawLoading {
     /// elastic wave's transit of the specimen's height, which a change of speed needs to reach
     /// the gauges; rollback: three transits; the thesis used 20,000 steps on 9,457 particles).
     pub control_interval: U,
-    /// Rollback: an interval is repeated while its final radial strain is off its ideal value by
+    /// Rollback: an interval is repeated while its final radial strain (under `continuous` checks,
+    /// its radial strain at any step from one transit in) is off its ideal value by
     /// more than this fraction (of the ideal value, or of one interval's set change if that is
     /// larger; thesis 4.2.2).
     pub control_tolerance: Q,
     /// Servo: the proportional gain (the integral gain is a quarter of it), as speed change per
     /// `velocity` per interval of lag; unstable from about 4 on the test specimens.
     pub control_gain: Q,
-    /// Rollback: repeats of one interval before the run stops with an error.
+    /// Rollback: repeats of one interval before it is run once more at its best attempt's speed
+    /// and accepted (a miss).
     pub control_attempts: U,
     /// Rollback: when the radial strain is judged: `end` (at the interval's end only) or
     /// `continuous` (at every step from one wave transit into the interval, when the platen's
@@ -745,14 +747,16 @@ pub struct LoadingParams {
     pub control_method: ControlMethod,
     /// Radial control: steps between adjustments of the platen velocity.
     pub control_interval: Option<u64>,
-    /// Rollback: an interval is repeated while its final radial strain is off its ideal value by
+    /// Rollback: an interval is repeated while its final radial strain (under `continuous` checks,
+    /// its radial strain at any step from one transit in) is off its ideal value by
     /// more than this fraction (of the ideal value, or of one interval's set change if that is
     /// larger).
     pub control_tolerance: f64,
     /// Servo: the proportional gain (the integral gain is a quarter of it), as velocity change per
     /// `velocity` per interval of lag.
     pub control_gain: f64,
-    /// Rollback: repeats of one interval before the run stops with an error.
+    /// Rollback: repeats of one interval before it is run once more at its best attempt's speed
+    /// and accepted (a miss).
     pub control_attempts: u64,
     /// Rollback: at the interval's end only, or at every step from one wave transit into it.
     pub control_check: ControlCheck,

@@ -8,7 +8,7 @@ use crate::config::{ControlCheck, ControlMethod, LoadingParams};
 /// The roll-back's default interval in wave transits. Its end reading carries the noise of the
 /// last change's waves and of cracks near a gauge, about the same whatever the interval, while
 /// the set change of radial strain grows with it: on the calibrated half-size diorite one transit
-/// lost the control at 83 MPa of a 191 MPa strength, three held it to 188 MPa
+/// lost the control at 83 MPa of a 191 MPa strength, 2.9 (20,000 steps) held it to 188 MPa
 /// (`docs/results.md`, "The control interval").
 pub const ROLLBACK_TRANSITS: u64 = 3;
 
@@ -43,8 +43,8 @@ pub struct RadialControl {
     pub rollbacks: u64,
     pub repeats: u64,
     /// Roll-back: the current interval's previous attempt (speed [m/s], expansion), its best
-    /// attempt (absolute relative error, speed [m/s]), and whether the repeat now running is
-    /// the last, at the best speed.
+    /// attempt (score: the absolute relative miss, times I/k for a miss k steps into an interval
+    /// of I; speed [m/s]), and whether the repeat now running is the last, at the best speed.
     pub last_try: Option<(f64, f64)>,
     pub best: Option<(f64, f64)>,
     pub final_try: bool,
@@ -110,9 +110,10 @@ impl RadialControl {
             && elapsed < self.interval
     }
 
-    /// Roll-back, `elapsed` steps into an interval that began at the radial strain `e2_start`:
-    /// `None` while the radial strain `e2` is within the tolerance, else repeat the interval at
-    /// a speed corrected from the expansion so far, scaled to the whole interval.
+    /// Roll-back, `elapsed` (> 0) steps into an interval that began at the radial strain
+    /// `e2_start`: `None` while the radial strain `e2` is within the tolerance, else the speed
+    /// [m/s] to repeat the interval at, corrected from the expansion so far carried on to the
+    /// interval's end.
     pub fn judge_inside(
         &mut self,
         e2_start: f64,
@@ -120,14 +121,16 @@ impl RadialControl {
         time: f64,
         dt: f64,
         elapsed: u64,
-    ) -> Option<Verdict> {
+    ) -> Option<f64> {
+        debug_assert!(elapsed > 0 && elapsed < self.interval);
         let rel = self.relative_error(e2, time, dt);
         if rel.abs() <= self.tolerance {
             return None;
         }
         // An attempt that fails early is worse than one that fails late by the same miss.
         let score = rel.abs() * self.interval as f64 / elapsed as f64;
-        Some(self.repeat(score, e2_start, e2, self.ideal(time), elapsed))
+        let end = time + (self.interval - elapsed) as f64 * dt;
+        Some(self.repeat(score, e2_start, e2, self.ideal(end), elapsed))
     }
 
     /// The ideal radial strain at `time` [s] (compression positive: expansion is negative).
@@ -170,13 +173,14 @@ impl RadialControl {
             (self.repeats, self.last_try, self.best, self.final_try) = (0, None, None, false);
             return Verdict::Accept;
         }
-        self.repeat(rel.abs(), e2_start, e2, self.ideal(time), self.interval)
+        Verdict::Repeat(self.repeat(rel.abs(), e2_start, e2, self.ideal(time), self.interval))
     }
 
-    /// A repeat of the interval after an attempt that missed by `score` (its relative miss,
-    /// scaled up if it failed inside the interval), `elapsed` steps in: at a corrected speed, or
-    /// after `attempts` repeats at the best attempt's speed.
-    fn repeat(&mut self, score: f64, e2_start: f64, e2: f64, ideal: f64, elapsed: u64) -> Verdict {
+    /// The speed [m/s] of a repeat of the interval after an attempt that missed by `score` (its
+    /// relative miss, scaled up if it failed inside the interval) at the radial strain `e2`,
+    /// `elapsed` steps in, where `ideal_end` is the ideal value at the interval's end: corrected,
+    /// or after `attempts` repeats the best attempt's.
+    fn repeat(&mut self, score: f64, e2_start: f64, e2: f64, ideal_end: f64, elapsed: u64) -> f64 {
         if self.best.is_none_or(|(b, _)| score < b) {
             self.best = Some((score, self.speed));
         }
@@ -184,19 +188,15 @@ impl RadialControl {
         self.repeats += 1;
         if self.repeats >= self.attempts {
             self.final_try = true;
-            return Verdict::Repeat(self.best.map_or(self.speed, |b| b.1));
+            return self.best.map_or(self.speed, |b| b.1);
         }
-        let (e2, ideal) = if elapsed == self.interval {
-            (e2, ideal)
+        let e2 = if elapsed == self.interval {
+            e2
         } else {
-            // The expansion so far and the one wanted by now, carried on to the interval's end.
-            let k = self.interval as f64 / elapsed as f64;
-            (
-                e2_start + (e2 - e2_start) * k,
-                e2_start + (ideal - e2_start) * k,
-            )
+            // The expansion so far carried on to the interval's end at its mean rate.
+            e2_start + (e2 - e2_start) * (self.interval as f64 / elapsed as f64)
         };
-        Verdict::Repeat(self.corrected_speed(e2_start, e2, ideal))
+        self.corrected_speed(e2_start, e2, ideal_end)
     }
 
     /// Roll-back: the speed for a repeat of the interval that began at the radial strain
@@ -263,7 +263,9 @@ mod tests {
             !c.checks_inside(50),
             "the last run at the best speed is accepted as it is"
         );
-        assert!(!rollback("end").checks_inside(50));
+        let mut end = rollback("end");
+        end.armed = true;
+        assert!(!end.checks_inside(50), "judged at the end only");
     }
 
     #[test]
@@ -276,14 +278,18 @@ mod tests {
         assert_eq!(c.judge_inside(-1.0, -1.07, 1.05, dt, 50), None);
         // Expanding four times too fast: repeat at a quarter of the speed (the expansion so far,
         // carried to the end, against the expansion wanted by then).
-        let v = match c.judge_inside(-1.0, -1.2, 1.05, dt, 50) {
-            Some(Verdict::Repeat(v)) => v,
-            other => panic!("{other:?}"),
-        };
+        let v = c.judge_inside(-1.0, -1.2, 1.05, dt, 50).unwrap();
         assert!((v - 0.25).abs() < 1e-12, "{v}");
         assert_eq!((c.rollbacks, c.repeats), (1, 1));
         // Its score is the miss scaled by how early it failed.
         let (score, speed) = c.best.unwrap();
         assert!((score - 2.0 * 0.15 / 1.05).abs() < 1e-12 && speed == 1.0);
+        // An interval that began 3% behind its line: the aim is the line at the interval's end
+        // (0.13 of expansion wanted over the interval, 0.4 on course), not the miss so far
+        // doubled (0.16).
+        let mut c = rollback("continuous");
+        c.armed = true;
+        let v = c.judge_inside(-0.97, -1.17, 1.05, dt, 50).unwrap();
+        assert!((v - 0.325).abs() < 1e-12, "{v}");
     }
 }

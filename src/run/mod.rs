@@ -86,12 +86,13 @@ pub fn run(
             scene
                 .protocol
                 .note_initiation(broke, step, || flow.map_or(0.0, |f| f.borehole_pressure()));
-            if let Some(speed) = saved.as_ref().and_then(|sv| sv.judge_inside(scene)) {
+            if let Some(sv) = &saved {
                 // Roll-back with continuous checks: a miss inside the interval repeats it now.
-                let sv = saved.as_ref().expect("judged on a saved state");
-                sv.repeat(scene, &mut recorders.log, speed);
-                pending = None;
-                continue;
+                if let Some(speed) = sv.judge_inside(scene) {
+                    sv.repeat(scene, &mut recorders.log, speed);
+                    pending = None;
+                    continue;
+                }
             }
             if let Some(sv) = saved
                 .as_ref()
@@ -146,12 +147,8 @@ pub fn run(
                 break;
             }
         }
-        // The step cap inside an interval ends its attempt unjudged; a stop it reached stands.
-        stop.get_or_insert(
-            pending
-                .take()
-                .unwrap_or(Stop::MaxSteps { steps: max_steps }),
-        );
+        // The step cap inside an interval ends its attempt unjudged: a stop it met does not stand.
+        stop.get_or_insert(Stop::MaxSteps { steps: max_steps });
         Ok(())
     })();
     bar.finish_and_clear();
@@ -238,15 +235,8 @@ impl Saved {
         }
         let (_, e2) = scene.protocol.gauges.as_ref()?.strains(&scene.particles);
         let (time, dt) = (scene.time, scene.dt);
-        match scene
-            .protocol
-            .radial
-            .as_mut()?
-            .judge_inside(self.e2, e2, time, dt, elapsed)?
-        {
-            Verdict::Accept => None,
-            Verdict::Repeat(speed) => Some(speed),
-        }
+        let c = scene.protocol.radial.as_mut()?;
+        c.judge_inside(self.e2, e2, time, dt, elapsed)
     }
 
     /// Go back to the start of the interval, keeping the controller's counters, at `speed`.
