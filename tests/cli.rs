@@ -528,7 +528,8 @@ record: {series_every: 100, frame_every: 5000, checkpoint_every: 20000}
 }
 
 /// Radial control resumed in the middle of a control interval (the servo's memory and the
-/// platen's speed are in the checkpoint), and under roll-back at an interval's end.
+/// platen's speed are in the checkpoint), and under roll-back at an interval's end, judged at
+/// the ends or continuously.
 #[test]
 fn resumed_radial_control_run_equals_uninterrupted_run() {
     let servo = "\
@@ -548,6 +549,16 @@ record: {series_every: 500, frame_every: 20000, checkpoint_every: 11000}
         )
         .replace("checkpoint_every: 11000", "checkpoint_every: 10000");
     assert_resume_equals_uninterrupted(&rollback, "tiny_rc");
+    // Continuous checks: whether they are armed is in the checkpoint too (at 1% the resumed
+    // interval repeats inside itself, so a resume that forgot the arming differs; at 1.5% it
+    // did not).
+    let continuous = servo
+        .replace(
+            "max_strain: 0.5}",
+            "max_strain: 0.5, control_method: rollback, control_interval: 8000, control_check: continuous, control_tolerance: 0.01}",
+        )
+        .replace("checkpoint_every: 11000", "checkpoint_every: 16000");
+    assert_resume_equals_uninterrupted(&continuous, "tiny_rc");
 }
 
 #[test]
