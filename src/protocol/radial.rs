@@ -8,8 +8,9 @@ use crate::config::{ControlCheck, ControlMethod, LoadingParams};
 /// The roll-back's default interval in wave transits. Its end reading carries the noise of the
 /// last change's waves and of cracks near a gauge, about the same whatever the interval, while
 /// the set change of radial strain grows with it: on the calibrated half-size diorite one transit
-/// lost the control at 83 MPa of a 191 MPa strength, 2.9 (20,000 steps) held it to 188 MPa
-/// (`docs/results.md`, "The control interval").
+/// lost the control at 83 MPa of a 191 MPa strength, 2.9 (20,000 steps) held it to 188 MPa; at
+/// full size three followed the Class II curve through its peak (`docs/results.md`, "The control
+/// interval").
 pub const ROLLBACK_TRANSITS: u64 = 3;
 
 /// The controller's settings and state.
