@@ -542,23 +542,27 @@ loading: {velocity: 0.5 m/s, radial_strain_rate: 4 1/s, max_steps: 80000, max_st
 record: {series_every: 500, frame_every: 20000, checkpoint_every: 11000}
 ";
     assert_resume_equals_uninterrupted(servo, "tiny_rc");
-    let rollback = servo
-        .replace(
-            "max_strain: 0.5}",
-            "max_strain: 0.5, control_method: rollback, control_interval: 2000}",
-        )
-        .replace("checkpoint_every: 11000", "checkpoint_every: 10000");
-    assert_resume_equals_uninterrupted(&rollback, "tiny_rc");
-    // Continuous checks: whether they are armed is in the checkpoint too (at 1% the resumed
-    // interval repeats inside itself, so a resume that forgot the arming differs; at 1.5% it
-    // did not).
-    let continuous = servo
-        .replace(
-            "max_strain: 0.5}",
-            "max_strain: 0.5, control_method: rollback, control_interval: 8000, control_check: continuous, control_tolerance: 0.01}",
-        )
-        .replace("checkpoint_every: 11000", "checkpoint_every: 16000");
-    assert_resume_equals_uninterrupted(&continuous, "tiny_rc");
+    // Roll-back judged at the ends, and continuous: whether the checks are armed is in the
+    // checkpoint too (at 1% the resumed interval repeats inside itself, so a resume that forgot
+    // the arming differs; at 1.5% it did not).
+    for (control, every) in [
+        ("control_interval: 2000", 10000),
+        (
+            "control_interval: 8000, control_check: continuous, control_tolerance: 0.01",
+            16000,
+        ),
+    ] {
+        let rollback = servo
+            .replace(
+                "max_strain: 0.5}",
+                &format!("max_strain: 0.5, control_method: rollback, {control}}}"),
+            )
+            .replace(
+                "checkpoint_every: 11000",
+                &format!("checkpoint_every: {every}"),
+            );
+        assert_resume_equals_uninterrupted(&rollback, "tiny_rc");
+    }
 }
 
 #[test]
