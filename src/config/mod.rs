@@ -539,6 +539,16 @@ pub enum ControlCheck {
     Continuous,
 }
 
+impl ControlCheck {
+    /// The key's value for this check (`loading.control_check`, and `/results/control_check`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ControlCheck::End => "end",
+            ControlCheck::Continuous => "continuous",
+        }
+    }
+}
+
 /// How the confining walls are held once the confining stresses are reached.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WallSupport {
@@ -1788,10 +1798,7 @@ fn resolve_with(
             &l.control_check,
             "loading.control_check",
             ControlCheck::End,
-            &[
-                ("end", ControlCheck::End),
-                ("continuous", ControlCheck::Continuous),
-            ],
+            &[ControlCheck::End, ControlCheck::Continuous].map(|c| (c.name(), c)),
         ),
         control_max_velocity: 0.0,
     };

@@ -235,7 +235,7 @@ mod tests {
 
     #[test]
     fn the_default_interval_is_one_transit_for_the_servo_and_three_for_the_rollback() {
-        for (method, transits) in [("servo", 1), ("rollback", ROLLBACK_TRANSITS)] {
+        for (method, transits) in [("servo", 1), ("rollback", 3)] {
             let yaml =
                 format!("scene: ucs_radial_control\nloading: {{control_method: {method}}}\n");
             let pl = crate::config::parse(&yaml, Path::new("t.yaml")).unwrap();

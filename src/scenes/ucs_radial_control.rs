@@ -6,7 +6,7 @@
 use super::{
     load_drop, real, ucs::Ucs, ucs::SERIES as UCS, LabTest, Numbers, Recorded, Series, Texts,
 };
-use crate::config::{ControlCheck, ControlMethod, Pipeline};
+use crate::config::{ControlMethod, Pipeline};
 use crate::flow::Flow;
 use crate::protocol::radial::RadialControl;
 use crate::protocol::{measure, Protocol, Reading, Stop};
@@ -124,14 +124,7 @@ impl LabTest for UcsRadialControl {
                 .to_string(),
             ));
             if c.method == ControlMethod::Rollback {
-                texts.push((
-                    "control_check",
-                    match c.check {
-                        ControlCheck::End => "end",
-                        ControlCheck::Continuous => "continuous",
-                    }
-                    .to_string(),
-                ));
+                texts.push(("control_check", c.check.name().to_string()));
             }
         }
     }
