@@ -373,7 +373,8 @@ fn uniform_pressure_in_a_ring_gives_zero_net_force_and_the_hoop_load() {
     assert_eq!(f.domains(), 1, "the ring's inside is one domain");
     let pr = 5e6;
     f.dom.pressure[0] = pr;
-    f.apply_forces(&mut p);
+    f.update_forces(&p);
+    f.add_forces(&mut p);
     let net = p
         .force
         .iter()

@@ -160,6 +160,9 @@ pub struct FlowState {
     /// Source triangle, injecting (0/1), neighbour builds seen, domain rebuilds,
     /// retriangulations, solver iterations, sub-steps, flow pressures stale (0/1).
     pub counts: [u64; 8],
+    /// The fluid force held on each particle since the network last advanced [N/m] (empty in
+    /// checkpoints written before the forces were held: then computed afresh on restore).
+    pub force: Vec<[f64; 2]>,
 }
 
 /// Column names of the protocol's tables and lists.
@@ -215,6 +218,7 @@ pub mod flow {
         "injection_rate_m2_per_s",
         "borehole_volume_m2",
     ];
+    pub const FORCE: [&str; 2] = ["force_x_n_per_m", "force_y_n_per_m"];
     pub const COUNTS: [&str; 8] = [
         "source_triangle",
         "injecting",

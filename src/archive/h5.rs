@@ -1101,6 +1101,7 @@ impl Checkpoint {
             put(&fl, "flux_set", &fs.flux_set)?;
             put_named_list(&fl, "scalars", &fs.scalars, &fc::SCALARS)?;
             put_named_list(&fl, "counts", &fs.counts, &fc::COUNTS)?;
+            put_named(&fl, "force", &fs.force, &fc::FORCE)?;
         }
         Ok(())
     }
@@ -1186,6 +1187,13 @@ impl Checkpoint {
                 flux_set: get(&fl, "flux_set")?,
                 scalars: scalars.try_into().map_err(|_| wrong("scalars"))?,
                 counts: counts.try_into().map_err(|_| wrong("counts"))?,
+                // Written since the forces are held between network steps; an older
+                // checkpoint has none, and restore computes them afresh.
+                force: if fl.link_exists("force") {
+                    get_named(&fl, "force", &fc::FORCE)?
+                } else {
+                    Vec::new()
+                },
             });
         }
         Ok(cp)

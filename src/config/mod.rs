@@ -330,9 +330,10 @@ pub struct RawNumerics {
     pub fluid_substeps: B,
     /// Relative residual of the conjugate-gradient solve.
     pub fluid_tolerance: Q,
-    /// The pore network advances once every this many mechanical steps, over all of them (the
-    /// particles feel the latest pressures in between). The implicit solver is stable for any such
-    /// step; the error it costs is measured in docs/results.md ("Flow solvers").
+    /// The pore network advances once every this many mechanical steps, over all of them (its
+    /// forces on the particles, computed as it advances, are held in between). The implicit
+    /// solver is stable for any such step; the error it costs is measured in docs/results.md
+    /// ("Flow solvers").
     pub fluid_every: U,
     /// Time step of a scene without mechanics (permeability) [s].
     pub fluid_dt: Q,
@@ -798,9 +799,10 @@ pub struct NumericsParams {
     pub fluid_substeps: bool,
     /// Relative residual of the conjugate-gradient solve.
     pub fluid_tolerance: f64,
-    /// The pore network advances once every this many mechanical steps, over all of them (the
-    /// particles feel the latest pressures in between). The implicit solver is stable for any such
-    /// step; the error it costs is measured in docs/results.md ("Flow solvers").
+    /// The pore network advances once every this many mechanical steps, over all of them (its
+    /// forces on the particles, computed as it advances, are held in between). The implicit
+    /// solver is stable for any such step; the error it costs is measured in docs/results.md
+    /// ("Flow solvers").
     pub fluid_every: u64,
     /// Time step of a scene without mechanics (permeability) [s].
     pub fluid_dt: Option<f64>,

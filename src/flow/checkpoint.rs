@@ -110,6 +110,7 @@ impl Flow {
                 self.counters.substeps as u64,
                 self.solver.flux_stale as u64,
             ],
+            force: self.force.clone(),
         }
     }
 
@@ -180,6 +181,18 @@ impl Flow {
         self.counters.retriangulations = st.counts[4];
         self.counters.solver_iterations = st.counts[5];
         self.counters.substeps = st.counts[6] as u32;
+        if st.force.len() == p.len() {
+            self.force.clone_from(&st.force);
+        } else if st.force.is_empty() {
+            // An older checkpoint: its build computed the forces at every step.
+            self.update_forces(p);
+        } else {
+            return Err(format!(
+                "fluid checkpoint holds forces of {} particles, the scene {}",
+                st.force.len(),
+                p.len()
+            ));
+        }
         Ok(())
     }
 }

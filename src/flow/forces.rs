@@ -4,10 +4,25 @@
 use super::*;
 
 impl Flow {
+    /// Add the fluid forces held in `self.force` (computed by [`Flow::update_forces`] when the
+    /// network last advanced) to `p.force`.
+    pub fn add_forces(&self, p: &mut Particles) {
+        let total = Pieces::new(&mut p.force, CHUNK);
+        let held = &self.force;
+        team::for_pieces(total.count(), &|c| {
+            for (o, t) in total.piece(c).iter_mut().enumerate() {
+                let f = held[c * CHUNK + o];
+                t[0] += f[0];
+                t[1] += f[1];
+            }
+        });
+    }
+
     /// Pressure on each particle bounding a domain, 2 P r sin(phi) along the corner bisector
     /// (eq 5.9), and viscous drag (w/2) dP on both particles of a channel, along the flow
-    /// (eq 5.8). Added to `p.force`; also kept in `self.force`.
-    pub fn apply_forces(&mut self, p: &mut Particles) {
+    /// (eq 5.8), at the present positions, into `self.force`. Computed when the network
+    /// advances and held until it advances again, as its pressures are.
+    pub fn update_forces(&mut self, p: &Particles) {
         // The forces of the corners and channels are computed on the team, and then gathered by
         // each particle. A corner without pressure and a channel that moved no fluid push +0.0,
         // which leaves any sum that is not -0.0 as it was, and a sum that starts at +0.0 and
@@ -91,10 +106,10 @@ impl Flow {
         let (edge_start, edges_of) = (&self.topo.edge_start, &self.topo.edges_of);
         let corner_push = self.push.corner_push.as_flattened();
         let edge_push = &self.push.edge_push;
+        self.force.resize(pos.len(), [0.0; 2]);
         let kept = Pieces::new(&mut self.force, CHUNK);
-        let total = Pieces::new(&mut p.force, CHUNK);
-        team::for_pieces(total.count(), &|c| {
-            for (o, (f, t)) in kept.piece(c).iter_mut().zip(total.piece(c)).enumerate() {
+        team::for_pieces(kept.count(), &|c| {
+            for (o, f) in kept.piece(c).iter_mut().enumerate() {
                 let i = c * CHUNK + o;
                 let mut sum = [0.0; 2];
                 for &cn in &corners[start[i] as usize..start[i + 1] as usize] {
@@ -108,8 +123,6 @@ impl Flow {
                     sum[1] += push[1];
                 }
                 *f = sum;
-                t[0] += sum[0];
-                t[1] += sum[1];
             }
         });
     }

@@ -66,7 +66,8 @@ pub struct Flow {
     pub counters: Counters,
     solver: SolverScratch,
     push: ForceScratch,
-    /// Fluid force on each particle in the last step [N/m].
+    /// Fluid force on each particle [N/m], computed when the network last advanced and added
+    /// to the particles at every step until it advances again.
     pub force: Vec<[f64; 2]>,
     /// Every step whose network is recorded in a frame computes all apertures (0: none).
     pub frame_every: u64,
@@ -177,7 +178,7 @@ struct SolverScratch {
     flux_p: Vec<f64>,
 }
 
-/// Scratch of `apply_forces`: the pressure force on each corner of each triangle, and the drag
+/// Scratch of `update_forces`: the pressure force on each corner of each triangle, and the drag
 /// of each channel on its particles (+0.0 for channels that moved no fluid) [N/m].
 #[derive(Default)]
 struct ForceScratch {

@@ -84,14 +84,17 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
         });
     }
     let dt = s.dt;
-    // The network advances over the next `fluid_every` steps at once; the particles feel its
-    // pressures every step.
+    // The network advances over the next `fluid_every` steps at once, and its forces on the
+    // particles are held over them, as its pressures are (`docs/physics.md`).
     let every = s.fluid_every.max(1);
     if s.step.is_multiple_of(every) {
         fluid_step(s, dt * every as f64, every)?;
+        if let Some(f) = &mut s.flow {
+            f.update_forces(&s.particles);
+        }
     }
-    if let Some(f) = &mut s.flow {
-        f.apply_forces(&mut s.particles);
+    if let Some(f) = &s.flow {
+        f.add_forces(&mut s.particles);
     }
     if let Some(c) = &mut s.protocol.casing {
         c.drive(&mut s.particles, dt);
