@@ -44,7 +44,7 @@ fluid:
   thesis_rate: 10
   time_compression: 20
 numerics:
-  fluid_every: 4             # the network advances every 4 steps: 1.4x faster, the same breakdown
+  fluid_every: 4             # the network advances every 4 steps: faster, the same breakdown (docs/results.md)
                              # to 1e-4 and the same pattern (docs/results.md, "Sand: the main job")
 record:
   series_every: 500

@@ -160,8 +160,8 @@ pub struct FlowState {
     /// Source triangle, injecting (0/1), neighbour builds seen, domain rebuilds,
     /// retriangulations, solver iterations, sub-steps, flow pressures stale (0/1).
     pub counts: [u64; 8],
-    /// The fluid force held on each particle since the network last advanced [N/m] (empty in
-    /// checkpoints written before the forces were held: then computed afresh on restore).
+    /// The fluid force held on each particle since the network last advanced [N/m] (a
+    /// checkpoint without it, written before the forces were held, is refused).
     pub force: Vec<[f64; 2]>,
 }
 
@@ -218,7 +218,6 @@ pub mod flow {
         "injection_rate_m2_per_s",
         "borehole_volume_m2",
     ];
-    pub const FORCE: [&str; 2] = ["force_x_n_per_m", "force_y_n_per_m"];
     pub const COUNTS: [&str; 8] = [
         "source_triangle",
         "injecting",
@@ -229,4 +228,5 @@ pub mod flow {
         "substeps",
         "flux_stale",
     ];
+    pub const FORCE: [&str; 2] = ["force_x_n_per_m", "force_y_n_per_m"];
 }

@@ -1170,6 +1170,14 @@ impl Checkpoint {
             },
         };
         if let Ok(fl) = g.group("flow") {
+            // An older dempipe computed the fluid forces at every step and did not keep them:
+            // its network state continues no run of this one bit for bit.
+            if !fl.link_exists("force") {
+                return Err(hdf5::Error::from(
+                    "checkpoint/flow holds no held fluid forces (written by an older dempipe); \
+                     run again without --resume",
+                ));
+            }
             let scalars: Vec<f64> = get_named_list(&fl, "scalars", &fc::SCALARS)?;
             let counts: Vec<u64> = get_named_list(&fl, "counts", &fc::COUNTS)?;
             let wrong = |what: &str| {
@@ -1187,13 +1195,7 @@ impl Checkpoint {
                 flux_set: get(&fl, "flux_set")?,
                 scalars: scalars.try_into().map_err(|_| wrong("scalars"))?,
                 counts: counts.try_into().map_err(|_| wrong("counts"))?,
-                // Written since the forces are held between network steps; an older
-                // checkpoint has none, and restore computes them afresh.
-                force: if fl.link_exists("force") {
-                    get_named(&fl, "force", &fc::FORCE)?
-                } else {
-                    Vec::new()
-                },
+                force: get_named(&fl, "force", &fc::FORCE)?,
             });
         }
         Ok(cp)
@@ -1361,6 +1363,34 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(message.contains("layout 2"), "{message}");
+    }
+
+    #[test]
+    fn a_fluid_checkpoint_without_its_held_forces_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("checkpoint.h5");
+        let cp = Checkpoint {
+            step: 7,
+            flow: Some(super::super::checkpoint::FlowState {
+                force: vec![[1.0, -2.0]],
+                ..Default::default()
+            }),
+            ..Default::default()
+        };
+        write_checkpoint_file(&path, &cp, &provenance()).unwrap();
+        let back = read_checkpoint(&path, "dempipe.run").unwrap();
+        assert_eq!(back.flow.unwrap().force, vec![[1.0, -2.0]]);
+        // As the build before the held forces wrote it.
+        let f = File::open_rw(&path).unwrap();
+        f.group("checkpoint/flow").unwrap().unlink("force").unwrap();
+        drop(f);
+        let message = read_checkpoint(&path, "dempipe.run")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.contains("no held fluid forces") && message.contains("without --resume"),
+            "{message}"
+        );
     }
 
     #[test]

@@ -123,10 +123,11 @@ impl Flow {
         bonds: Option<&Bonds>,
         contacts: &Contacts,
     ) -> Result<(), String> {
-        if st.tri_ref.len() != p.len() {
+        if st.tri_ref.len() != p.len() || st.force.len() != p.len() {
             return Err(format!(
-                "fluid checkpoint holds {} particles, the scene {}",
+                "fluid checkpoint holds {} particles and forces on {}, the scene {} particles",
                 st.tri_ref.len(),
+                st.force.len(),
                 p.len()
             ));
         }
@@ -181,18 +182,7 @@ impl Flow {
         self.counters.retriangulations = st.counts[4];
         self.counters.solver_iterations = st.counts[5];
         self.counters.substeps = st.counts[6] as u32;
-        if st.force.len() == p.len() {
-            self.force.clone_from(&st.force);
-        } else if st.force.is_empty() {
-            // An older checkpoint: its build computed the forces at every step.
-            self.update_forces(p);
-        } else {
-            return Err(format!(
-                "fluid checkpoint holds forces of {} particles, the scene {}",
-                st.force.len(),
-                p.len()
-            ));
-        }
+        self.force.clone_from(&st.force);
         Ok(())
     }
 }
