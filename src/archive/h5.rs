@@ -1332,6 +1332,13 @@ mod tests {
         assert_eq!(back.protocol.scalars, cp.protocol.scalars);
     }
 
+    /// The error reading the checkpoint at `path` gives (it must be refused).
+    fn refusal(path: &Path) -> String {
+        read_checkpoint(path, "dempipe.run")
+            .unwrap_err()
+            .to_string()
+    }
+
     #[test]
     fn a_checkpoint_of_the_positional_layout_is_refused() {
         let dir = tempfile::tempdir().unwrap();
@@ -1344,9 +1351,7 @@ mod tests {
         put(&g, "scalars", &[1.0f64; 9]).unwrap();
         drop(g);
         drop(f);
-        let message = read_checkpoint(&path, "dempipe.run")
-            .unwrap_err()
-            .to_string();
+        let message = refusal(&path);
         assert!(
             message.contains("checkpoint.h5") && message.contains("layout 1"),
             "{message}"
@@ -1359,9 +1364,7 @@ mod tests {
         num_attr(&g, "format", 2u64).unwrap();
         drop(g);
         drop(f);
-        let message = read_checkpoint(&path, "dempipe.run")
-            .unwrap_err()
-            .to_string();
+        let message = refusal(&path);
         assert!(message.contains("layout 2"), "{message}");
     }
 
@@ -1384,9 +1387,7 @@ mod tests {
         let f = File::open_rw(&path).unwrap();
         f.group("checkpoint/flow").unwrap().unlink("force").unwrap();
         drop(f);
-        let message = read_checkpoint(&path, "dempipe.run")
-            .unwrap_err()
-            .to_string();
+        let message = refusal(&path);
         assert!(
             message.contains("no held fluid forces") && message.contains("without --resume"),
             "{message}"
