@@ -189,7 +189,7 @@ fn peers_scene(data: &Path, bonded: bool) -> Scene {
         s.neighbors
             .rebuild(&s.particles, &mut s.contacts, &mut s.walls);
         let n = s.particles.len();
-        s.forces.set_contacts(n, &s.contacts);
+        s.forces.set_contacts(n, &s.contacts, s.bonds.as_ref());
     }
     s
 }

@@ -368,12 +368,18 @@ impl<'a, T> Scatter<'a, T> {
     pub fn new(data: &'a mut [T], index: &'a [u32], size: usize) -> Scatter<'a, T> {
         assert!(size > 0);
         let len = data.len();
-        assert!(
-            index.iter().all(|&k| (k as usize) < len),
-            "scatter index out of range"
-        );
-        // Sorted lists (the usual case) are checked without a scratch mask.
-        if !index.windows(2).all(|w| w[0] < w[1]) {
+        // A strictly ascending list (the usual case) is checked in one pass: no entry repeats,
+        // and all are in range if the last is.
+        if index.windows(2).all(|w| w[0] < w[1]) {
+            assert!(
+                index.last().is_none_or(|&k| (k as usize) < len),
+                "scatter index out of range"
+            );
+        } else {
+            assert!(
+                index.iter().all(|&k| (k as usize) < len),
+                "scatter index out of range"
+            );
             let mut seen = vec![false; len];
             for &k in index {
                 assert!(
@@ -569,6 +575,20 @@ mod tests {
     fn a_scatter_index_may_not_repeat() {
         let mut data = vec![0u8; 4];
         let _ = Scatter::new(&mut data, &[3, 1, 3], 2);
+    }
+
+    #[test]
+    #[should_panic(expected = "out of range")]
+    fn an_ascending_scatter_index_must_end_in_range() {
+        let mut data = vec![0u8; 4];
+        let _ = Scatter::new(&mut data, &[0, 2, 4], 2);
+    }
+
+    #[test]
+    #[should_panic(expected = "out of range")]
+    fn an_unsorted_scatter_index_must_lie_in_range() {
+        let mut data = vec![0u8; 4];
+        let _ = Scatter::new(&mut data, &[5, 1], 2);
     }
 
     #[test]

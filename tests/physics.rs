@@ -180,6 +180,41 @@ fn bond_breaks_at_shear_strength_and_is_shear() {
     );
 }
 
+/// A bond that breaks between neighbour-list rebuilds hands its pair to the contact law in the
+/// step it breaks: the contact kernel leaves pairs held by intact bonds alone and the particles'
+/// sums leave them out until a bond breaks, and then the broken bond's pair must push at once.
+#[test]
+fn a_pressed_pair_pushes_in_the_step_its_bond_breaks() {
+    let r = 1e-3;
+    let mut pack = two_discs(r);
+    // Pressed 20 um together, then sheared until the bond breaks (kinematic discs).
+    pack.position[1][0] -= 0.02 * r;
+    let mut s = scene("scene: relax\n", &pack);
+    s.particles.kinematic = vec![true, true];
+    s.particles.vel[1] = [0.0, 0.05];
+    let slot = (0..s.contacts.len())
+        .find(|&k| (s.contacts.i[k], s.contacts.j[k]) == (0, 1))
+        .expect("the pair is a neighbour");
+    for _ in 0..2_000_000 {
+        let broke = !integrate::step(&mut s).unwrap().events.is_empty();
+        let fn_ = s.contacts.hist[slot].fn_;
+        let f = s.particles.force[1];
+        if !broke {
+            assert_eq!(fn_, 0.0, "the contact law acted on a bonded pair");
+            continue;
+        }
+        assert!(s.bonds.as_ref().unwrap().intact_count() == 0);
+        assert!(fn_ > 0.0, "no contact force in the step the bond broke");
+        // Pushed apart along x (the pair lies along x; the shear spring starts afresh).
+        assert!(
+            f[0] > 0.9 * fn_ && f[0] < 1.1 * fn_,
+            "force {f:?}, contact {fn_:e}"
+        );
+        return;
+    }
+    panic!("bond never broke");
+}
+
 /// Total energy at integer steps: elastic energy at x_n with the mean of the half-step velocities.
 fn energy_at_steps(s: &mut Scene, steps: usize, every: usize) -> Vec<f64> {
     let mut out = Vec::new();
@@ -547,7 +582,8 @@ fn of_two_extreme_overlaps_the_lowest_pair_is_named() {
     // A rebuild now puts (2, 3), which carries a force, first in the kernel's visiting order.
     s.neighbors
         .rebuild(&s.particles, &mut s.contacts, &mut s.walls);
-    s.forces.set_contacts(s.particles.len(), &s.contacts);
+    s.forces
+        .set_contacts(s.particles.len(), &s.contacts, s.bonds.as_ref());
     // Each particle moves 0.1125 mm (below half the 0.75 mm skin: no rebuild): overlaps of 0.4 r.
     let d = 0.5 * (0.4 * r + 5e-5);
     s.particles.pos[0][0] += d;

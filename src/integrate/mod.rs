@@ -65,7 +65,8 @@ pub fn step(s: &mut Scene) -> Result<StepOutcome<'_>, Blowup> {
     if s.neighbors.needs_rebuild(&s.particles, &s.walls) {
         s.neighbors
             .rebuild(&s.particles, &mut s.contacts, &mut s.walls);
-        s.forces.set_contacts(s.particles.len(), &s.contacts);
+        s.forces
+            .set_contacts(s.particles.len(), &s.contacts, s.bonds.as_ref());
     }
     s.forces.compute(
         &mut s.particles,

@@ -124,25 +124,35 @@ pub struct Incidence {
 
 impl Incidence {
     pub fn build(n: usize, i: &[u32], j: &[u32]) -> Incidence {
-        let mut count = vec![0u32; n + 1];
-        for (&a, &b) in i.iter().zip(j) {
-            count[a as usize + 1] += 1;
-            count[b as usize + 1] += 1;
+        let mut inc = Incidence::default();
+        inc.rebuild(n, i, j, |_| true);
+        inc
+    }
+
+    /// The lists again, of the slots `keep` accepts only, reusing the storage.
+    pub fn rebuild(&mut self, n: usize, i: &[u32], j: &[u32], keep: impl Fn(usize) -> bool) {
+        let count = &mut self.offset;
+        count.clear();
+        count.resize(n + 1, 0);
+        for (s, (&a, &b)) in i.iter().zip(j).enumerate() {
+            if keep(s) {
+                count[a as usize + 1] += 1;
+                count[b as usize + 1] += 1;
+            }
         }
         for k in 0..n {
             count[k + 1] += count[k];
         }
-        let mut fill = count.clone();
-        let mut entry = vec![0u32; 2 * i.len()];
+        let mut fill = count[..n].to_vec();
+        self.entry.clear();
+        self.entry.resize(count[n] as usize, 0);
         for (s, (&a, &b)) in i.iter().zip(j).enumerate() {
-            entry[fill[a as usize] as usize] = (s as u32) << 1;
-            fill[a as usize] += 1;
-            entry[fill[b as usize] as usize] = ((s as u32) << 1) | 1;
-            fill[b as usize] += 1;
-        }
-        Incidence {
-            offset: count,
-            entry,
+            if keep(s) {
+                self.entry[fill[a as usize] as usize] = (s as u32) << 1;
+                fill[a as usize] += 1;
+                self.entry[fill[b as usize] as usize] = ((s as u32) << 1) | 1;
+                fill[b as usize] += 1;
+            }
         }
     }
 }
@@ -155,9 +165,15 @@ pub struct Forces {
     pub bond_inc: Incidence,
     pub contact_inc: Incidence,
     /// Order of the contact pairs within each piece: pairs touching at the last neighbour
-    /// rebuild first, then the other unbonded pairs, then bonded ones, so that the kernel's
-    /// branch on touching is taken in long runs (contacts outlive a rebuild).
+    /// rebuild first, then the other pairs without an intact bond, then those an intact bond
+    /// holds, so that the kernel's branch on touching is taken in long runs (contacts outlive a
+    /// rebuild) and the held pairs can be left out in one run.
     contact_order: Vec<u16>,
+    /// Per piece: how many of its pairs were not held by an intact bond at the last
+    /// `set_contacts` (they come first in `contact_order`; the held ones after them).
+    contact_free: Vec<u16>,
+    /// A bond broke since the last `set_contacts`: the held pairs must be looked at again.
+    held_may_break: bool,
     /// Events of the current step, in deterministic order.
     pub events: Vec<Event>,
     /// Fatal problem of the step (extreme overlap): of the contact pairs the one lowest in id
@@ -214,16 +230,21 @@ impl Forces {
         self.bond_buf = vec![[0.0; 4]; bonds.len()];
     }
 
-    /// After a neighbour rebuild.
-    pub fn set_contacts(&mut self, n: usize, contacts: &Contacts) {
-        self.contact_inc = Incidence::build(n, &contacts.i, &contacts.j);
+    /// After a neighbour rebuild (and a restore): the pairs' visiting order, and zero forces in
+    /// the slots of pairs an intact bond holds, which the contact pass then leaves alone (a
+    /// rock's bond never forms again, so such a pair stays held until its bond breaks).
+    pub fn set_contacts(&mut self, n: usize, contacts: &Contacts, bonds: Option<&Bonds>) {
+        self.index_contacts(n, contacts, bonds);
         self.contact_buf.resize(contacts.len(), [0.0; 4]);
         self.contact_order.clear();
+        self.contact_free.clear();
+        self.held_may_break = false;
+        let held = |k: usize| held_by_bond(&contacts.bond, bonds, k);
         for start in (0..contacts.len()).step_by(CHUNK) {
             let end = (start + CHUNK).min(contacts.len());
             let class = |k: usize| {
                 let h = &contacts.hist[k];
-                if contacts.bond[k] != NO_INDEX {
+                if held(k) {
                     2
                 } else if h.fn_ > 0.0 || h.cohesive || h.slip_start >= 0 {
                     0
@@ -235,7 +256,25 @@ impl Forces {
             self.contact_order.extend(0..(end - start) as u16);
             // Stable: within a class the pairs keep their storage order.
             self.contact_order[at..].sort_by_key(|&o| class(start + o as usize));
+            let free = self.contact_order[at..]
+                .iter()
+                .take_while(|&&o| class(start + o as usize) < 2)
+                .count();
+            self.contact_free.push(free as u16);
+            for k in start..end {
+                if held(k) {
+                    self.contact_buf[k] = [0.0; 4];
+                }
+            }
         }
+    }
+
+    /// The contact incidence without the pairs an intact bond holds: their force is zero, and a
+    /// particle's sum, which starts at +0.0, never is -0.0, so leaving a zero out changes no bit.
+    fn index_contacts(&mut self, n: usize, contacts: &Contacts, bonds: Option<&Bonds>) {
+        let held = |k: usize| held_by_bond(&contacts.bond, bonds, k);
+        self.contact_inc
+            .rebuild(n, &contacts.i, &contacts.j, |k| !held(k));
     }
 
     /// Compute all interaction forces at the current positions (half-step velocities), store them
@@ -258,6 +297,11 @@ impl Forces {
         let bonds_ref: Option<&Bonds> = match bonds {
             Some(b) => {
                 self.bond_pass(&kin, b, bond_params, dt, step);
+                if self.broke > 0 {
+                    // The pairs of the broken bonds take part in the contacts' sums again.
+                    self.held_may_break = true;
+                    self.index_contacts(kin.pos.len(), contacts, Some(&*b));
+                }
                 Some(&*b)
             }
             None => None,
@@ -390,6 +434,7 @@ impl Forces {
         let hists = Pieces::new(&mut contacts.hist, CHUNK);
         let events = Pieces::new(&mut self.chunk_events[..nchunks], 1);
         let faults = Pieces::new(&mut self.chunk_faults[..nchunks], 1);
+        let (free, held_may_break) = (&self.contact_free, self.held_may_break);
         team::for_pieces(nchunks, &|c| {
             let (buf, hist, ev, fault) = (
                 bufs.piece(c),
@@ -399,26 +444,29 @@ impl Forces {
             );
             ev.clear();
             *fault = None;
-            for &o in &order[c * CHUNK..c * CHUNK + buf.len()] {
+            // Pairs an intact bond held at the last `set_contacts` come last and keep the zero
+            // force they were given there; they are looked at only once a bond has broken since.
+            let visit = if held_may_break {
+                buf.len()
+            } else {
+                free[c] as usize
+            };
+            let piece_order = &order[c * CHUNK..c * CHUNK + visit];
+            let held = |k: usize| held_by_bond(cbond, bonds, k);
+            // Inside the rigid casing no force matters.
+            let casing = |i: usize, j: usize| kin.group[i] == CASING && kin.group[j] == CASING;
+            for &o in piece_order {
                 let o = o as usize;
-                let (out, h) = (&mut buf[o], &mut hist[o]);
                 let k = c * CHUNK + o;
-                let bk = cbond[k];
-                if bk != NO_INDEX {
-                    if let Some(b) = bonds {
-                        if b.intact(bk as usize) {
-                            *out = [0.0; 4];
-                            continue;
-                        }
-                    }
-                }
-                let (i, j) = (ci[k] as usize, cj[k] as usize);
-                if kin.group[i] == CASING && kin.group[j] == CASING {
-                    // Inside the rigid casing: no force matters.
-                    *out = [0.0; 4];
+                if held(k) {
                     continue;
                 }
-                *out = pair_contact(kin, i, j, h, cp, dt, step, ev, fault);
+                let (i, j) = (ci[k] as usize, cj[k] as usize);
+                buf[o] = if casing(i, j) {
+                    [0.0; 4]
+                } else {
+                    pair_contact(kin, i, j, &mut hist[o], cp, dt, step, ev, fault)
+                };
             }
             if ev.len() > 1 {
                 sort_by_pair(ev);
@@ -435,6 +483,13 @@ impl Forces {
                 .map(|f| f.fault.clone());
         }
     }
+}
+
+/// Contact pair k is held by an intact bond (`bond` the contacts' bond column).
+#[inline]
+fn held_by_bond(bond: &[u32], bonds: Option<&Bonds>, k: usize) -> bool {
+    let b = bond[k];
+    b != NO_INDEX && bonds.is_some_and(|bs| bs.intact(b as usize))
 }
 
 /// A contact's fatal problem, with the pair's particle ids: of several in one step the pair

@@ -214,7 +214,7 @@ pub(super) fn restore(
     }
     s.neighbors
         .set_reference(&cp.ref_pos, &cp.ref_wall, cp.neighbor_builds);
-    s.forces.set_contacts(n, &s.contacts);
+    s.forces.set_contacts(n, &s.contacts, s.bonds.as_ref());
     let r = &cp.run;
     s.energy.initial = r.energy_initial;
     s.energy.wall_work = r.wall_work;

@@ -146,7 +146,7 @@ impl Scene {
         if let Some(b) = &bonds {
             forces.set_bonds(n, b);
         }
-        forces.set_contacts(n, &contacts);
+        forces.set_contacts(n, &contacts, bonds.as_ref());
         // Reference force for the contact stiffness in the time step: four times the bond strength
         // over the largest bond diameter covers the stress concentrations of a loaded rock.
         let f_ref = if sand {
