@@ -235,14 +235,15 @@ fn spring_walls_hold_the_confining_stresses_and_the_casing_stays_rigid() {
     assert_flow_only_through_slit(&s);
 }
 
-/// What the analysis says of a sand run: pattern, rule, peak borehole pressure [Pa] and the
-/// acute angle of the slit's fracture to sigma_max [deg].
+/// What the analysis says of a sand run: pattern, rule, peak borehole pressure [Pa], the acute
+/// angle of the slit's fracture to sigma_max [deg] and the crack cloud's axis from +x [deg].
 #[derive(Debug)]
 struct Outcome {
     pattern: String,
     rule: String,
     peak_pa: f64,
     angle_deg: f64,
+    orientation_deg: f64,
 }
 
 /// Run a shipped sand pipeline (optionally with changed lines) through the CLI and return what
@@ -264,7 +265,7 @@ fn classify(edit: &[(&str, &str)]) -> Outcome {
             .arg("run")
             .arg(&p),
     );
-    let script = "import sys, polars as pl\np = pl.read_parquet(sys.argv[1])\nprint(p['pattern'][0], p['rule'][0], p['peak_pressure_pa'][0], p['angle_to_sigma_max_deg'][0])";
+    let script = "import sys, h5py, polars as pl\np = pl.read_parquet(sys.argv[1])\nr = h5py.File(sys.argv[2], 'r')['results'].attrs\nprint(p['pattern'][0], p['rule'][0], p['peak_pressure_pa'][0], p['angle_to_sigma_max_deg'][0], r['fracture_orientation_deg'])";
     let table = tmp
         .path()
         .join("out/hydrofrac_sand_small/analysis/pattern.parquet");
@@ -272,7 +273,8 @@ fn classify(edit: &[(&str, &str)]) -> Outcome {
         std::process::Command::new(python())
             .arg("-c")
             .arg(script)
-            .arg(&table),
+            .arg(&table)
+            .arg(tmp.path().join("out/hydrofrac_sand_small/run.h5")),
     );
     let w: Vec<&str> = text.split_whitespace().collect();
     Outcome {
@@ -280,6 +282,7 @@ fn classify(edit: &[(&str, &str)]) -> Outcome {
         rule: w[1].to_string(),
         peak_pa: w[2].parse().unwrap_or(f64::NAN),
         angle_deg: w[3].parse().unwrap_or(f64::NAN),
+        orientation_deg: w[4].parse().unwrap_or(f64::NAN),
     }
 }
 
@@ -302,6 +305,37 @@ fn small_low_mobility_cell_fractures_along_sigma_max_and_more_mobility_breaks_do
         "{lf:?}"
     );
     assert!(ce.peak_pa < lf.peak_pa, "{ce:?} against {lf:?}");
+}
+
+/// Mirroring the packing in y mirrors the hydraulic fracture and changes nothing else: the small
+/// model's base cell on seed 2 (a fracture at -15.8 degrees from sigma_max, breakdown 6.1925 MPa)
+/// and on the same packing mirrored (`specimen.orientation: mirrored`) give the same pattern and
+/// breakdown (measured 1e-6 apart: the mirror changes only the rounding) and the fracture at
+/// +15.8 degrees (docs/results.md, "Invariance").
+#[test]
+fn mirroring_the_small_sand_model_mirrors_its_fracture() {
+    let seed = ("seed: 1\n", "seed: 2\n");
+    let mirror = ("specimen:\n", "specimen:\n  orientation: mirrored\n");
+    let (base, mirrored) = std::thread::scope(|s| {
+        let base = s.spawn(|| classify(&[seed]));
+        let mirrored = s.spawn(|| classify(&[seed, mirror]));
+        (base.join().unwrap(), mirrored.join().unwrap())
+    });
+    assert_eq!(
+        (&base.pattern, &base.rule),
+        (&mirrored.pattern, &mirrored.rule),
+        "{base:?} against {mirrored:?}"
+    );
+    assert!(
+        (base.peak_pa / mirrored.peak_pa - 1.0).abs() < 1e-3,
+        "{base:?} against {mirrored:?}"
+    );
+    // Off the axis, so that a mirror that did nothing would fail.
+    assert!(base.orientation_deg.abs() > 5.0, "{base:?}");
+    assert!(
+        (base.orientation_deg + mirrored.orientation_deg).abs() < 2.0,
+        "{base:?} against {mirrored:?}"
+    );
 }
 
 /// Pattern and rule of the small model at 100 mD and q = 1 with the given viscosity line.
