@@ -169,11 +169,9 @@ pub struct Forces {
     /// holds, so that the kernel's branch on touching is taken in long runs (contacts outlive a
     /// rebuild) and the held pairs can be left out in one run.
     contact_order: Vec<u16>,
-    /// Per piece: how many of its pairs were not held by an intact bond at the last
-    /// `set_contacts` (they come first in `contact_order`; the held ones after them).
+    /// Per piece: how many of its pairs no intact bond holds (they come first in
+    /// `contact_order`, the held ones after them; a pair joins them when its bond breaks).
     contact_free: Vec<u16>,
-    /// A bond broke since the last `set_contacts`: the held pairs must be looked at again.
-    held_may_break: bool,
     /// Events of the current step, in deterministic order.
     pub events: Vec<Event>,
     /// Fatal problem of the step (extreme overlap): of the contact pairs the one lowest in id
@@ -238,7 +236,6 @@ impl Forces {
         self.contact_buf.resize(contacts.len(), [0.0; 4]);
         self.contact_order.clear();
         self.contact_free.clear();
-        self.held_may_break = false;
         let held = |k: usize| held_by_bond(&contacts.bond, bonds, k);
         for start in (0..contacts.len()).step_by(CHUNK) {
             let end = (start + CHUNK).min(contacts.len());
@@ -267,6 +264,26 @@ impl Forces {
                 }
             }
         }
+    }
+
+    /// Bonds broke this step: their pairs join the free pairs of their piece, which the contact
+    /// pass visits (the order within a piece changes no result: each pair writes its own slot
+    /// and the events are put in pair order), and the contacts' sums.
+    fn release_broken(&mut self, n: usize, contacts: &Contacts, bonds: &Bonds) {
+        for (c, free) in self.contact_free.iter_mut().enumerate() {
+            let lo = c * CHUNK;
+            let hi = (lo + CHUNK).min(contacts.len());
+            let piece = &mut self.contact_order[lo..hi];
+            let mut f = *free as usize;
+            for t in f..piece.len() {
+                if !held_by_bond(&contacts.bond, Some(bonds), lo + piece[t] as usize) {
+                    piece.swap(f, t);
+                    f += 1;
+                }
+            }
+            *free = f as u16;
+        }
+        self.index_contacts(n, contacts, Some(bonds));
     }
 
     /// The contact incidence without the pairs an intact bond holds: their force is zero, and a
@@ -298,9 +315,7 @@ impl Forces {
             Some(b) => {
                 self.bond_pass(&kin, b, bond_params, dt, step);
                 if self.broke > 0 {
-                    // The pairs of the broken bonds take part in the contacts' sums again.
-                    self.held_may_break = true;
-                    self.index_contacts(kin.pos.len(), contacts, Some(&*b));
+                    self.release_broken(kin.pos.len(), contacts, b);
                 }
                 Some(&*b)
             }
@@ -434,7 +449,7 @@ impl Forces {
         let hists = Pieces::new(&mut contacts.hist, CHUNK);
         let events = Pieces::new(&mut self.chunk_events[..nchunks], 1);
         let faults = Pieces::new(&mut self.chunk_faults[..nchunks], 1);
-        let (free, held_may_break) = (&self.contact_free, self.held_may_break);
+        let free = &self.contact_free;
         team::for_pieces(nchunks, &|c| {
             let (buf, hist, ev, fault) = (
                 bufs.piece(c),
@@ -444,14 +459,9 @@ impl Forces {
             );
             ev.clear();
             *fault = None;
-            // Pairs an intact bond held at the last `set_contacts` come last and keep the zero
-            // force they were given there; they are looked at only once a bond has broken since.
-            let visit = if held_may_break {
-                buf.len()
-            } else {
-                free[c] as usize
-            };
-            let piece_order = &order[c * CHUNK..c * CHUNK + visit];
+            // The pairs an intact bond holds come last and keep the zero force `set_contacts`
+            // gave them.
+            let piece_order = &order[c * CHUNK..c * CHUNK + free[c] as usize];
             let held = |k: usize| held_by_bond(cbond, bonds, k);
             // Inside the rigid casing no force matters.
             let casing = |i: usize, j: usize| kin.group[i] == CASING && kin.group[j] == CASING;
