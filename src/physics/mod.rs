@@ -274,8 +274,9 @@ impl Forces {
             let lo = c * CHUNK;
             let hi = (lo + CHUNK).min(contacts.len());
             let piece = &mut self.contact_order[lo..hi];
-            let mut f = *free as usize;
-            for t in f..piece.len() {
+            let held_from = *free as usize;
+            let mut f = held_from;
+            for t in held_from..piece.len() {
                 if !held_by_bond(&contacts.bond, Some(bonds), lo + piece[t] as usize) {
                     piece.swap(f, t);
                     f += 1;
