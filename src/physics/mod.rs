@@ -258,10 +258,8 @@ impl Forces {
                 .take_while(|&&o| class(start + o as usize) < 2)
                 .count();
             self.contact_free.push(free as u16);
-            for k in start..end {
-                if held(k) {
-                    self.contact_buf[k] = [0.0; 4];
-                }
+            for &o in &self.contact_order[at + free..] {
+                self.contact_buf[start + o as usize] = [0.0; 4];
             }
         }
     }
@@ -463,15 +461,12 @@ impl Forces {
             // The pairs an intact bond holds come last and keep the zero force `set_contacts`
             // gave them.
             let piece_order = &order[c * CHUNK..c * CHUNK + free[c] as usize];
-            let held = |k: usize| held_by_bond(cbond, bonds, k);
             // Inside the rigid casing no force matters.
             let casing = |i: usize, j: usize| kin.group[i] == CASING && kin.group[j] == CASING;
             for &o in piece_order {
                 let o = o as usize;
                 let k = c * CHUNK + o;
-                if held(k) {
-                    continue;
-                }
+                debug_assert!(!held_by_bond(cbond, bonds, k), "held pair {k} visited");
                 let (i, j) = (ci[k] as usize, cj[k] as usize);
                 buf[o] = if casing(i, j) {
                     [0.0; 4]
